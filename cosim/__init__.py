@@ -1,0 +1,1 @@
+"""Co-simulation tooling: generic FMI master (master.py), build and study scripts."""

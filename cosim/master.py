@@ -1,0 +1,935 @@
+"""Generic fixed-step FMI 2.0 co-simulation master on fmpy.
+
+Knows nothing about the models it runs: a :class:`System` is a set of FMU instances, connections
+output -> input by variable name, and parameter/start values. A :class:`Simulation` runs it with a fixed
+macro step ``h`` from ``start_time`` to ``stop_time``; time is kept as a step count (``t = t0 + n*h``).
+
+Orderings (see docs/ARCHITECTURE.md, "Timing contract"):
+
+* ``"dependencies"`` (default): after all FMUs stepped from t_{n-1} to t_n, outputs are read and inputs set
+  in topological order of the output->input feedthrough declared in each FMU's ModelStructure
+  (``<Outputs><Unknown dependencies=...>``; an absent ``dependencies`` attribute means "depends on all
+  inputs", as FMI 2.0 says). Every input is therefore set from outputs consistent with the inputs at t_n.
+* ``"jacobi"``: after all FMUs stepped, every source output is read (on the inputs of the previous
+  communication point), then every input is set.
+
+In both orderings, the initial values at t0 are propagated in dependency order (inside initialization mode and
+again after fmi2ExitInitializationMode). A feedthrough loop (algebraic loop) is a configuration error.
+
+Per-step sequence at communication point n -> n+1:
+    fmi2DoStep(t_n, h) for every instance (in system order);
+    transfer (per stage: one fmi2GetReal per source FMU, one gather, one fmi2SetReal per target FMU);
+    record the row for t_{n+1} if (n+1) % record_every == 0 (connected values as transferred, other
+    recorded variables read after the transfer).
+
+Status handling: fmi2Warning is logged (logger ``cosim.master``); fmi2Discard/Error/Fatal raise
+:class:`SimulationError` naming the instance, the FMI call and the time, with the rows recorded so far in
+``.result``. All instances are terminated (unless in error/fatal state or never initialized), freed, and the
+extraction folders removed, also on KeyboardInterrupt.
+
+Measured with pythonfmu 0.7.0: fmi2FreeInstance after fmi2Fatal (Python exception in the model) does not crash,
+so it is called (``FREE_AFTER_FATAL``); fmi2Terminate is never called after fmi2Error/fmi2Fatal.
+
+Only Real connections and recordings are supported; Integer/Boolean/String variables can be given as
+parameter/start values.
+"""
+from __future__ import annotations
+
+import ctypes
+import logging
+import math
+import shutil
+import tempfile
+from ctypes import byref, c_char_p, c_double, c_int, c_uint, c_void_p
+from pathlib import Path
+from typing import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+__all__ = [
+    "ConfigurationError",
+    "SimulationError",
+    "System",
+    "Simulation",
+    "Result",
+    "Snapshot",
+    "simulate",
+]
+
+log = logging.getLogger("cosim.master")
+fmu_log = logging.getLogger("cosim.master.fmu")
+
+#: pythonfmu 0.7.0 survives fmi2FreeInstance after fmi2Fatal (measured); set False to skip it.
+FREE_AFTER_FATAL = True
+
+_STATUS = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
+_FMI_LEVEL = [logging.DEBUG, logging.WARNING, logging.WARNING, logging.ERROR, logging.CRITICAL, logging.INFO]
+
+
+def _status_name(status: int) -> str:
+    return _STATUS[status] if 0 <= status < len(_STATUS) else f"illegal status {status}"
+
+
+class ConfigurationError(ValueError):
+    """The system or the experiment is inconsistent (detected before running)."""
+
+
+class SimulationError(RuntimeError):
+    """An FMU returned fmi2Discard/fmi2Error/fmi2Fatal (or failed to instantiate).
+
+    Attributes: ``instance``, ``function``, ``time``, ``status`` (int or None), ``result`` (the rows
+    recorded before the failure, a :class:`Result`).
+    """
+
+    def __init__(self, message, result=None, instance=None, function=None, time=None, status=None):
+        super().__init__(message)
+        self.result = result
+        self.instance = instance
+        self.function = function
+        self.time = time
+        self.status = status
+
+
+# ----------------------------------------------------------------------------------------------------------
+# System description and checks
+# ----------------------------------------------------------------------------------------------------------
+
+def _split_ref(ref, what: str) -> tuple[str, str]:
+    """'inst.var' (split at the first dot; variable names may contain dots) or ('inst', 'var')."""
+    if isinstance(ref, (tuple, list)) and len(ref) == 2 and all(isinstance(x, str) for x in ref):
+        return ref[0], ref[1]
+    if isinstance(ref, str) and "." in ref:
+        inst, var = ref.split(".", 1)
+        if inst and var:
+            return inst, var
+    raise ConfigurationError(f"{what}: {ref!r} is not of the form 'instance.variable' or ('instance', 'variable')")
+
+
+def _unit(var) -> str | None:
+    if var.unit:
+        return var.unit
+    if var.declaredType is not None and getattr(var.declaredType, "unit", None):
+        return var.declaredType.unit
+    return None
+
+
+class System:
+    """FMU instances, connections and parameter/start values, checked on construction.
+
+    fmus:        {instance name: path to .fmu}
+    connections: [("src.out", "dst.in"), ...] or [(("src", "out"), ("dst", "in")), ...]
+    parameters:  {"inst.var": value} or {"inst": {"var": value}}; variables of causality parameter or input
+                 (set before fmi2EnterInitializationMode)
+    allow_unconnected: False (every input must be connected), True (any input may be left unconnected), or
+                 an iterable of "inst.var" names that may stay unconnected.
+    """
+
+    def __init__(self, fmus: Mapping[str, str | Path], connections: Iterable = (),
+                 parameters: Mapping | None = None, allow_unconnected: bool | Iterable[str] = False):
+        from fmpy import read_model_description
+
+        if not fmus:
+            raise ConfigurationError("the system has no FMU instances")
+        self.fmus: dict[str, Path] = {}
+        self.model_descriptions = {}
+        self._vars: dict[str, dict] = {}
+        for inst, path in fmus.items():
+            if not isinstance(inst, str) or not inst or "." in inst:
+                raise ConfigurationError(f"instance name {inst!r} must be a non-empty string without '.'")
+            path = Path(path)
+            if not path.is_file():
+                raise ConfigurationError(f"instance '{inst}': FMU file {str(path)!r} does not exist")
+            try:
+                md = read_model_description(str(path), validate=False)
+            except Exception as e:  # noqa: BLE001 - report any reading problem as configuration error
+                raise ConfigurationError(f"instance '{inst}': cannot read model description of {path}: {e}") from e
+            if not str(md.fmiVersion).startswith("2."):
+                raise ConfigurationError(f"instance '{inst}': FMI version {md.fmiVersion} is not 2.0")
+            if md.coSimulation is None:
+                raise ConfigurationError(f"instance '{inst}': {path.name} does not support co-simulation")
+            self.fmus[inst] = path
+            self.model_descriptions[inst] = md
+            self._vars[inst] = {v.name: v for v in md.modelVariables}
+
+        # connections
+        self.connections: list[tuple[tuple[str, str], tuple[str, str]]] = []
+        fed_by: dict[tuple[str, str], tuple[str, str]] = {}
+        for conn in connections:
+            if not (isinstance(conn, (tuple, list)) and len(conn) == 2):
+                raise ConfigurationError(f"connection {conn!r} is not a pair (source, target)")
+            src = _split_ref(conn[0], f"connection {conn!r} source")
+            dst = _split_ref(conn[1], f"connection {conn!r} target")
+            label = f"connection {src[0]}.{src[1]} -> {dst[0]}.{dst[1]}"
+            sv = self._lookup(src, label + ": source")
+            dv = self._lookup(dst, label + ": target")
+            if sv.causality != "output":
+                raise ConfigurationError(f"{label}: source {src[0]}.{src[1]} has causality "
+                                         f"'{sv.causality}', must be an output")
+            if dv.causality != "input":
+                raise ConfigurationError(f"{label}: target {dst[0]}.{dst[1]} has causality "
+                                         f"'{dv.causality}', must be an input")
+            if sv.type != dv.type:
+                raise ConfigurationError(f"{label}: type mismatch ({sv.type} -> {dv.type})")
+            if sv.type != "Real":
+                raise ConfigurationError(f"{label}: only Real connections are supported (got {sv.type})")
+            su, du = _unit(sv), _unit(dv)
+            if su is not None and du is not None and su != du:
+                raise ConfigurationError(f"{label}: unit mismatch ('{su}' -> '{du}')")
+            if dst in fed_by:
+                other = fed_by[dst]
+                raise ConfigurationError(f"{label}: input {dst[0]}.{dst[1]} is fed twice "
+                                         f"(also by {other[0]}.{other[1]})")
+            fed_by[dst] = src
+            self.connections.append((src, dst))
+        self.fed_by = fed_by
+
+        # unconnected inputs
+        if allow_unconnected is True:
+            allowed = None
+        elif allow_unconnected is False or allow_unconnected is None:
+            allowed = set()
+        else:
+            allowed = {_split_ref(r, "allow_unconnected") for r in allow_unconnected}
+            for ref in allowed:
+                self._lookup(ref, "allow_unconnected")
+        if allowed is not None:
+            missing = [f"{inst}.{v.name}" for inst, vs in self._vars.items() for v in vs.values()
+                       if v.causality == "input" and (inst, v.name) not in fed_by and (inst, v.name) not in allowed]
+            if missing:
+                raise ConfigurationError("unconnected inputs: " + ", ".join(missing)
+                                         + " (connect them or pass allow_unconnected=True / a list of names)")
+
+        # parameters / start values
+        self.parameters: dict[tuple[str, str], object] = {}
+        for key, value in self._flatten_parameters(parameters or {}):
+            ref = _split_ref(key, "parameter")
+            label = f"parameter {ref[0]}.{ref[1]}"
+            v = self._lookup(ref, label)
+            if v.causality not in ("parameter", "input"):
+                raise ConfigurationError(f"{label}: causality '{v.causality}' cannot be set "
+                                         f"(only parameters and inputs)")
+            if v.variability == "constant" or v.initial == "calculated":
+                raise ConfigurationError(f"{label}: variability '{v.variability}', initial '{v.initial}' "
+                                         f"cannot be set")
+            self.parameters[ref] = self._coerce(v, value, label)
+
+        # feedthrough graph and dependency levels of the connected source outputs
+        self.dependencies = self._dependencies()
+        self.levels = self._levels()
+
+    # -- helpers ---------------------------------------------------------------------------------------------
+
+    def _lookup(self, ref: tuple[str, str], label: str):
+        inst, name = ref
+        if inst not in self._vars:
+            raise ConfigurationError(f"{label}: unknown instance '{inst}' (known: {', '.join(self._vars)})")
+        v = self._vars[inst].get(name)
+        if v is None:
+            raise ConfigurationError(f"{label}: instance '{inst}' has no variable '{name}'")
+        return v
+
+    def variable(self, ref):
+        """The fmpy ScalarVariable of 'inst.var'."""
+        return self._lookup(_split_ref(ref, "variable"), "variable")
+
+    @staticmethod
+    def _flatten_parameters(parameters: Mapping):
+        for key, value in parameters.items():
+            if isinstance(value, Mapping):
+                for name, v in value.items():
+                    yield (key, name), v
+            else:
+                yield key, value
+
+    @staticmethod
+    def _coerce(v, value, label):
+        try:
+            if v.type == "Real":
+                if isinstance(value, (bool, str)):
+                    raise TypeError
+                return float(value)
+            if v.type in ("Integer", "Enumeration"):
+                if isinstance(value, bool) or int(value) != value:
+                    raise TypeError
+                return int(value)
+            if v.type == "Boolean":
+                if value not in (0, 1, True, False):
+                    raise TypeError
+                return bool(value)
+            if v.type == "String":
+                if not isinstance(value, str):
+                    raise TypeError
+                return value
+        except (TypeError, ValueError):
+            pass
+        raise ConfigurationError(f"{label}: value {value!r} is not a valid {v.type}")
+
+    def _dependencies(self) -> dict[tuple[str, str], list[str]]:
+        """{(inst, output): [input names it depends on directly]} with the FMI 2.0 default (all inputs)."""
+        deps = {}
+        for inst, md in self.model_descriptions.items():
+            inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+            for unknown in md.outputs:
+                if unknown.dependencies is None:
+                    deps[(inst, unknown.variable.name)] = list(inputs)
+                else:
+                    deps[(inst, unknown.variable.name)] = [d.name for d in unknown.dependencies
+                                                           if d.causality == "input"]
+            # outputs missing from ModelStructure: FMI 2.0 requires them listed; assume the default
+            for v in md.modelVariables:
+                if v.causality == "output" and (inst, v.name) not in deps:
+                    deps[(inst, v.name)] = list(inputs)
+        return deps
+
+    def _levels(self) -> dict[tuple[str, str], int]:
+        """Topological level of every connected source output (0: no feedthrough from a connected input)."""
+        sources = sorted({src for src, _ in self.connections}, key=lambda p: (list(self.fmus).index(p[0]), p[1]))
+        preds = {}
+        for s in sources:
+            preds[s] = [self.fed_by[(s[0], i)] for i in self.dependencies.get(s, []) if (s[0], i) in self.fed_by]
+        level: dict = {}
+        visiting: list = []
+
+        def visit(node):
+            if node in level:
+                return level[node]
+            if node in visiting:
+                cycle = visiting[visiting.index(node):] + [node]
+                raise ConfigurationError("algebraic loop through direct feedthrough: "
+                                         + " -> ".join(f"{a}.{b}" for a, b in cycle))
+            visiting.append(node)
+            lv = 1 + max((visit(p) for p in preds[node]), default=-1)
+            visiting.pop()
+            level[node] = lv
+            return lv
+
+        for s in sources:
+            visit(s)
+        return level
+
+    @property
+    def can_get_and_set_state(self) -> bool:
+        return all(md.coSimulation.canGetAndSetFMUstate for md in self.model_descriptions.values())
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Results
+# ----------------------------------------------------------------------------------------------------------
+
+class Result:
+    """Recorded rows: ``.time`` (n,), ``.names`` (column names), ``.data`` (n, m), ``.values`` {name: column}."""
+
+    def __init__(self, time: np.ndarray, data: np.ndarray, names: Sequence[str]):
+        self.time = time
+        self.data = data
+        self.names = list(names)
+        self.values = {name: data[:, j] for j, name in enumerate(self.names)}
+
+    def __len__(self):
+        return len(self.time)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "time":
+            return self.time
+        return self.values[name]
+
+    def __repr__(self):
+        return f"Result({len(self)} rows, columns={self.names})"
+
+    def to_structured(self) -> np.ndarray:
+        """Structured array with fields 'time' and the recorded names (as fmpy.simulate_fmu returns)."""
+        arr = np.empty(len(self), dtype=[("time", np.float64)] + [(n, np.float64) for n in self.names])
+        arr["time"] = self.time
+        for j, n in enumerate(self.names):
+            arr[n] = self.data[:, j]
+        return arr
+
+    def to_csv(self, path) -> Path:
+        """CSV with header "time","inst.var",... and full-precision values; readable by fmpy.util.read_csv."""
+        path = Path(path)
+        header = ",".join(f'"{n}"' for n in ["time"] + self.names)
+        table = np.column_stack([self.time, self.data]) if len(self) else np.empty((0, 1 + len(self.names)))
+        np.savetxt(path, table, fmt="%.17g", delimiter=",", header=header, comments="")
+        return path
+
+
+class Snapshot:
+    """Saved state of a whole system (FMU states of every instance + the master's counters)."""
+
+    def __init__(self, n, rows, states, buffers):
+        self.n = n
+        self.rows = rows
+        self.states = states      # {inst: fmi2FMUstate}
+        self.buffers = buffers    # copies of the master's value buffers
+        self.freed = False
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Simulation
+# ----------------------------------------------------------------------------------------------------------
+
+_LOGGER_TYPE = ctypes.CFUNCTYPE(None, c_void_p, c_char_p, c_int, c_char_p, c_char_p)
+
+
+def _decode(b) -> str:
+    return b.decode("utf-8", "replace") if b else ""
+
+
+class Simulation:
+    """Fixed-step run of a :class:`System`.
+
+    step, stop_time, start_time: macro step and interval; (stop - start) / step must be an integer N
+        (within 1e-9 relative). Communication points are t_n = start_time + n*step, n = 0..N.
+    ordering: "dependencies" (default) or "jacobi".
+    record: names "inst.var" of Real variables to record (None: every Real output of every instance).
+    record_every: k; rows at n = 0, k, 2k, ... <= N.
+    step_hook: optional callable(n, t) called after each communication point (after recording).
+    debug_logging: loggingOn passed to fmi2Instantiate (default True: pythonfmu forwards no log message at
+        all, not even warnings, when it is off). FMU messages go to logger "cosim.master.fmu" with the
+        instance name; fmi2OK messages at DEBUG level.
+
+    Use as a context manager or call close(); run() closes by default.
+    """
+
+    def __init__(self, system: System, step: float, stop_time: float, start_time: float = 0.0,
+                 ordering: str = "dependencies", record: Iterable[str] | None = None, record_every: int = 1,
+                 step_hook: Callable[[int, float], None] | None = None, debug_logging: bool = True):
+        self.system = system
+        step, stop_time, start_time = float(step), float(stop_time), float(start_time)
+        if not (math.isfinite(step) and step > 0):
+            raise ConfigurationError(f"step must be a positive finite number, got {step!r}")
+        if not (math.isfinite(start_time) and math.isfinite(stop_time) and stop_time > start_time):
+            raise ConfigurationError(f"stop_time ({stop_time!r}) must be greater than start_time ({start_time!r})")
+        ratio = (stop_time - start_time) / step
+        n_steps = round(ratio)
+        if n_steps < 1 or abs(ratio - n_steps) > 1e-9 * n_steps:
+            raise ConfigurationError(f"(stop_time - start_time) / step = {ratio!r} is not an integer: "
+                                     f"step {step!r} does not divide [{start_time!r}, {stop_time!r}]")
+        if ordering not in ("dependencies", "jacobi"):
+            raise ConfigurationError(f"ordering must be 'dependencies' or 'jacobi', got {ordering!r}")
+        if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+            raise ConfigurationError(f"record_every must be a positive integer, got {record_every!r}")
+        self.h = step
+        self.t0 = start_time
+        self.stop_time = stop_time
+        self.N = n_steps
+        self.ordering = ordering
+        self.record_every = record_every
+        self.step_hook = step_hook
+        self.debug_logging = debug_logging
+
+        if record is None:
+            record = [f"{inst}.{v.name}" for inst, md in system.model_descriptions.items()
+                      for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+        self.record_names: list[str] = []
+        self._record_refs: list[tuple[str, str]] = []
+        for name in record:
+            ref = _split_ref(name, "record")
+            v = system._lookup(ref, f"record {name!r}")
+            if v.type != "Real":
+                raise ConfigurationError(f"record {name!r}: only Real variables can be recorded (got {v.type})")
+            label = f"{ref[0]}.{ref[1]}"
+            if label in self.record_names:
+                raise ConfigurationError(f"record: {label} listed twice")
+            if "," in label or '"' in label:
+                raise ConfigurationError(f"record: {label!r} cannot be a CSV column name")
+            self.record_names.append(label)
+            self._record_refs.append(ref)
+
+        n_rows = self.N // record_every + 1
+        self._time = self.t0 + np.arange(n_rows, dtype=np.float64) * (record_every * step)
+        self._data = np.zeros((n_rows, len(self.record_names)), dtype=np.float64)
+        self._rows = 0
+        self.n = 0                      # step counter: current time is t0 + n*h
+        self._slaves: dict = {}
+        self._comp: dict = {}
+        self._state: dict[str, str] = {}   # instance -> instantiated|initializing|initialized|error|fatal|...
+        self._dirs: list[str] = []
+        self._snapshots: list[Snapshot] = []
+        self._initialized = False
+        self._closed = False
+        self._callbacks = None
+        self._build_plan()
+
+    # -- plan: buffers and call lists, built once ------------------------------------------------------------
+
+    def _build_plan(self):
+        sysm = self.system
+        insts = list(sysm.fmus)
+        vr = {inst: {name: v.valueReference for name, v in sysm._vars[inst].items()} for inst in insts}
+        sources = sorted({s for s, _ in sysm.connections}, key=lambda p: (insts.index(p[0]), p[1]))
+        # source buffer S: [connected source outputs grouped by (level, instance) | extra recorded variables]
+        s_index: dict[tuple[str, str], int] = {}
+        get_groups: list[tuple[int, str, list[str]]] = []   # (level, inst, [outputs]) in S order
+        max_level = max(sysm.levels.values(), default=-1)
+        for lv in range(max_level + 1):
+            for inst in insts:
+                outs = [s[1] for s in sources if s[0] == inst and sysm.levels[s] == lv]
+                if outs:
+                    get_groups.append((lv, inst, outs))
+                    for o in outs:
+                        s_index[(inst, o)] = len(s_index)
+        n_src = len(s_index)
+        extra: dict[str, list[str]] = {}
+        rec_index = []
+        for ref in self._record_refs:
+            if ref in s_index:
+                rec_index.append(s_index[ref])
+            elif ref in sysm.fed_by:                      # connected input: the value transferred to it
+                rec_index.append(s_index[sysm.fed_by[ref]])
+            else:
+                extra.setdefault(ref[0], []).append(ref[1])
+                s_index[("#rec",) + ref] = len(s_index)
+                rec_index.append(s_index[("#rec",) + ref])
+        n_s = len(s_index)
+        self._S = (c_double * max(n_s, 1))()
+        self._S_np = np.frombuffer(self._S, dtype=np.float64)
+        self._rec_index = np.array(rec_index, dtype=np.intp)
+
+        # input buffer I: connected inputs grouped by (stage, target instance)
+        def stage_of(dst):
+            return sysm.levels[sysm.fed_by[dst]]
+        targets = [d for _, d in sysm.connections]
+        set_groups: list[tuple[int, str, list[str]]] = []
+        i_src: list[int] = []
+        for lv in range(max_level + 1):
+            for inst in insts:
+                ins = sorted([d[1] for d in targets if d[0] == inst and stage_of(d) == lv],
+                             key=lambda n: vr[inst][n])
+                if ins:
+                    set_groups.append((lv, inst, ins))
+                    i_src.extend(s_index[sysm.fed_by[(inst, n)]] for n in ins)
+        n_i = len(i_src)
+        self._I = (c_double * max(n_i, 1))()
+        self._I_np = np.frombuffer(self._I, dtype=np.float64)
+
+        # group description with offsets (function pointers are bound after loading)
+        self._get_groups = []
+        off = 0
+        for lv, inst, outs in get_groups:
+            self._get_groups.append((lv, inst, [vr[inst][o] for o in outs], off))
+            off += len(outs)
+        self._extra_groups = []
+        for inst, names in extra.items():
+            self._extra_groups.append((inst, [vr[inst][n] for n in names], s_index[("#rec", inst, names[0])]))
+        self._set_groups = []
+        off = 0
+        for lv, inst, ins in set_groups:
+            self._set_groups.append((lv, inst, [vr[inst][n] for n in ins], off))
+            off += len(ins)
+        self._i_src = i_src
+        self._max_level = max_level
+        self._vr = vr
+
+    def _bind(self):
+        """Build the per-stage call lists with raw ctypes function pointers and preallocated arrays."""
+        S, I = self._S, self._I
+
+        def view(buf, off, n):
+            return (c_double * n).from_buffer(buf, off * ctypes.sizeof(c_double))
+
+        def vrs(lst):
+            return (c_uint * len(lst))(*lst)
+
+        def gets(groups):
+            return [(self._slaves[inst]._functions["fmi2GetReal"], self._comp[inst], vrs(v), len(v),
+                     view(S, off, len(v)), inst) for _, inst, v, off in groups]
+
+        def sets(groups):
+            return [(self._slaves[inst]._functions["fmi2SetReal"], self._comp[inst], vrs(v), len(v),
+                     view(I, off, len(v)), inst) for _, inst, v, off in groups]
+
+        def stage(get_g, set_g):
+            if set_g:
+                lo = set_g[0][3]
+                hi = set_g[-1][3] + len(set_g[-1][2])
+                idx = np.array(self._i_src[lo:hi], dtype=np.intp)
+                out = self._I_np[lo:hi]
+            else:
+                idx = out = None
+            return gets(get_g), idx, out, sets(set_g)
+
+        dep_stages = []
+        for lv in range(self._max_level + 1):
+            dep_stages.append(stage([g for g in self._get_groups if g[0] == lv],
+                                    [g for g in self._set_groups if g[0] == lv]))
+        self._dep_stages = dep_stages
+        if self.ordering == "jacobi":
+            self._loop_stages = [stage(self._get_groups, self._set_groups)] if self._get_groups else []
+        else:
+            self._loop_stages = dep_stages
+        self._extra_gets = [(self._slaves[inst]._functions["fmi2GetReal"], self._comp[inst], vrs(v), len(v),
+                             view(S, off, len(v)), inst) for inst, v, off in self._extra_groups]
+        self._dosteps = [(self._slaves[inst]._functions["fmi2DoStep"], self._comp[inst], inst)
+                         for inst in self.system.fmus]
+
+    # -- status handling ---------------------------------------------------------------------------------------
+
+    def _check(self, status: int, inst: str, function: str, t: float):
+        """Called only when status != fmi2OK."""
+        if status == 1:
+            log.warning("FMU instance '%s': %s returned fmi2Warning at t=%r", inst, function, t)
+            return
+        if status == 4:
+            self._state[inst] = "fatal"
+        elif status == 3:
+            self._state[inst] = "error"
+        elif status == 2:
+            self._state[inst] = "discarded"
+        else:
+            self._state[inst] = "error"
+        raise SimulationError(f"FMU instance '{inst}': {function} returned {_status_name(status)} at t={t!r}",
+                              result=self.result, instance=inst, function=function, time=t, status=status)
+
+    def _fmu_logger(self, env, instance_name, status, category, message):
+        try:
+            fmu_log.log(_FMI_LEVEL[status] if 0 <= status < len(_FMI_LEVEL) else logging.ERROR,
+                        "[%s] %s%s", _decode(instance_name),
+                        f"{_decode(category)}: " if category else "", _decode(message))
+        except Exception:  # noqa: BLE001 - never propagate into C
+            pass
+
+    # -- lifecycle -----------------------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return self.t0 + self.n * self.h
+
+    @property
+    def result(self) -> Result:
+        """Rows recorded so far (views into the preallocated arrays)."""
+        return Result(self._time[:self._rows], self._data[:self._rows], self.record_names)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def initialize(self):
+        """Extract, instantiate, set parameters, initialize and propagate initial values (once)."""
+        if self._initialized:
+            return
+        if self._closed:
+            raise RuntimeError("simulation is closed")
+        self._initialized = True
+        try:
+            self._initialize()
+        except BaseException as e:
+            if not isinstance(e, SimulationError):
+                try:
+                    e.result = self.result
+                except Exception:  # noqa: BLE001
+                    pass
+            self.close()
+            raise
+
+    def _initialize(self):
+        from fmpy import extract
+        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
+            fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+        from fmpy import calloc, free
+
+        cb = fmi2CallbackFunctions()
+        self._logger_fn = fmi2CallbackLoggerTYPE(self._fmu_logger)
+        cb.logger = self._logger_fn
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy   # formats the variadic message in C
+            addLoggerProxy(byref(cb))
+        except Exception:  # noqa: BLE001
+            pass
+        self._callbacks = cb
+        t0 = self.t0
+        sysm = self.system
+        for inst, path in sysm.fmus.items():
+            md = sysm.model_descriptions[inst]
+            d = tempfile.mkdtemp(prefix=f"cosim_{inst}_")
+            self._dirs.append(d)
+            extract(str(path), d)
+            slave = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                              instanceName=inst)
+            self._slaves[inst] = slave
+            try:
+                slave.instantiate(callbacks=cb, loggingOn=self.debug_logging)
+            except Exception as e:  # noqa: BLE001 - fmpy raises a bare Exception when NULL is returned
+                raise SimulationError(f"FMU instance '{inst}': fmi2Instantiate failed at t={t0!r}: {e}",
+                                      result=self.result, instance=inst, function="fmi2Instantiate",
+                                      time=t0) from e
+            self._comp[inst] = slave.component
+            self._state[inst] = "instantiated"
+        self._bind()
+
+        for inst, slave in self._slaves.items():
+            st = slave._functions["fmi2SetupExperiment"](self._comp[inst], 0, 0.0, t0, 1, self.stop_time)
+            if st:
+                self._check(st, inst, "fmi2SetupExperiment", t0)
+        self._set_parameters()
+        for inst, slave in self._slaves.items():
+            st = slave._functions["fmi2EnterInitializationMode"](self._comp[inst])
+            self._state[inst] = "initializing"
+            if st:
+                self._check(st, inst, "fmi2EnterInitializationMode", t0)
+        self._transfer(self._dep_stages, t0)
+        for inst, slave in self._slaves.items():
+            st = slave._functions["fmi2ExitInitializationMode"](self._comp[inst])
+            self._state[inst] = "initialized"
+            if st:
+                self._check(st, inst, "fmi2ExitInitializationMode", t0)
+        self._transfer(self._dep_stages, t0)
+        self.n = 0
+        self._rows = 0
+        self._record(t0)
+
+    def _set_parameters(self):
+        by_inst: dict[str, dict[str, list]] = {}
+        for (inst, name), value in self.system.parameters.items():
+            v = self.system._vars[inst][name]
+            kind = "Integer" if v.type == "Enumeration" else v.type
+            by_inst.setdefault(inst, {}).setdefault(kind, []).append((v.valueReference, value))
+        for inst, kinds in by_inst.items():
+            fns = self._slaves[inst]._functions
+            for kind, items in kinds.items():
+                n = len(items)
+                vrs = (c_uint * n)(*[i[0] for i in items])
+                if kind == "Real":
+                    vals = (c_double * n)(*[i[1] for i in items])
+                elif kind in ("Integer", "Boolean"):
+                    vals = (c_int * n)(*[int(i[1]) for i in items])
+                else:
+                    vals = (c_char_p * n)(*[i[1].encode("utf-8") for i in items])
+                fname = f"fmi2Set{kind}"
+                st = fns[fname](self._comp[inst], vrs, n, vals)
+                if st:
+                    self._check(st, inst, fname, self.t0)
+
+    def _transfer(self, stages, t):
+        take, S_np = np.take, self._S_np
+        for get_list, idx, out, set_list in stages:
+            for f, c, vr, nvr, buf, inst in get_list:
+                st = f(c, vr, nvr, buf)
+                if st:
+                    self._check(st, inst, "fmi2GetReal", t)
+            if idx is not None:
+                take(S_np, idx, out=out, mode="clip")
+            for f, c, vr, nvr, buf, inst in set_list:
+                st = f(c, vr, nvr, buf)
+                if st:
+                    self._check(st, inst, "fmi2SetReal", t)
+
+    def _record(self, t):
+        for f, c, vr, nvr, buf, inst in self._extra_gets:
+            st = f(c, vr, nvr, buf)
+            if st:
+                self._check(st, inst, "fmi2GetReal", t)
+        if len(self._rec_index):
+            np.take(self._S_np, self._rec_index, out=self._data[self._rows], mode="clip")
+        self._rows += 1
+
+    def advance(self, steps: int | None = None) -> Result:
+        """Do `steps` macro steps (default: to stop_time); returns the rows recorded so far.
+
+        On any exception (SimulationError, KeyboardInterrupt, ...) the simulation is closed and the exception
+        carries the partial rows in ``.result``.
+        """
+        self.initialize()
+        if self._closed:
+            raise RuntimeError("simulation is closed")
+        end = self.N if steps is None else min(self.N, self.n + int(steps))
+        try:
+            self._loop(end)
+        except BaseException as e:
+            if not isinstance(e, SimulationError):
+                try:
+                    e.result = self.result
+                except Exception:  # noqa: BLE001
+                    pass
+            self.close()
+            raise
+        return self.result
+
+    def advance_to(self, time: float) -> Result:
+        """Advance to the communication point nearest to `time`."""
+        return self.advance(round((time - self.t0) / self.h) - self.n)
+
+    def _loop(self, end: int):
+        t0, h, k = self.t0, self.h, self.record_every
+        dosteps, stages, extra = self._dosteps, self._loop_stages, self._extra_gets
+        S_np, rec_index, data = self._S_np, self._rec_index, self._data
+        has_rec = len(rec_index) > 0
+        take = np.take
+        check = self._check
+        hook = self.step_hook
+        flag = 0 if self.system.can_get_and_set_state else 1   # noSetFMUStatePriorToCurrentPoint
+        n = self.n
+        while n < end:
+            t = t0 + n * h
+            for f, c, inst in dosteps:
+                st = f(c, t, h, flag)
+                if st:
+                    check(st, inst, "fmi2DoStep", t)
+            n += 1
+            self.n = n
+            t = t0 + n * h
+            for get_list, idx, out, set_list in stages:
+                for f, c, vr, nvr, buf, inst in get_list:
+                    st = f(c, vr, nvr, buf)
+                    if st:
+                        check(st, inst, "fmi2GetReal", t)
+                if idx is not None:
+                    take(S_np, idx, out=out, mode="clip")
+                for f, c, vr, nvr, buf, inst in set_list:
+                    st = f(c, vr, nvr, buf)
+                    if st:
+                        check(st, inst, "fmi2SetReal", t)
+            if n % k == 0:
+                for f, c, vr, nvr, buf, inst in extra:
+                    st = f(c, vr, nvr, buf)
+                    if st:
+                        check(st, inst, "fmi2GetReal", t)
+                if has_rec:
+                    take(S_np, rec_index, out=data[self._rows], mode="clip")
+                self._rows += 1
+            if hook is not None:
+                hook(n, t)
+
+    def run(self, close: bool = True) -> Result:
+        """Initialize (if needed), run to stop_time and return the result; closes unless close=False."""
+        try:
+            return self.advance()
+        finally:
+            if close:
+                self.close()
+
+    # -- snapshots -----------------------------------------------------------------------------------------
+
+    def _require_state(self):
+        missing = [inst for inst, md in self.system.model_descriptions.items()
+                   if not md.coSimulation.canGetAndSetFMUstate]
+        if missing:
+            raise ConfigurationError("snapshot/restore needs canGetAndSetFMUstate on every FMU; not declared by: "
+                                     + ", ".join(missing))
+        self.initialize()
+        if self._closed:
+            raise RuntimeError("simulation is closed")
+
+    def snapshot(self) -> Snapshot:
+        """Save the state of every instance and the master's counters at the current communication point."""
+        from fmpy.fmi2 import fmi2FMUstate
+        self._require_state()
+        states = {}
+        snap = Snapshot(self.n, self._rows, states, (bytes(self._S), bytes(self._I)))
+        try:
+            for inst, slave in self._slaves.items():
+                s = fmi2FMUstate()
+                st = slave._functions["fmi2GetFMUstate"](self._comp[inst], byref(s))
+                states[inst] = s
+                if st:
+                    self._check(st, inst, "fmi2GetFMUstate", self.time)
+        except BaseException:
+            self.close()
+            raise
+        self._snapshots.append(snap)
+        return snap
+
+    def restore(self, snap: Snapshot):
+        """Restore a snapshot taken from this simulation; recorded rows after it are discarded."""
+        self._require_state()
+        if snap.freed or snap not in self._snapshots:
+            raise ValueError("snapshot was freed or does not belong to this simulation")
+        try:
+            for inst, slave in self._slaves.items():
+                st = slave._functions["fmi2SetFMUstate"](self._comp[inst], snap.states[inst])
+                if st:
+                    self._check(st, inst, "fmi2SetFMUstate", self.t0 + snap.n * self.h)
+        except BaseException:
+            self.close()
+            raise
+        self.n = snap.n
+        self._rows = snap.rows
+        ctypes.memmove(self._S, snap.buffers[0], len(snap.buffers[0]))
+        ctypes.memmove(self._I, snap.buffers[1], len(snap.buffers[1]))
+
+    def free_snapshot(self, snap: Snapshot):
+        if snap.freed:
+            return
+        snap.freed = True
+        if snap in self._snapshots:
+            self._snapshots.remove(snap)
+        for inst, s in snap.states.items():
+            if self._state.get(inst) in ("fatal",) or inst not in self._comp:
+                continue
+            try:
+                self._slaves[inst]._functions["fmi2FreeFMUstate"](self._comp[inst], byref(s))
+            except Exception:  # noqa: BLE001
+                log.exception("FMU instance '%s': fmi2FreeFMUstate failed", inst)
+
+    # -- cleanup -------------------------------------------------------------------------------------------
+
+    def close(self):
+        """Terminate (where allowed), free every instance and remove the extraction folders. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        for snap in list(self._snapshots):
+            self.free_snapshot(snap)
+        for inst, slave in self._slaves.items():
+            if self._state.get(inst) in ("initialized", "discarded"):
+                try:
+                    st = slave._functions["fmi2Terminate"](self._comp[inst])
+                    self._state[inst] = "terminated"
+                    if st:
+                        log.warning("FMU instance '%s': fmi2Terminate returned %s at t=%r",
+                                    inst, _status_name(st), self.time)
+                except Exception:  # noqa: BLE001
+                    log.exception("FMU instance '%s': fmi2Terminate failed", inst)
+        for inst, slave in self._slaves.items():
+            state = self._state.get(inst)
+            try:
+                if state is not None and (state != "fatal" or FREE_AFTER_FATAL):
+                    slave._functions["fmi2FreeInstance"](self._comp[inst])
+                    self._state[inst] = "freed"
+                if state is None or state == "freed" or self._state[inst] == "freed":
+                    slave.freeLibrary()
+            except Exception:  # noqa: BLE001
+                log.exception("FMU instance '%s': freeing failed", inst)
+        self._dosteps = self._loop_stages = self._dep_stages = self._extra_gets = []
+        for d in self._dirs:
+            shutil.rmtree(d, ignore_errors=True)
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    @property
+    def extract_dirs(self) -> list[str]:
+        """Temporary folders the FMUs were extracted to (removed by close())."""
+        return list(self._dirs)
+
+    @property
+    def instance_states(self) -> dict[str, str]:
+        return dict(self._state)
+
+
+def simulate(fmus: Mapping[str, str | Path], connections: Iterable, step: float, stop_time: float,
+             start_time: float = 0.0, parameters: Mapping | None = None, ordering: str = "dependencies",
+             record: Iterable[str] | None = None, record_every: int = 1,
+             allow_unconnected: bool | Iterable[str] = False, csv: str | Path | None = None) -> Result:
+    """Build the system, run it and return the result (optionally also written to `csv`).
+
+    On SimulationError the partial result is in the exception's ``.result`` (and written to `csv` if given).
+    """
+    system = System(fmus, connections, parameters, allow_unconnected=allow_unconnected)
+    sim = Simulation(system, step, stop_time, start_time=start_time, ordering=ordering, record=record,
+                     record_every=record_every)
+    try:
+        result = sim.run()
+    except BaseException:
+        if csv is not None:
+            sim.result.to_csv(csv)
+        raise
+    if csv is not None:
+        result.to_csv(csv)
+    return result
