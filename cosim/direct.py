@@ -12,6 +12,10 @@ contract") exactly:
   plant steps with the torque input set at the last transfer; the outputs are
   read (ref(t+h), plant state, and the controller's torque evaluated at its
   still stale inputs with the new estimates); then all inputs are set.
+  The recorded tau1, tau2 are the torque as transferred (the plant's input
+  over the next step); the recorded diagnostics are the controller's outputs
+  after the transfer, i.e. its law at the new inputs (cosim/master.py reads
+  unconnected outputs after the transfer). Estimates are the controller state.
 
 Rows are recorded at n = 0, k, 2k, ... (<= N), t = start + n step, with the
 values as they are after the transfer at that point.
@@ -104,19 +108,22 @@ def simulate(controller_key, step=1e-4, stop_time=10.0, start_time=0.0, ordering
         append((t0, *x, *r, tau1, tau2, *diag, *est))
         for n in range(n_steps):
             t = t0 + n * h
-            # controller doStep: law at its current inputs (x, r), then advance
-            torque(*x, *r)
+            # controller doStep: its law was last evaluated at its current inputs (x, r)
+            # (at the end of the previous transfer), so only the estimates advance
             advance(h)
             # plant doStep with the torque input set at the last transfer
             pstep(t, h, tau1, tau2)
-            # read all outputs (the controller's at its stale inputs), then set all inputs
+            # read all outputs: the controller's torque at its stale inputs, new estimates
             t_new = t0 + (n + 1) * h
             r_new = evaluate(t_new)
             x_new = (plant.q1, plant.q2, plant.dq1, plant.dq2)
             tau1, tau2 = torque(*x, *r)
-            if (n + 1) % k == 0:
-                append((t_new, *x_new, *r_new, tau1, tau2, *diag, *est))
+            # set all inputs; the controller's outputs after the transfer (diagnostics,
+            # rates for the next doStep) are its law at the new inputs
             x, r = x_new, r_new
+            torque(*x, *r)
+            if (n + 1) % k == 0:
+                append((t_new, *x, *r, tau1, tau2, *diag, *est))
 
     data = np.array(rows, dtype=float).reshape(len(rows), len(names))
     return {name: data[:, i].copy() for i, name in enumerate(names)}

@@ -47,8 +47,9 @@ def manual(key, ordering, n_steps=N, h=H):
         r_out = ref.evaluate((n + 1) * h)            # read all outputs
         x_out = tuple(plant.get_state())
         tau_out = ctrl.torque(*inputs[0], *inputs[1])
-        rows.append(((n + 1) * h, *x_out, *r_out, *tau_out, *ctrl.diagnostics(), *ctrl.estimates))
         inputs, tau_in = (x_out, r_out), tau_out    # set all inputs
+        ctrl.torque(*x_out, *r_out)                  # unconnected outputs read after the transfer
+        rows.append(((n + 1) * h, *x_out, *r_out, *tau_in, *ctrl.diagnostics(), *ctrl.estimates))
     return np.array(rows)
 
 
