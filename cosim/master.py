@@ -27,8 +27,12 @@ Status handling: fmi2Warning is logged (logger ``cosim.master``); fmi2Discard/Er
 ``.result``. All instances are terminated (unless in error/fatal state or never initialized), freed, and the
 extraction folders removed, also on KeyboardInterrupt.
 
-Measured with pythonfmu 0.7.0: fmi2FreeInstance after fmi2Fatal (Python exception in the model) does not crash,
-so it is called (``FREE_AFTER_FATAL``); fmi2Terminate is never called after fmi2Error/fmi2Fatal.
+Measured with pythonfmu 0.7.0: after fmi2Fatal (a Python exception in the model) fmi2FreeInstance returns
+normally but corrupts the interpreter: a later garbage collection segfaults (2 of 6 test sessions). So after
+fmi2Fatal the instance is neither terminated nor freed, and its shared library is not unloaded (a deliberate
+leak, ``FREE_AFTER_FATAL = False``); its extraction folder is still removed. After fmi2Error the instance is
+freed but not terminated (FMI 2.0: only fmi2Reset/fmi2FreeInstance are allowed then); after fmi2Discard it is
+terminated and freed.
 
 Only Real connections and recordings are supported; Integer/Boolean/String variables can be given as
 parameter/start values.
@@ -59,8 +63,9 @@ __all__ = [
 log = logging.getLogger("cosim.master")
 fmu_log = logging.getLogger("cosim.master.fmu")
 
-#: pythonfmu 0.7.0 survives fmi2FreeInstance after fmi2Fatal (measured); set False to skip it.
-FREE_AFTER_FATAL = True
+#: Call fmi2FreeInstance on an instance that returned fmi2Fatal? pythonfmu 0.7.0 returns from it but leaves
+#: the interpreter corrupted (segfault at a later garbage collection, measured), so: no.
+FREE_AFTER_FATAL = False
 
 _STATUS = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
 _FMI_LEVEL = [logging.DEBUG, logging.WARNING, logging.WARNING, logging.ERROR, logging.CRITICAL, logging.INFO]
@@ -437,7 +442,7 @@ class Simulation:
             self._record_refs.append(ref)
 
         n_rows = self.N // record_every + 1
-        self._time = self.t0 + np.arange(n_rows, dtype=np.float64) * (record_every * step)
+        self._time = self.t0 + (np.arange(n_rows) * record_every).astype(np.float64) * step   # t0 + n*h
         self._data = np.zeros((n_rows, len(self.record_names)), dtype=np.float64)
         self._rows = 0
         self.n = 0                      # step counter: current time is t0 + n*h
@@ -568,7 +573,7 @@ class Simulation:
     def _check(self, status: int, inst: str, function: str, t: float):
         """Called only when status != fmi2OK."""
         if status == 1:
-            log.warning("FMU instance '%s': %s returned fmi2Warning at t=%r", inst, function, t)
+            log.warning("FMU instance '%s': %s returned fmi2Warning at t=%.12g", inst, function, t)
             return
         if status == 4:
             self._state[inst] = "fatal"
@@ -578,7 +583,8 @@ class Simulation:
             self._state[inst] = "discarded"
         else:
             self._state[inst] = "error"
-        raise SimulationError(f"FMU instance '{inst}': {function} returned {_status_name(status)} at t={t!r}",
+        raise SimulationError(f"FMU instance '{inst}': {function} returned {_status_name(status)} at t={t:.12g} "
+                              f"(step {self.n} of {self.N})",
                               result=self.result, instance=inst, function=function, time=t, status=status)
 
     def _fmu_logger(self, env, instance_name, status, category, message):
@@ -881,18 +887,21 @@ class Simulation:
                     st = slave._functions["fmi2Terminate"](self._comp[inst])
                     self._state[inst] = "terminated"
                     if st:
-                        log.warning("FMU instance '%s': fmi2Terminate returned %s at t=%r",
+                        log.warning("FMU instance '%s': fmi2Terminate returned %s at t=%.12g",
                                     inst, _status_name(st), self.time)
                 except Exception:  # noqa: BLE001
                     log.exception("FMU instance '%s': fmi2Terminate failed", inst)
         for inst, slave in self._slaves.items():
             state = self._state.get(inst)
+            if state == "fatal" and not FREE_AFTER_FATAL:
+                log.warning("FMU instance '%s' returned fmi2Fatal: not freed, its library stays loaded "
+                            "(freeing it crashes pythonfmu 0.7.0 later)", inst)
+                continue
             try:
-                if state is not None and (state != "fatal" or FREE_AFTER_FATAL):
+                if state is not None:                     # None: fmi2Instantiate failed
                     slave._functions["fmi2FreeInstance"](self._comp[inst])
                     self._state[inst] = "freed"
-                if state is None or state == "freed" or self._state[inst] == "freed":
-                    slave.freeLibrary()
+                slave.freeLibrary()
             except Exception:  # noqa: BLE001
                 log.exception("FMU instance '%s': freeing failed", inst)
         self._dosteps = self._loop_stages = self._dep_stages = self._extra_gets = []

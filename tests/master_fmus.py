@@ -203,3 +203,14 @@ def build_all(outdir: Path) -> MasterFMUs:
     return MasterFMUs(integ_raw=integ_raw, integ=integ, ctrl=ctrl, gain=gain, gain_deps=gain_deps,
                       integ_state=integ_state, ctrl_state=ctrl_state, integ_rad=integ_rad,
                       ctrl_m=ctrl_m, ctrl_rad=ctrl_rad)
+
+
+try:
+    import pytest
+
+    @pytest.fixture(scope="session")
+    def master_fmus(tmp_path_factory):
+        """Session fixture: the test FMUs, built once (import it into a test module to use it)."""
+        return build_all(tmp_path_factory.mktemp("master_fmus"))
+except ImportError:  # pragma: no cover - usable without pytest (bench scripts)
+    pass

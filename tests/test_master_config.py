@@ -7,12 +7,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import pytest  # noqa: E402
 
 from cosim.master import ConfigurationError, Simulation, System
-from master_fmus import build_all
+from master_fmus import master_fmus  # noqa: E402,F401 - session fixture
 
 
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory):
-    return build_all(tmp_path_factory.mktemp("master_fmus"))
+@pytest.fixture
+def fmus(master_fmus):  # noqa: F811
+    return master_fmus
 
 
 LOOP = [("plant.x", "ctrl.y"), ("ctrl.u", "plant.u")]
