@@ -104,7 +104,6 @@ def designed_dsdt(key, ctrl, q, dq, e, de, tau):
     if key == "anftsmc16":
         w = est[0] + est[1] * nq + est[2] * ndq2 + g["eta"]
         return -g["beta"] * g["k2"] * np.abs(de) ** (g["beta"] - 1) * (g["k"] * s + w * np.sign(s))
-    m0 = np.array([[0.0, 0.0], [0.0, 0.0]])
     m11, m12, m22 = NOMINAL.mass_matrix(q[1])
     m0 = np.array([[m11, m12], [m12, m22]])
     if key == "fntsmc17":
