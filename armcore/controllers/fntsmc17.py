@@ -40,6 +40,8 @@ class FNTSMC17(Controller):
         ("s2", "rad", "Sliding variable of joint 2"),
         ("xi", "rad/s2", "Switching gain xi = ||M0^-1|| (b0 + b1 ||q|| + b2 ||dq||^2)"),
     )
+    #: inputs each diagnostic depends on (default: s_i on joint i's errors)
+    DEPENDENCIES = {"xi": ("q1", "q2", "dq1", "dq2")}
 
     def configure(self, g):
         self._g1, self._g2 = g["gamma1"], g["gamma2"]

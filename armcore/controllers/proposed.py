@@ -65,6 +65,8 @@ class ProposedANFTSMC(Controller):
         ("s2", "rad", "Sliding variable of joint 2 (Eq. 17)"),
         ("eta_hat", "N.m", "Estimated bound phi0_hat + phi1_hat ||q|| + phi2_hat ||dq||^2 (Eq. 47)"),
     )
+    #: inputs each diagnostic depends on (default: s_i on joint i's errors)
+    DEPENDENCIES = {"eta_hat": ("q1", "q2", "dq1", "dq2")}
 
     def configure(self, g):
         a, a3, r1, r2, r3, delta = g["a"], g["a3"], g["r1"], g["r2"], g["r3"], g["delta"]
