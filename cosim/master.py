@@ -475,7 +475,13 @@ class Simulation:
                     for o in outs:
                         s_index[(inst, o)] = len(s_index)
         n_src = len(s_index)
-        extra: dict[str, list[str]] = {}
+        extra: dict[str, list[str]] = {}                  # other recorded variables, one GetReal per instance
+        for ref in self._record_refs:
+            if ref not in s_index and ref not in sysm.fed_by:
+                extra.setdefault(ref[0], []).append(ref[1])
+        for inst, names in extra.items():                 # contiguous per instance in S
+            for name in names:
+                s_index[("#rec", inst, name)] = len(s_index)
         rec_index = []
         for ref in self._record_refs:
             if ref in s_index:
@@ -483,8 +489,6 @@ class Simulation:
             elif ref in sysm.fed_by:                      # connected input: the value transferred to it
                 rec_index.append(s_index[sysm.fed_by[ref]])
             else:
-                extra.setdefault(ref[0], []).append(ref[1])
-                s_index[("#rec",) + ref] = len(s_index)
                 rec_index.append(s_index[("#rec",) + ref])
         n_s = len(s_index)
         self._S = (c_double * max(n_s, 1))()
@@ -527,51 +531,135 @@ class Simulation:
         self._vr = vr
 
     def _bind(self):
-        """Build the per-stage call lists with raw ctypes function pointers and preallocated arrays."""
-        S, I = self._S, self._I
+        """Build the transfer stages with raw ctypes function pointers and preallocated arrays, and compile
+        the stepping loop for them (unrolled, no per-step lookups or allocations)."""
+        S = self._S
+        dsize = ctypes.sizeof(c_double)
 
         def view(buf, off, n):
-            return (c_double * n).from_buffer(buf, off * ctypes.sizeof(c_double))
+            return (c_double * n).from_buffer(buf, off * dsize)
 
         def vrs(lst):
             return (c_uint * len(lst))(*lst)
 
-        def gets(groups):
-            return [(self._slaves[inst]._functions["fmi2GetReal"], self._comp[inst], vrs(v), len(v),
-                     view(S, off, len(v)), inst) for _, inst, v, off in groups]
-
-        def sets(groups):
-            return [(self._slaves[inst]._functions["fmi2SetReal"], self._comp[inst], vrs(v), len(v),
-                     view(I, off, len(v)), inst) for _, inst, v, off in groups]
+        def call(fname, inst, v, buf):
+            return ("call", self._slaves[inst]._functions[fname], self._comp[inst], vrs(v), len(v), buf, inst, fname)
 
         def stage(get_g, set_g):
-            if set_g:
-                lo = set_g[0][3]
-                hi = set_g[-1][3] + len(set_g[-1][2])
-                idx = np.array(self._i_src[lo:hi], dtype=np.intp)
-                out = self._I_np[lo:hi]
-            else:
-                idx = out = None
-            return gets(get_g), idx, out, sets(set_g)
+            ops = [call("fmi2GetReal", inst, v, view(S, off, len(v))) for _, inst, v, off in get_g]
+            sets = []
+            for _, inst, v, off in set_g:
+                src = self._i_src[off:off + len(v)]
+                if src == list(range(src[0], src[0] + len(src))):
+                    # the inputs are contiguous in the source buffer: set them straight from it, no copy
+                    sets.append(call("fmi2SetReal", inst, v, view(S, src[0], len(v))))
+                    continue
+                runs = []                                  # (dst offset in I, src offset in S, length)
+                for j, sidx in enumerate(src):
+                    if runs and runs[-1][1] + runs[-1][2] == sidx:
+                        runs[-1][2] += 1
+                    else:
+                        runs.append([off + j, sidx, 1])
+                if len(src) <= 8:                          # a few scalar copies are the cheapest
+                    ops.append(("copy", [(off + j, sidx) for j, sidx in enumerate(src)]))
+                elif len(runs) <= 4:
+                    for d, sx, ln in runs:
+                        ops.append(("memmove", ctypes.addressof(self._I) + d * dsize,
+                                    ctypes.addressof(S) + sx * dsize, ln * dsize))
+                else:
+                    ops.append(("take", np.array(src, dtype=np.intp), self._I_np[off:off + len(v)]))
+                sets.append(call("fmi2SetReal", inst, v, view(self._I, off, len(v))))
+            return ops + sets
 
-        dep_stages = []
-        for lv in range(self._max_level + 1):
-            dep_stages.append(stage([g for g in self._get_groups if g[0] == lv],
-                                    [g for g in self._set_groups if g[0] == lv]))
-        self._dep_stages = dep_stages
+        self._dep_stages = [stage([g for g in self._get_groups if g[0] == lv],
+                                  [g for g in self._set_groups if g[0] == lv])
+                            for lv in range(self._max_level + 1)]
         if self.ordering == "jacobi":
-            self._loop_stages = [stage(self._get_groups, self._set_groups)] if self._get_groups else []
+            loop_stages = [stage(self._get_groups, self._set_groups)]
         else:
-            self._loop_stages = dep_stages
-        self._extra_gets = [(self._slaves[inst]._functions["fmi2GetReal"], self._comp[inst], vrs(v), len(v),
-                             view(S, off, len(v)), inst) for inst, v, off in self._extra_groups]
-        self._dosteps = [(self._slaves[inst]._functions["fmi2DoStep"], self._comp[inst], inst)
-                         for inst in self.system.fmus]
+            loop_stages = self._dep_stages
+        self._extra_gets = [call("fmi2GetReal", inst, v, view(S, off, len(v))) for inst, v, off in self._extra_groups]
+        dosteps = [(self._slaves[inst]._functions["fmi2DoStep"], self._comp[inst], inst) for inst in self.system.fmus]
+        self._loop_fn = self._compile_loop(dosteps, [op for st in loop_stages for op in st], self._extra_gets)
+
+    def _compile_loop(self, dosteps, transfer_ops, record_ops):
+        """Generate the stepping loop as straight-line Python over local names (bound once)."""
+        env = {"take": np.take, "memmove": ctypes.memmove, "check": self._check, "S_np": self._S_np,
+               "S": self._S, "I": self._I,
+               "rec_index": self._rec_index, "data": self._data, "hook": self.step_hook,
+               "t0": self.t0, "h": self.h, "k": self.record_every,
+               "flag": 0 if self.system.can_get_and_set_state else 1}   # noSetFMUStatePriorToCurrentPoint
+        lines = ["def loop(n, end, rows, cell):",
+                 "    try:",
+                 "        while n < end:",
+                 "            t = t0 + n * h"]
+        ind = " " * 12
+
+        def emit_call(op, i, indent):
+            _, f, c, vr, nvr, buf, inst, fname = op
+            env.update({f"f{i}": f, f"c{i}": c, f"v{i}": vr, f"b{i}": buf, f"i{i}": inst})
+            return [f"{indent}st = f{i}(c{i}, v{i}, {nvr}, b{i})",
+                    f"{indent}if st: check(st, i{i}, {fname!r}, t, n, rows)"]
+
+        i = 0
+        for f, c, inst in dosteps:
+            env.update({f"f{i}": f, f"c{i}": c, f"i{i}": inst})
+            lines += [f"{ind}st = f{i}(c{i}, t, h, flag)", f"{ind}if st: check(st, i{i}, 'fmi2DoStep', t, n, rows)"]
+            i += 1
+        lines += [f"{ind}n += 1", f"{ind}t = t0 + n * h"]
+        for op in transfer_ops:
+            if op[0] == "call":
+                lines += emit_call(op, i, ind)
+            elif op[0] == "memmove":
+                lines.append(f"{ind}memmove({op[1]}, {op[2]}, {op[3]})")
+            elif op[0] == "copy":
+                lines += [f"{ind}I[{d}] = S[{sx}]" for d, sx in op[1]]
+            else:
+                env.update({f"x{i}": op[1], f"o{i}": op[2]})
+                lines.append(f"{ind}take(S_np, x{i}, out=o{i}, mode='clip')")
+            i += 1
+        lines.append(f"{ind}if n % k == 0:")
+        for op in record_ops:
+            lines += emit_call(op, i, ind + "    ")
+            i += 1
+        m = len(self._rec_index)
+        if m:
+            runs = []                                      # (column, S offset, length)
+            for j, sidx in enumerate(self._rec_index.tolist()):
+                if runs and runs[-1][1] + runs[-1][2] == sidx:
+                    runs[-1][2] += 1
+                else:
+                    runs.append([j, sidx, 1])
+            if m <= 8:                                     # a few scalar copies into a ctypes view of data
+                env["D"] = (c_double * self._data.size).from_address(self._data.ctypes.data)
+                lines.append(f"{ind}    r = rows * {m}")
+                lines += [f"{ind}    D[r + {j}] = S[{sidx}]" for j, sidx in enumerate(self._rec_index.tolist())]
+            elif len(runs) <= 4:                           # copy row pieces with memmove, no temporaries
+                dsize = ctypes.sizeof(c_double)
+                dbase, sbase = self._data.ctypes.data, ctypes.addressof(self._S)
+                for col, sidx, ln in runs:
+                    lines.append(f"{ind}    memmove({dbase + col * dsize} + rows * {m * dsize}, "
+                                 f"{sbase + sidx * dsize}, {ln * dsize})")
+            else:
+                lines.append(f"{ind}    take(S_np, rec_index, out=data[rows], mode='clip')")
+        lines.append(f"{ind}    rows += 1")
+        if self.step_hook is not None:
+            lines.append(f"{ind}hook(n, t)")
+        lines += ["    finally:",
+                  "        cell[0] = n",
+                  "        cell[1] = rows"]
+        src = "\n".join(lines) + "\n"
+        self._loop_source = src
+        exec(compile(src, f"<cosim.master loop {id(self):x}>", "exec"), env)
+        return env["loop"]
 
     # -- status handling ---------------------------------------------------------------------------------------
 
-    def _check(self, status: int, inst: str, function: str, t: float):
-        """Called only when status != fmi2OK."""
+    def _check(self, status: int, inst: str, function: str, t: float, n: int | None = None,
+               rows: int | None = None):
+        """Called only when status != fmi2OK (n, rows: the loop's counters)."""
+        if n is not None:
+            self.n, self._rows = n, rows
         if status == 1:
             log.warning("FMU instance '%s': %s returned fmi2Warning at t=%.12g", inst, function, t)
             return
@@ -712,24 +800,24 @@ class Simulation:
                     self._check(st, inst, fname, self.t0)
 
     def _transfer(self, stages, t):
-        take, S_np = np.take, self._S_np
-        for get_list, idx, out, set_list in stages:
-            for f, c, vr, nvr, buf, inst in get_list:
-                st = f(c, vr, nvr, buf)
-                if st:
-                    self._check(st, inst, "fmi2GetReal", t)
-            if idx is not None:
-                take(S_np, idx, out=out, mode="clip")
-            for f, c, vr, nvr, buf, inst in set_list:
-                st = f(c, vr, nvr, buf)
-                if st:
-                    self._check(st, inst, "fmi2SetReal", t)
+        """Run transfer stages (initialization; the stepping loop runs a compiled copy of them)."""
+        for ops in stages:
+            for op in ops:
+                if op[0] == "call":
+                    _, f, c, vr, nvr, buf, inst, fname = op
+                    st = f(c, vr, nvr, buf)
+                    if st:
+                        self._check(st, inst, fname, t)
+                elif op[0] == "memmove":
+                    ctypes.memmove(op[1], op[2], op[3])
+                elif op[0] == "copy":
+                    for d, sx in op[1]:
+                        self._I[d] = self._S[sx]
+                else:
+                    np.take(self._S_np, op[1], out=op[2], mode="clip")
 
     def _record(self, t):
-        for f, c, vr, nvr, buf, inst in self._extra_gets:
-            st = f(c, vr, nvr, buf)
-            if st:
-                self._check(st, inst, "fmi2GetReal", t)
+        self._transfer([self._extra_gets], t)
         if len(self._rec_index):
             np.take(self._S_np, self._rec_index, out=self._data[self._rows], mode="clip")
         self._rows += 1
@@ -761,45 +849,11 @@ class Simulation:
         return self.advance(round((time - self.t0) / self.h) - self.n)
 
     def _loop(self, end: int):
-        t0, h, k = self.t0, self.h, self.record_every
-        dosteps, stages, extra = self._dosteps, self._loop_stages, self._extra_gets
-        S_np, rec_index, data = self._S_np, self._rec_index, self._data
-        has_rec = len(rec_index) > 0
-        take = np.take
-        check = self._check
-        hook = self.step_hook
-        flag = 0 if self.system.can_get_and_set_state else 1   # noSetFMUStatePriorToCurrentPoint
-        n = self.n
-        while n < end:
-            t = t0 + n * h
-            for f, c, inst in dosteps:
-                st = f(c, t, h, flag)
-                if st:
-                    check(st, inst, "fmi2DoStep", t)
-            n += 1
-            self.n = n
-            t = t0 + n * h
-            for get_list, idx, out, set_list in stages:
-                for f, c, vr, nvr, buf, inst in get_list:
-                    st = f(c, vr, nvr, buf)
-                    if st:
-                        check(st, inst, "fmi2GetReal", t)
-                if idx is not None:
-                    take(S_np, idx, out=out, mode="clip")
-                for f, c, vr, nvr, buf, inst in set_list:
-                    st = f(c, vr, nvr, buf)
-                    if st:
-                        check(st, inst, "fmi2SetReal", t)
-            if n % k == 0:
-                for f, c, vr, nvr, buf, inst in extra:
-                    st = f(c, vr, nvr, buf)
-                    if st:
-                        check(st, inst, "fmi2GetReal", t)
-                if has_rec:
-                    take(S_np, rec_index, out=data[self._rows], mode="clip")
-                self._rows += 1
-            if hook is not None:
-                hook(n, t)
+        cell = [self.n, self._rows]
+        try:
+            self._loop_fn(self.n, end, self._rows, cell)
+        finally:
+            self.n, self._rows = cell
 
     def run(self, close: bool = True) -> Result:
         """Initialize (if needed), run to stop_time and return the result; closes unless close=False."""
@@ -904,7 +958,8 @@ class Simulation:
                 slave.freeLibrary()
             except Exception:  # noqa: BLE001
                 log.exception("FMU instance '%s': freeing failed", inst)
-        self._dosteps = self._loop_stages = self._dep_stages = self._extra_gets = []
+        self._loop_fn = None
+        self._dep_stages = self._extra_gets = []
         for d in self._dirs:
             shutil.rmtree(d, ignore_errors=True)
 

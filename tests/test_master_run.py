@@ -233,3 +233,18 @@ def test_snapshot_requires_capability(fmus):
     with Simulation(loop_system(fmus), H, 1.0) as sim:
         with pytest.raises(ConfigurationError, match="canGetAndSetFMUstate.*plant, ctrl"):
             sim.snapshot()
+
+
+@pytest.mark.parametrize("order", [
+    ["plant.x", "ctrl.u", "plant.x0", "plant.fail_time", "plant.raise_time", "plant.warn_time", "ctrl.k",
+     "ctrl.r", "plant.u", "ctrl.y"],                                   # long runs: memmove path
+    ["ctrl.r", "plant.x", "plant.warn_time", "ctrl.u", "plant.x0", "ctrl.y", "plant.fail_time", "ctrl.k",
+     "plant.u", "plant.raise_time"],                                   # scattered: np.take path
+])
+def test_wide_recording_paths(fmus, order):
+    res = Simulation(loop_system(fmus), H, 1.0, record=order, record_every=2).run()
+    x = R + (X0 - R) * (1 - H * K) ** np.arange(0, 11, 2)
+    expected = {"plant.x": x, "ctrl.y": x, "plant.u": K * (R - x), "ctrl.u": K * (R - x), "plant.x0": X0,
+                "plant.fail_time": -1.0, "plant.raise_time": -1.0, "plant.warn_time": -1.0, "ctrl.k": K, "ctrl.r": R}
+    for name in order:
+        np.testing.assert_allclose(res[name], np.broadcast_to(expected[name], (6,)), rtol=0, atol=1e-12)
