@@ -18,9 +18,13 @@ again after fmi2ExitInitializationMode). A feedthrough loop (algebraic loop) is 
 
 Per-step sequence at communication point n -> n+1:
     fmi2DoStep(t_n, h) for every instance (in system order);
-    transfer (per stage: one fmi2GetReal per source FMU, one gather, one fmi2SetReal per target FMU);
+    transfer (per dependency level: one fmi2GetReal per source FMU into a shared buffer, then one fmi2SetReal
+    per target FMU, straight from that buffer when its inputs are contiguous in it, else after a copy);
     record the row for t_{n+1} if (n+1) % record_every == 0 (connected values as transferred, other
     recorded variables read after the transfer).
+
+The stepping loop is generated once per Simulation as straight-line Python over the raw ctypes function
+pointers (``Simulation._loop_source``); the status is checked as a plain int.
 
 Status handling: fmi2Warning is logged (logger ``cosim.master``); fmi2Discard/Error/Fatal raise
 :class:`SimulationError` naming the instance, the FMI call and the time, with the rows recorded so far in
