@@ -78,6 +78,8 @@ class ArmFmuSlave(Fmi2Slave):
     # (fmi name, armcore Param) of each parameter; set by subclasses
     PARAMETERS = ()
     INPUTS = ()      # (name, unit, description, start)
+    #: refresh the outputs at the end of fmi2DoStep (else at the next fmi2GetReal)
+    EAGER_OUTPUTS = True
     OUTPUTS = ()     # (name, unit, description, names of the inputs it depends on)
 
     def __init__(self, **kwargs):
@@ -104,6 +106,8 @@ class ArmFmuSlave(Fmi2Slave):
         for name, unit, desc, depends in self.OUTPUTS:
             self._output_vrs.append(self._add(_Var(name, "real", "output", unit, desc, None, depends=depends)))
         self._first_output_vr = self._output_vrs[0] if self._output_vrs else len(self._values)
+        self._n_outputs = len(self._output_vrs)
+        self._is_input = [m.causality == "input" for m in self._meta]
 
     # --- variable registration ------------------------------------------------
     def _add(self, var):
@@ -162,9 +166,16 @@ class ArmFmuSlave(Fmi2Slave):
         raise NotImplementedError
 
     def _refresh(self):
-        self._ensure_core()
+        if self._params_changed:
+            self._ensure_core()
         self._evaluate()
         self._dirty = False
+        o = self._first_output_vr
+        for x in self._values[o:o + self._n_outputs]:
+            if x - x != 0.0:   # inf or nan
+                self._raise_non_finite_output()
+
+    def _raise_non_finite_output(self):
         vals = self._values
         for vr in self._output_vrs:
             if not _isfinite(vals[vr]):
@@ -198,7 +209,8 @@ class ArmFmuSlave(Fmi2Slave):
             self._advance(current_time, step_size)
             self._time = current_time + step_size
             self._dirty = True
-            self._refresh()
+            if self.EAGER_OUTPUTS:
+                self._refresh()
         except (ParameterError, ModelError, ArithmeticError, ValueError) as e:
             self._error("fmi2DoStep", f"{e} (step from t = {current_time!r} s)", fatal_for_instance=True)
         except Exception as e:
@@ -210,7 +222,7 @@ class ArmFmuSlave(Fmi2Slave):
             if self._dirty and self._failure is None:
                 self._refresh()
             vals = self._values
-            return [float(vals[vr]) for vr in vrs]
+            return [vals[vr] for vr in vrs]
         except (ParameterError, ModelError, ArithmeticError, ValueError) as e:
             self._error("fmi2GetReal", str(e), fatal_for_instance=True)
         except Exception as e:
@@ -218,29 +230,32 @@ class ArmFmuSlave(Fmi2Slave):
         return [_NAN] * len(vrs)
 
     def set_real(self, vrs, values):
+        is_input, vals = self._is_input, self._values
         try:
-            meta, vals = self._meta, self._values
             for vr, x in zip(vrs, values):
-                m = meta[vr]
-                c = m.causality
-                if c == "input":
-                    if not _isfinite(x):
-                        self._error("fmi2SetReal", f"input {m.name} = {x!r} rejected: it must be finite "
-                                    f"(allowed range (-inf, +inf)); the previous value {vals[vr]!r} is kept")
-                        continue
+                if is_input[vr] and x - x == 0.0:   # the hot path: a finite input
                     vals[vr] = x
-                    self._dirty = True
-                elif c == "parameter" and m.kind == "real":
-                    if self._initialized:
-                        self._error("fmi2SetReal", f"parameter {m.name} is fixed: it cannot change after "
-                                    "initialization (value {x!r} rejected)")
-                        continue
-                    vals[vr] = x
-                    self._params_changed = True
                 else:
-                    self._error("fmi2SetReal", f"variable {m.name} (causality {c}) cannot be set")
+                    self._set_real_checked(vr, x)
+            self._dirty = True
         except Exception as e:
             self._error("fmi2SetReal", f"internal error {e!r}")
+
+    def _set_real_checked(self, vr, x):
+        """set_real of anything but a finite input: validate and report."""
+        m = self._meta[vr]
+        if m.causality == "input":
+            self._error("fmi2SetReal", f"input {m.name} = {x!r} rejected: it must be finite "
+                        f"(allowed range (-inf, +inf)); the previous value {self._values[vr]!r} is kept")
+        elif m.causality == "parameter" and m.kind == "real":
+            if self._initialized:
+                self._error("fmi2SetReal", f"parameter {m.name} is fixed: it cannot change after "
+                            f"initialization (value {x!r} rejected)")
+            else:
+                self._values[vr] = x
+                self._params_changed = True
+        else:
+            self._error("fmi2SetReal", f"variable {m.name} (causality {m.causality}) cannot be set")
 
     def get_boolean(self, vrs):
         try:
@@ -423,6 +438,8 @@ class ControllerSlave(ArmFmuSlave):
     """Common adapter of the four controllers: same ports, so each replaces another."""
 
     KEY = ""  # key into armcore.controllers.CONTROLLERS, set by subclasses
+    # the law is evaluated when the torque is read (after the next inputs are set), not twice per step
+    EAGER_OUTPUTS = False
 
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)

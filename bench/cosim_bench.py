@@ -1,0 +1,217 @@
+"""Co-simulation step cost: our master vs the in-process model core vs bare FMI calls.
+
+    python bench/cosim_bench.py [--step 1e-5] [--stop-time 1.0] [--repeat 3] [--no-study]
+
+Measures, in one run on this machine, the paper loop (plant, reference, proposed controller):
+  (a) master:  through cosim.master (dependencies ordering, recording q, qd, tau every 10 steps);
+  (b) direct:  the model core called directly (cosim.direct), same integrator and ordering;
+  (c) floor:   bare fmi2GetReal / fmi2SetReal / fmi2DoStep ctypes calls on the same three FMUs, buffers
+               built once, no master logic (the same 8 calls per step as the master makes);
+  (d) the end-to-end wall time of `python cosim/run.py` (default study);
+plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
+model time inside it. Prints a table; the last line is one JSON object.
+Each loop figure is the median of --repeat runs.
+"""
+
+import argparse
+import ctypes
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from ctypes import c_double, c_uint
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from cosim import build, direct  # noqa: E402
+from cosim.master import Simulation, System  # noqa: E402
+
+STATE = ("q1", "q2", "dq1", "dq2")
+REF = ("qd1", "qd2", "dqd1", "dqd2", "ddqd1", "ddqd2")
+
+
+def paper_system(fmus):
+    conns = [(f"plant.{v}", f"controller.{v}") for v in STATE]
+    conns += [(f"reference.{v}", f"controller.{v}") for v in REF]
+    conns += [("controller.tau1", "plant.tau1"), ("controller.tau2", "plant.tau2")]
+    return System({"plant": fmus["RobotArmPlant"], "reference": fmus["ReferenceTrajectory"],
+                   "controller": fmus["ProposedANFTSMC"]}, conns)
+
+
+def bench_master(fmus, step, stop):
+    record = [f"plant.{v}" for v in STATE] + ["reference.qd1", "reference.qd2",
+                                              "controller.tau1", "controller.tau2"]
+    sim = Simulation(paper_system(fmus), step, stop, record=record, record_every=10)
+    try:
+        sim.initialize()
+        t0 = time.perf_counter()
+        sim.advance()
+        wall = time.perf_counter() - t0
+        return sim.N / wall, sim.result
+    finally:
+        sim.close()
+
+
+def bench_direct(step, stop):
+    t0 = time.perf_counter()
+    direct.simulate("proposed", step=step, stop_time=stop, record_every=10)
+    wall = time.perf_counter() - t0
+    return round(stop / step) / wall
+
+
+class _Raw:
+    """Three instances driven with raw ctypes calls."""
+
+    def __init__(self, fmus):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+        self.dirs, self.slaves = [], {}
+        for key, name in (("plant", "RobotArmPlant"), ("reference", "ReferenceTrajectory"),
+                          ("controller", "ProposedANFTSMC")):
+            md = read_model_description(str(fmus[name]))
+            d = tempfile.mkdtemp(prefix="bench_")
+            extract(str(fmus[name]), d)
+            self.dirs.append(d)
+            s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=name, instanceName=key)
+            s.instantiate(loggingOn=False)
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+            s.vr = {v.name: v.valueReference for v in md.modelVariables}
+            self.slaves[key] = s
+
+    def close(self):
+        import shutil
+        for s in self.slaves.values():
+            s.terminate()
+            s.freeInstance()
+        for d in self.dirs:
+            shutil.rmtree(d, ignore_errors=True)
+
+
+def bench_floor(fmus, step, stop):
+    raw = _Raw(fmus)
+    try:
+        p, r, c = raw.slaves["plant"], raw.slaves["reference"], raw.slaves["controller"]
+        get, put, do = (p._functions[f] for f in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
+        cp, cr, cc = p.component, r.component, c.component
+        cin = (c_double * 10)()                       # the controller's inputs, filled in place
+        tau = (c_double * 2)()
+        dsize = ctypes.sizeof(c_double)
+        p_out = (c_double * 4).from_buffer(cin, 0)
+        r_out = (c_double * 6).from_buffer(cin, 4 * dsize)
+        vr_p = (c_uint * 4)(*(p.vr[v] for v in STATE))
+        vr_r = (c_uint * 6)(*(r.vr[v] for v in REF))
+        vr_cin = (c_uint * 10)(*(c.vr[v] for v in STATE + REF))
+        vr_tau = (c_uint * 2)(c.vr["tau1"], c.vr["tau2"])
+        vr_ptau = (c_uint * 2)(p.vr["tau1"], p.vr["tau2"])
+        n_steps = round(stop / step)
+        t0 = time.perf_counter()
+        for n in range(n_steps):
+            t = n * step
+            get(cp, vr_p, 4, p_out)
+            get(cr, vr_r, 6, r_out)
+            put(cc, vr_cin, 10, cin)
+            get(cc, vr_tau, 2, tau)
+            put(cp, vr_ptau, 2, tau)
+            do(cp, t, step, 1)
+            do(cr, t, step, 1)
+            do(cc, t, step, 1)
+        wall = time.perf_counter() - t0
+        return n_steps / wall
+    finally:
+        raw.close()
+
+
+def bench_bridge(fmus, calls=20000):
+    """Cost of one fmi2GetReal through the whole path vs the Python model method alone."""
+    raw = _Raw(fmus)
+    try:
+        c = raw.slaves["controller"]
+        get = c._functions["fmi2GetReal"]
+        vr = (c_uint * 2)(c.vr["tau1"], c.vr["tau2"])
+        buf = (c_double * 2)()
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            get(c.component, vr, 2, buf)
+        fmi_us = (time.perf_counter() - t0) / calls * 1e6
+        doc = c._functions["fmi2DoStep"]
+        t0 = time.perf_counter()
+        for n in range(calls):
+            doc(c.component, n * 1e-5, 1e-5, 1)
+        step_us = (time.perf_counter() - t0) / calls * 1e6
+    finally:
+        raw.close()
+    # the same Python work without FMI: the adapter's get_real with clean inputs
+    sys.path.insert(0, str(ROOT))
+    from armcore.controllers import CONTROLLERS
+    law = CONTROLLERS["proposed"]()
+    args = (1.0, 1.5, 0.1, -0.1, 0.2, 2.0, 0.0, 0.0, 4.2, -3.0)
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        law.torque(*args)
+    torque_us = (time.perf_counter() - t0) / calls * 1e6
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        [x for x in (0, 1)]
+    listcomp_us = (time.perf_counter() - t0) / calls * 1e6
+    return {"fmi2GetReal_cached_us": fmi_us, "fmi2DoStep_controller_us": step_us,
+            "controller_law_us": torque_us, "python_list_of_two_us": listcomp_us}
+
+
+def bench_study(runs):
+    walls = []
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory(prefix="bench_study_") as out:
+            t0 = time.perf_counter()
+            r = subprocess.run([sys.executable, str(ROOT / "cosim" / "run.py"), "--out", out],
+                               capture_output=True, text=True, cwd=str(ROOT))
+            walls.append(time.perf_counter() - t0)
+            if r.returncode != 0:
+                raise SystemExit(f"cosim/run.py failed:\n{r.stdout}\n{r.stderr}")
+    return statistics.median(walls)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--step", type=float, default=1e-5)
+    ap.add_argument("--stop-time", type=float, default=1.0)
+    ap.add_argument("--repeat", type=int, default=3, help="runs per loop figure (median)")
+    ap.add_argument("--study-runs", type=int, default=1, help="runs of cosim/run.py (median)")
+    ap.add_argument("--no-study", action="store_true", help="skip the end-to-end study timing")
+    args = ap.parse_args(argv)
+
+    fmus = {p.stem: p for p in build.build(quiet=True)}
+    master, directs, floor = [], [], []
+    for _ in range(args.repeat):           # interleaved, so drifts of the machine hit all three alike
+        master.append(bench_master(fmus, args.step, args.stop_time)[0])
+        directs.append(bench_direct(args.step, args.stop_time))
+        floor.append(bench_floor(fmus, args.step, args.stop_time))
+    m, d, f = (statistics.median(x) for x in (master, directs, floor))
+    bridge = bench_bridge(fmus)
+    study = None if args.no_study else bench_study(args.study_runs)
+
+    n = round(args.stop_time / args.step)
+    print(f"paper loop (plant + reference + proposed), h = {args.step:g} s, {n} steps, median of {args.repeat}")
+    print(f"{'path':<34}{'steps/s':>12}{'us/step':>10}")
+    for label, v in (("(a) master (cosim.master)", m), ("(b) direct (model core, no FMI)", d),
+                     ("(c) floor (bare ctypes FMI calls)", f)):
+        print(f"{label:<34}{v:>12.0f}{1e6 / v:>10.2f}")
+    print(f"master / floor  = {m / f:.3f}   (target >= 0.9)")
+    print(f"master / direct = {m / d:.3f}   (target >= 0.5)")
+    print("floor breakdown (us per call): " + ", ".join(f"{k} {v:.2f}" for k, v in bridge.items()))
+    if study is not None:
+        print(f"python cosim/run.py (default study): {study:.1f} s wall   (target <= 90 s)")
+    print(json.dumps({"master_steps_per_s": round(m, 1), "direct_steps_per_s": round(d, 1),
+                      "floor_steps_per_s": round(f, 1), "master_vs_floor": round(m / f, 4),
+                      "master_vs_direct": round(m / d, 4),
+                      "study_wall_s": None if study is None else round(study, 2)}))
+
+
+if __name__ == "__main__":
+    main()
