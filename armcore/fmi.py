@@ -433,6 +433,9 @@ class ReferenceSlave(ArmFmuSlave):
     def _advance(self, t, h):
         pass  # a function of time only: _time is advanced by do_step
 
+    def _core_state(self):
+        return None  # no state besides the time, which _get_fmu_state saves
+
 
 class ControllerSlave(ArmFmuSlave):
     """Common adapter of the four controllers: same ports, so each replaces another."""
