@@ -56,6 +56,25 @@ TORQUES = (
 )
 
 
+def _forget_repeated_path(resources):
+    """pythonfmu 0.7.0 prepends the resources folder to sys.path at every fmi2Instantiate: keep one entry
+    (sys.path otherwise grows by one per instance, slowing every later import: measured)."""
+    if not resources:
+        return
+    import sys
+    candidates = {str(resources), os.path.normpath(str(resources))}
+    seen = False
+    keep = []
+    for entry in sys.path:
+        if entry in candidates:
+            if seen:
+                continue
+            seen = True
+        keep.append(entry)
+    if len(keep) != len(sys.path):
+        sys.path[:] = keep
+
+
 class _Var:
     """Metadata of one FMI variable (the model description is built from it)."""
 
@@ -84,6 +103,7 @@ class ArmFmuSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _forget_repeated_path(kwargs.get("resources"))
         self._meta = []
         self._values = []
         self._param_index = []     # (vr, Param) of every parameter
@@ -218,8 +238,11 @@ class ArmFmuSlave(Fmi2Slave):
         return True
 
     def get_real(self, vrs):
+        if self._refuse_if_failed("fmi2GetReal"):
+            # the values as they were at the failure, for diagnostics only: the status is fmi2Error
+            return [float(self._values[vr]) for vr in vrs]
         try:
-            if self._dirty and self._failure is None:
+            if self._dirty:
                 self._refresh()
             vals = self._values
             return [vals[vr] for vr in vrs]
@@ -230,6 +253,9 @@ class ArmFmuSlave(Fmi2Slave):
         return [_NAN] * len(vrs)
 
     def set_real(self, vrs, values):
+        if self._failure is not None:
+            self._refuse_if_failed("fmi2SetReal")
+            return
         is_input, vals = self._is_input, self._values
         try:
             for vr, x in zip(vrs, values):
@@ -265,6 +291,8 @@ class ArmFmuSlave(Fmi2Slave):
             return [False] * len(vrs)
 
     def set_boolean(self, vrs, values):
+        if self._refuse_if_failed("fmi2SetBoolean"):
+            return
         try:
             for vr, x in zip(vrs, values):
                 m = self._meta[vr]
@@ -316,21 +344,47 @@ class ArmFmuSlave(Fmi2Slave):
             return {}
 
     def _set_fmu_state(self, state):
+        """Restore a state of this model, atomically: a state that is not one (another model's, or
+        undecodable bytes) is reported as fmi2Error and leaves the instance as it was."""
         try:
-            if state.get("model") != type(self).__name__:
-                self._error("fmi2SetFMUstate", f"the state belongs to {state.get('model')!r}, "
-                            f"not to {type(self).__name__}")
+            model = type(self).__name__
+            if not isinstance(state, dict) or state.get("model") != model:
+                if isinstance(state, dict) and "undecodable" in state:
+                    why = f"the serialized state could not be decoded ({state['undecodable']})"
+                else:
+                    owner = state.get("model") if isinstance(state, dict) else type(state).__name__
+                    why = f"the state belongs to {owner!r}, not to {model}"
+                self._error("fmi2SetFMUstate", why + "; the instance is unchanged")
                 return
-            self._values = list(state["values"])
-            self._params_changed = True
-            self._core = None
-            self._set_core_state(state["core"])
-            self._time = state["time"]
-            self._initialized = state["initialized"]
-            self._failure = state["failure"]
-            self._dirty = True
+            values = list(state["values"])
+            if len(values) != len(self._values) or not all(isinstance(x, (int, float)) for x in values):
+                raise ValueError(f"{len(values)} values, expected {len(self._values)} numbers")
+            saved = (self._values, self._core, self._params_changed, self._time, self._initialized,
+                     self._failure, self._dirty)
+            try:
+                self._values = values
+                self._params_changed = True
+                self._core = None
+                self._set_core_state(state["core"])
+                self._time = float(state["time"])
+                self._initialized = bool(state["initialized"])
+                self._failure = state["failure"]
+                self._dirty = True
+            except Exception:
+                (self._values, self._core, self._params_changed, self._time, self._initialized,
+                 self._failure, self._dirty) = saved
+                raise
         except Exception as e:
-            self._error("fmi2SetFMUstate", f"the state could not be restored ({e!r})")
+            self._error("fmi2SetFMUstate", f"the state could not be restored ({e!r}); the instance is unchanged")
+
+    @staticmethod
+    def _fmu_state_from_bytes(state):
+        # pythonfmu turns an exception here into fmi2Fatal: report bad bytes at fmi2SetFMUstate instead
+        import json
+        try:
+            return json.loads(bytes(state).decode("utf-8"))
+        except Exception as e:
+            return {"model": None, "undecodable": repr(e)}
 
     # --- model description ------------------------------------------------------------------
     def to_xml(self, model_options=dict()):
@@ -437,6 +491,9 @@ class ReferenceSlave(ArmFmuSlave):
         return None  # no state besides the time, which _get_fmu_state saves
 
 
+_CLASS_TABLES = {}
+
+
 class ControllerSlave(ArmFmuSlave):
     """Common adapter of the four controllers: same ports, so each replaces another."""
 
@@ -447,6 +504,12 @@ class ControllerSlave(ArmFmuSlave):
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)
         if not cls.KEY:
+            return
+        if cls.KEY in _CLASS_TABLES:
+            # pythonfmu 0.7.0 re-runs the entry script, so creates this class anew, at every
+            # fmi2Instantiate and never releases the old class: share the tables (measured leak per
+            # instance down from ~10 kB to ~4 kB)
+            cls.LAW, cls.description, cls.PARAMETERS, cls.INPUTS, cls.OUTPUTS = _CLASS_TABLES[cls.KEY]
             return
         law = CONTROLLERS[cls.KEY]
         cls.LAW = law
@@ -463,6 +526,7 @@ class ControllerSlave(ArmFmuSlave):
         for name, unit, desc in law.STATES:
             outputs.append((name, unit, desc, ()))
         cls.OUTPUTS = tuple(outputs)
+        _CLASS_TABLES[cls.KEY] = (cls.LAW, cls.description, cls.PARAMETERS, cls.INPUTS, cls.OUTPUTS)
 
     def _make_core(self, values):
         gains = {k: v for k, v in values.items() if not k.startswith("nominal.")}
