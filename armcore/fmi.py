@@ -15,9 +15,11 @@ description (units, bounds, dependencies) is generated from the same tables
 by ``to_xml`` so that the XML cannot drift from the code.
 """
 
+import ctypes
 import hashlib
 import math
 import os
+import sys
 import uuid
 from xml.etree.ElementTree import Element, SubElement
 
@@ -54,6 +56,24 @@ TORQUES = (
     ("tau1", "N.m", "Torque applied at joint 1"),
     ("tau2", "N.m", "Torque applied at joint 2"),
 )
+
+
+def _register_with_shim(model):
+    """Hand the model object to the FMU binary's fast path (armcore/native/fmi2_status_shim.c).
+
+    Returns True when the binary took it; False at build time, with another binary, or on a platform
+    without the fast path (FMI calls then go through pythonfmu's bridge, with the same results)."""
+    if (not sys.platform.startswith("linux") or not getattr(model, "resources", None)
+            or os.environ.get("ARMCORE_FMU_FAST_PATH", "1") == "0"):
+        return False
+    try:
+        lib = os.path.join(os.path.dirname(os.path.normpath(model.resources)), "binaries", "linux64",
+                           type(model).__name__ + ".so")
+        if not os.path.exists(lib):
+            return False
+        return bool(ctypes.PyDLL(lib).armcore_shim_register(ctypes.py_object(model)))
+    except (OSError, AttributeError):
+        return False
 
 
 def _forget_repeated_path(resources):
@@ -128,6 +148,7 @@ class ArmFmuSlave(Fmi2Slave):
         self._first_output_vr = self._output_vrs[0] if self._output_vrs else len(self._values)
         self._n_outputs = len(self._output_vrs)
         self._is_input = [m.causality == "input" for m in self._meta]
+        self._fast_path = _register_with_shim(self)
 
     # --- variable registration ------------------------------------------------
     def _add(self, var):

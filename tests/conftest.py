@@ -5,6 +5,11 @@ from pathlib import Path
 
 import pytest
 
+# Import the installed pythonfmu before any FMU runs in this process: every pythonfmu FMU prepends its
+# resources folder (which bundles a copy of pythonfmu without the binaries) to sys.path, and a builder
+# imported from such a copy writes FMUs without binaries.
+import pythonfmu.builder  # noqa: F401,E402
+
 ROOT = Path(__file__).resolve().parent.parent
 
 

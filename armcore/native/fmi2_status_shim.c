@@ -10,7 +10,17 @@
  * logged during the call. After a genuine fmi2Fatal it refuses further calls
  * and does not hand the dead instance back to pythonfmu.
  *
- * The shim adds one indirect call per FMI function; it computes nothing.
+ * Fast path (Linux). pythonfmu's bridge costs ~2 us per FMI call (it builds its
+ * arguments with Py_BuildValue, looks the method up by name, and rebuilds four
+ * attribute names to drain the log queue on every call). The model object hands
+ * itself to the shim while it is constructed (armcore_shim_register, called via
+ * ctypes from armcore/fmi.py); fmi2GetReal, fmi2SetReal and fmi2DoStep then call
+ * its get_real / set_real / do_step directly through the Python C API (resolved at
+ * run time with dlsym: the shim needs no Python headers and links no libpython)
+ * and drain its log queue only when it is not empty. Every other call, and every
+ * call of an instance that did not register, goes through pythonfmu unchanged.
+ * An exception escaping the model on the fast path is logged and returned as
+ * fmi2Error: the instance stays alive (pythonfmu never saw it).
  */
 #define _GNU_SOURCE
 #include <stdarg.h>
@@ -73,6 +83,35 @@ typedef struct {
 static Inner inner;
 static char load_error[8192];
 
+/* ---- the subset of the Python C API used by the fast path (stable ABI functions) ---- */
+typedef struct _object PyObj;
+typedef long long py_ssize;
+static struct {
+    int tried, ok;
+    int (*GILState_Ensure)(void);
+    void (*GILState_Release)(int);
+    PyObj *(*List_New)(py_ssize);
+    int (*List_SetItem)(PyObj *, py_ssize, PyObj *);
+    PyObj *(*List_GetItem)(PyObj *, py_ssize);
+    py_ssize (*List_Size)(PyObj *);
+    int (*List_SetSlice)(PyObj *, py_ssize, py_ssize, PyObj *);
+    PyObj *(*Long_FromSize_t)(size_t);
+    long (*Long_AsLong)(PyObj *);
+    PyObj *(*Float_FromDouble)(double);
+    double (*Float_AsDouble)(PyObj *);
+    PyObj *(*Unicode_InternFromString)(const char *);
+    const char *(*Unicode_AsUTF8)(PyObj *);
+    PyObj *(*Object_CallMethodObjArgs)(PyObj *, PyObj *, ...);
+    PyObj *(*Object_GetAttrString)(PyObj *, const char *);
+    PyObj *(*Object_Str)(PyObj *);
+    int (*Object_IsTrue)(PyObj *);
+    void (*IncRef)(PyObj *);
+    void (*DecRef)(PyObj *);
+    PyObj *(*Err_Occurred)(void);
+    void (*Err_Fetch)(PyObj **, PyObj **, PyObj **);
+    void (*Err_Clear)(void);
+} py;
+
 typedef struct {
     fmi2Component c;                    /* pythonfmu's instance */
     fmi2CallbackFunctions to_inner;     /* our logger, handed to pythonfmu */
@@ -81,7 +120,17 @@ typedef struct {
     fmi2Boolean logging_on;             /* the importer's debug-logging flag */
     int dead;                           /* a genuine fmi2Fatal happened */
     char *name;
+    PyObj *model;                       /* fast path: the registered model object (owned ref) */
+    PyObj *log_queue;                   /* its log_queue list (owned ref) */
+    PyObj *m_get, *m_set, *m_step;      /* interned method names */
+    double last_successful_time;        /* fmi2LastSuccessfulTime of fast-path steps */
 } Shim;
+
+#ifdef _MSC_VER
+static __declspec(thread) Shim *constructing = NULL;
+#else
+static __thread Shim *constructing = NULL;   /* the instance whose model is being constructed */
+#endif
 
 #ifdef _WIN32
 static void *sym(const char *name) { return (void *)GetProcAddress((HMODULE)inner.handle, name); }
@@ -175,6 +224,168 @@ static fmi2Status refuse(Shim *s, const char *fn) {
     if (s->dead) { return refuse(s, fn); } \
     s->worst = fmi2OK;
 
+
+/* ---- fast path ---------------------------------------------------------------------------- */
+#ifndef _WIN32
+static int load_python_api(void) {
+    if (py.tried) return py.ok;
+    py.tried = 1;
+#define PYSYM(field, name) py.field = (__typeof__(py.field))dlsym(RTLD_DEFAULT, name); if (!py.field) return 0;
+    PYSYM(GILState_Ensure, "PyGILState_Ensure") PYSYM(GILState_Release, "PyGILState_Release")
+    PYSYM(List_New, "PyList_New") PYSYM(List_SetItem, "PyList_SetItem") PYSYM(List_GetItem, "PyList_GetItem")
+    PYSYM(List_Size, "PyList_Size") PYSYM(List_SetSlice, "PyList_SetSlice")
+    PYSYM(Long_FromSize_t, "PyLong_FromSize_t") PYSYM(Long_AsLong, "PyLong_AsLong")
+    PYSYM(Float_FromDouble, "PyFloat_FromDouble") PYSYM(Float_AsDouble, "PyFloat_AsDouble")
+    PYSYM(Unicode_InternFromString, "PyUnicode_InternFromString") PYSYM(Unicode_AsUTF8, "PyUnicode_AsUTF8")
+    PYSYM(Object_CallMethodObjArgs, "PyObject_CallMethodObjArgs")
+    PYSYM(Object_GetAttrString, "PyObject_GetAttrString") PYSYM(Object_Str, "PyObject_Str")
+    PYSYM(Object_IsTrue, "PyObject_IsTrue") PYSYM(IncRef, "Py_IncRef") PYSYM(DecRef, "Py_DecRef")
+    PYSYM(Err_Occurred, "PyErr_Occurred") PYSYM(Err_Fetch, "PyErr_Fetch") PYSYM(Err_Clear, "PyErr_Clear")
+#undef PYSYM
+    py.ok = 1;
+    return 1;
+}
+#else
+static int load_python_api(void) { return 0; }   /* no fast path on Windows: pythonfmu's bridge */
+#endif
+
+static void drop_model(Shim *s) {
+    if (!s->model) return;
+    int g = py.GILState_Ensure();
+    py.DecRef(s->model); py.DecRef(s->log_queue);
+    py.DecRef(s->m_get); py.DecRef(s->m_set); py.DecRef(s->m_step);
+    s->model = s->log_queue = s->m_get = s->m_set = s->m_step = NULL;
+    py.GILState_Release(g);
+}
+
+/* Called by the model (with the GIL held, through ctypes.PyDLL) while pythonfmu constructs it.
+ * Returns 1 when the fast path is on for this instance. */
+#ifdef _WIN32
+__declspec(dllexport)
+#endif
+int armcore_shim_register(PyObj *model) {
+    Shim *s = constructing;
+    if (!s || !model || !load_python_api()) return 0;
+    PyObj *queue = py.Object_GetAttrString(model, "log_queue");
+    if (!queue) { py.Err_Clear(); return 0; }
+    if (s->model) {   /* fmi2Reset constructs a new model object: release the old one (GIL is held) */
+        py.DecRef(s->model); py.DecRef(s->log_queue);
+        py.DecRef(s->m_get); py.DecRef(s->m_set); py.DecRef(s->m_step);
+    }
+    py.IncRef(model);
+    s->model = model;
+    s->log_queue = queue;
+    s->m_get = py.Unicode_InternFromString("get_real");
+    s->m_set = py.Unicode_InternFromString("set_real");
+    s->m_step = py.Unicode_InternFromString("do_step");
+    return 1;
+}
+
+static void forward(Shim *s, fmi2Status status, const char *category, const char *message) {
+    if (status > s->worst) s->worst = status;
+    if (!s->outer.logger) return;
+    if (status == fmi2OK && !s->logging_on) return;
+    s->outer.logger(s->outer.componentEnvironment, s->name, status, category ? category : "logAll",
+                    "%s", message ? message : "");
+}
+
+/* Drain the model's log queue (GIL held): the messages reach the importer, their statuses the call. */
+static void drain_log(Shim *s) {
+    py_ssize n = py.List_Size(s->log_queue);
+    for (py_ssize i = 0; i < n; i++) {
+        PyObj *m = py.List_GetItem(s->log_queue, i);   /* borrowed */
+        PyObj *st = py.Object_GetAttrString(m, "status");
+        PyObj *cat = py.Object_GetAttrString(m, "category");
+        PyObj *msg = py.Object_GetAttrString(m, "msg");
+        long status = st ? py.Long_AsLong(st) : fmi2Error;
+        const char *c = cat ? py.Unicode_AsUTF8(cat) : NULL;
+        const char *t = msg ? py.Unicode_AsUTF8(msg) : NULL;
+        if (py.Err_Occurred()) py.Err_Clear();
+        forward(s, (fmi2Status)(status < 0 || status > fmi2Fatal ? fmi2Error : status), c, t ? t : "(unreadable message)");
+        if (st) py.DecRef(st);
+        if (cat) py.DecRef(cat);
+        if (msg) py.DecRef(msg);
+    }
+    if (n > 0) py.List_SetSlice(s->log_queue, 0, n, NULL);
+}
+
+/* An exception escaped the model on the fast path (GIL held): report it as fmi2Error. */
+static void report_exception(Shim *s, const char *fn) {
+    PyObj *type = NULL, *value = NULL, *tb = NULL;
+    py.Err_Fetch(&type, &value, &tb);
+    const char *text = "unknown error";
+    PyObj *str = value ? py.Object_Str(value) : NULL;
+    if (str) text = py.Unicode_AsUTF8(str);
+    if (!text) { py.Err_Clear(); text = "unknown error"; }
+    char buf[2048];
+    snprintf(buf, sizeof buf, "%s: internal error in the model: %s", fn, text);
+    forward(s, fmi2Error, "logStatusError", buf);
+    if (str) py.DecRef(str);
+    if (type) py.DecRef(type);
+    if (value) py.DecRef(value);
+    if (tb) py.DecRef(tb);
+}
+
+static PyObj *vr_list(const fmi2ValueReference vr[], size_t nvr) {
+    PyObj *l = py.List_New((py_ssize)nvr);
+    if (!l) return NULL;
+    for (size_t i = 0; i < nvr; i++) py.List_SetItem(l, (py_ssize)i, py.Long_FromSize_t(vr[i]));
+    return l;
+}
+
+static fmi2Status fast_get_real(Shim *s, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    int g = py.GILState_Ensure();
+    PyObj *vrs = vr_list(vr, nvr);
+    PyObj *r = vrs ? py.Object_CallMethodObjArgs(s->model, s->m_get, vrs, NULL) : NULL;
+    if (vrs) py.DecRef(vrs);
+    if (!r || py.List_Size(r) != (py_ssize)nvr) {
+        if (py.Err_Occurred()) report_exception(s, "fmi2GetReal");
+        else forward(s, fmi2Error, "logStatusError", "fmi2GetReal: the model returned a wrong number of values");
+    } else {
+        for (size_t i = 0; i < nvr; i++) value[i] = py.Float_AsDouble(py.List_GetItem(r, (py_ssize)i));
+        if (py.Err_Occurred()) report_exception(s, "fmi2GetReal");
+    }
+    if (r) py.DecRef(r);
+    drain_log(s);
+    py.GILState_Release(g);
+    return s->worst;
+}
+
+static fmi2Status fast_set_real(Shim *s, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    int g = py.GILState_Ensure();
+    PyObj *vrs = vr_list(vr, nvr);
+    PyObj *vals = py.List_New((py_ssize)nvr);
+    if (vals) for (size_t i = 0; i < nvr; i++) py.List_SetItem(vals, (py_ssize)i, py.Float_FromDouble(value[i]));
+    PyObj *r = (vrs && vals) ? py.Object_CallMethodObjArgs(s->model, s->m_set, vrs, vals, NULL) : NULL;
+    if (!r) report_exception(s, "fmi2SetReal");
+    else py.DecRef(r);
+    if (vrs) py.DecRef(vrs);
+    if (vals) py.DecRef(vals);
+    drain_log(s);
+    py.GILState_Release(g);
+    return s->worst;
+}
+
+static fmi2Status fast_do_step(Shim *s, fmi2Real t, fmi2Real h) {
+    int g = py.GILState_Ensure();
+    PyObj *pt = py.Float_FromDouble(t), *ph = py.Float_FromDouble(h);
+    PyObj *r = py.Object_CallMethodObjArgs(s->model, s->m_step, pt, ph, NULL);
+    fmi2Status st = fmi2OK;
+    if (!r) {
+        report_exception(s, "fmi2DoStep");
+    } else {
+        int ok = py.Object_IsTrue(r);
+        py.DecRef(r);
+        if (ok == 0) st = fmi2Discard;   /* as pythonfmu: a falsy do_step is fmi2Discard */
+        else if (ok < 0) report_exception(s, "fmi2DoStep");
+    }
+    py.DecRef(pt); py.DecRef(ph);
+    drain_log(s);
+    py.GILState_Release(g);
+    if (st == fmi2OK && s->worst < fmi2Discard) s->last_successful_time = t + h;
+    return st > s->worst ? st : s->worst;
+}
+
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
@@ -197,8 +408,11 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     s->to_inner.componentEnvironment = s;
     s->worst = fmi2OK;
     /* pythonfmu is always asked to log, so that error messages (our status channel) reach the shim */
+    constructing = s;
     s->c = inner.Instantiate(instanceName, fmuType, fmuGUID, fmuResourceLocation, &s->to_inner, visible, fmi2True);
+    constructing = NULL;
     if (!s->c || s->worst >= fmi2Error) {
+        drop_model(s);
         if (s->c) inner.FreeInstance(s->c);
         free(s->name);
         free(s);
@@ -212,6 +426,7 @@ void fmi2FreeInstance(fmi2Component c) {
     if (!s) return;
     /* after a genuine fatal, pythonfmu has already released the Python objects:
      * freeing them again could crash the host, so the small C++ shell is leaked */
+    drop_model(s);
     if (!s->dead) inner.FreeInstance(s->c);
     free(s->name);
     free(s);
@@ -231,12 +446,26 @@ FWD("fmi2SetupExperiment", inner.SetupExperiment(s->c, toleranceDefined, toleran
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) FWD("fmi2EnterInitializationMode", inner.EnterInitializationMode(s->c))
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) FWD("fmi2ExitInitializationMode", inner.ExitInitializationMode(s->c))
 fmi2Status fmi2Terminate(fmi2Component c) FWD("fmi2Terminate", inner.Terminate(s->c))
-fmi2Status fmi2Reset(fmi2Component c) FWD("fmi2Reset", inner.Reset(s->c))
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) FWD("fmi2GetReal", inner.GetReal(s->c, vr, nvr, value))
+fmi2Status fmi2Reset(fmi2Component c) {
+    ENTER("fmi2Reset")
+    constructing = s;   /* pythonfmu constructs a new model object, which registers again */
+    fmi2Status st = inner.Reset(s->c);
+    constructing = NULL;
+    return finish(s, st);
+}
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    ENTER("fmi2GetReal")
+    if (s->model) return fast_get_real(s, vr, nvr, value);
+    return finish(s, inner.GetReal(s->c, vr, nvr, value));
+}
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) FWD("fmi2GetInteger", inner.GetInteger(s->c, vr, nvr, value))
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) FWD("fmi2GetBoolean", inner.GetBoolean(s->c, vr, nvr, value))
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) FWD("fmi2GetString", inner.GetString(s->c, vr, nvr, value))
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) FWD("fmi2SetReal", inner.SetReal(s->c, vr, nvr, value))
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    ENTER("fmi2SetReal")
+    if (s->model) return fast_set_real(s, vr, nvr, value);
+    return finish(s, inner.SetReal(s->c, vr, nvr, value));
+}
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) FWD("fmi2SetInteger", inner.SetInteger(s->c, vr, nvr, value))
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) FWD("fmi2SetBoolean", inner.SetBoolean(s->c, vr, nvr, value))
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) FWD("fmi2SetString", inner.SetString(s->c, vr, nvr, value))
@@ -252,11 +481,18 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference
 FWD("fmi2SetRealInputDerivatives", inner.SetRealInputDerivatives(s->c, vr, nvr, order, value))
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer order[], fmi2Real value[])
 FWD("fmi2GetRealOutputDerivatives", inner.GetRealOutputDerivatives(s->c, vr, nvr, order, value))
-fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
-FWD("fmi2DoStep", inner.DoStep(s->c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint))
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    ENTER("fmi2DoStep")
+    if (s->model) return fast_do_step(s, currentCommunicationPoint, communicationStepSize);
+    return finish(s, inner.DoStep(s->c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint));
+}
 fmi2Status fmi2CancelStep(fmi2Component c) FWD("fmi2CancelStep", inner.CancelStep(s->c))
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *value) FWD("fmi2GetStatus", inner.GetStatus(s->c, k, value))
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *value) FWD("fmi2GetRealStatus", inner.GetRealStatus(s->c, k, value))
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *value) {
+    ENTER("fmi2GetRealStatus")
+    if (s->model && k == fmi2LastSuccessfulTime && value) { *value = s->last_successful_time; return fmi2OK; }
+    return finish(s, inner.GetRealStatus(s->c, k, value));
+}
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *value) FWD("fmi2GetIntegerStatus", inner.GetIntegerStatus(s->c, k, value))
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *value) FWD("fmi2GetBooleanStatus", inner.GetBooleanStatus(s->c, k, value))
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *value) FWD("fmi2GetStringStatus", inner.GetStringStatus(s->c, k, value))
