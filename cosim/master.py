@@ -44,10 +44,12 @@ parameter/start values.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import logging
 import math
 import shutil
 import tempfile
+import weakref
 from ctypes import byref, c_char_p, c_double, c_int, c_uint, c_void_p
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
@@ -70,6 +72,35 @@ fmu_log = logging.getLogger("cosim.master.fmu")
 #: Call fmi2FreeInstance on an instance that returned fmi2Fatal? pythonfmu 0.7.0 returns from it but leaves
 #: the interpreter corrupted (segfault at a later garbage collection, measured), so: no.
 FREE_AFTER_FATAL = False
+
+# FMU log messages. fmpy's C logger proxy (which formats the variadic message) keeps ONE Python logger per
+# process: the last one registered. So every Simulation registers the same module-level callback, which
+# lives as long as the process, and messages are routed by componentEnvironment to their Simulation (a
+# weak registry: a closed or collected Simulation never receives, and never dangles).
+_LOG_TARGETS: "weakref.WeakValueDictionary[int, Simulation]" = weakref.WeakValueDictionary()
+_LOG_IDS = itertools.count(1)
+_LOG_CALLBACK = None
+
+
+def _log_callback():
+    global _LOG_CALLBACK
+    if _LOG_CALLBACK is None:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        _LOG_CALLBACK = fmi2CallbackLoggerTYPE(_dispatch_fmu_log)
+    return _LOG_CALLBACK
+
+
+def _dispatch_fmu_log(env, instance_name, status, category, message):
+    try:
+        sim = _LOG_TARGETS.get(env or 0)
+        name, text = _decode(instance_name), _decode(message)
+        fmu_log.log(_FMI_LEVEL[status] if 0 <= status < len(_FMI_LEVEL) else logging.ERROR,
+                    "[%s] %s%s", name, f"{_decode(category)}: " if category else "", text)
+        if sim is not None and status >= 2:          # discard, error, fatal: kept for the error message
+            sim._last_message[name] = text
+    except Exception:  # noqa: BLE001 - never propagate into C
+        pass
+
 
 _STATUS = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
 _FMI_LEVEL = [logging.DEBUG, logging.WARNING, logging.WARNING, logging.ERROR, logging.CRITICAL, logging.INFO]
@@ -458,6 +489,7 @@ class Simulation:
         self._initialized = False
         self._closed = False
         self._callbacks = None
+        self._last_message: dict[str, str] = {}   # instance -> last discard/error/fatal message it logged
         self._build_plan()
 
     # -- plan: buffers and call lists, built once ------------------------------------------------------------
@@ -675,17 +707,10 @@ class Simulation:
             self._state[inst] = "discarded"
         else:
             self._state[inst] = "error"
+        said = self._last_message.get(inst)
         raise SimulationError(f"FMU instance '{inst}': {function} returned {_status_name(status)} at t={t:.12g} "
-                              f"(step {self.n} of {self.N})",
+                              f"(step {self.n} of {self.N})" + (f": {said}" if said else ""),
                               result=self.result, instance=inst, function=function, time=t, status=status)
-
-    def _fmu_logger(self, env, instance_name, status, category, message):
-        try:
-            fmu_log.log(_FMI_LEVEL[status] if 0 <= status < len(_FMI_LEVEL) else logging.ERROR,
-                        "[%s] %s%s", _decode(instance_name),
-                        f"{_decode(category)}: " if category else "", _decode(message))
-        except Exception:  # noqa: BLE001 - never propagate into C
-            pass
 
     # -- lifecycle -----------------------------------------------------------------------------------------
 
@@ -730,8 +755,10 @@ class Simulation:
         from fmpy import calloc, free
 
         cb = fmi2CallbackFunctions()
-        self._logger_fn = fmi2CallbackLoggerTYPE(self._fmu_logger)
-        cb.logger = self._logger_fn
+        self._log_id = next(_LOG_IDS)
+        _LOG_TARGETS[self._log_id] = self
+        cb.componentEnvironment = self._log_id
+        cb.logger = _log_callback()
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:
