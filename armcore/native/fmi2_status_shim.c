@@ -124,6 +124,9 @@ typedef struct {
     PyObj *log_queue;                   /* its log_queue list (owned ref) */
     PyObj *m_get, *m_set, *m_step;      /* interned method names */
     double last_successful_time;        /* fmi2LastSuccessfulTime of fast-path steps */
+    fmi2Type type;                      /* fmi2Instantiate arguments, kept for fmi2Reset */
+    char *guid, *resources;
+    fmi2Boolean visible;
 } Shim;
 
 #ifdef _MSC_VER
@@ -402,6 +405,10 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!s) return NULL;
     if (functions) s->outer = *functions;
     s->name = strdup(instanceName ? instanceName : "");
+    s->guid = strdup(fmuGUID ? fmuGUID : "");
+    s->resources = strdup(fmuResourceLocation ? fmuResourceLocation : "");
+    s->type = fmuType;
+    s->visible = visible;
     s->logging_on = loggingOn;
     s->to_inner = s->outer;
     s->to_inner.logger = shim_logger;
@@ -414,7 +421,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     if (!s->c || s->worst >= fmi2Error) {
         drop_model(s);
         if (s->c) inner.FreeInstance(s->c);
-        free(s->name);
+        free(s->name); free(s->guid); free(s->resources);
         free(s);
         return NULL;
     }
@@ -427,8 +434,8 @@ void fmi2FreeInstance(fmi2Component c) {
     /* after a genuine fatal, pythonfmu has already released the Python objects:
      * freeing them again could crash the host, so the small C++ shell is leaked */
     drop_model(s);
-    if (!s->dead) inner.FreeInstance(s->c);
-    free(s->name);
+    if (!s->dead && s->c) inner.FreeInstance(s->c);
+    free(s->name); free(s->guid); free(s->resources);
     free(s);
 }
 
@@ -446,12 +453,23 @@ FWD("fmi2SetupExperiment", inner.SetupExperiment(s->c, toleranceDefined, toleran
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) FWD("fmi2EnterInitializationMode", inner.EnterInitializationMode(s->c))
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) FWD("fmi2ExitInitializationMode", inner.ExitInitializationMode(s->c))
 fmi2Status fmi2Terminate(fmi2Component c) FWD("fmi2Terminate", inner.Terminate(s->c))
+/* fmi2Reset: a fresh pythonfmu instance with the original arguments. pythonfmu's own reset re-creates
+ * only the Python object and was seen to crash a later fmi2ExitInitializationMode. A reset is
+ * allowed after an error, so it also revives an instance that failed (not one that died fatally). */
 fmi2Status fmi2Reset(fmi2Component c) {
     ENTER("fmi2Reset")
-    constructing = s;   /* pythonfmu constructs a new model object, which registers again */
-    fmi2Status st = inner.Reset(s->c);
+    drop_model(s);
+    inner.FreeInstance(s->c);
+    constructing = s;
+    s->c = inner.Instantiate(s->name, s->type, s->guid, s->resources, &s->to_inner, s->visible, fmi2True);
     constructing = NULL;
-    return finish(s, st);
+    s->last_successful_time = 0.0;
+    if (!s->c) {
+        s->dead = 1;   /* nothing left to forward to */
+        forward(s, fmi2Fatal, "logStatusFatal", "fmi2Reset: the instance could not be re-created");
+        return fmi2Fatal;
+    }
+    return s->worst >= fmi2Error ? fmi2Error : s->worst;
 }
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     ENTER("fmi2GetReal")
