@@ -205,8 +205,11 @@ def run_controller(key, step=DEFAULT_STEP, stop_time=STOP_TIME, algorithm="depen
         try:
             result = short(sim.run())
         except SimulationError as e:
-            cause = "; ".join(handler.messages[-3:])
-            msg = f"{key}: {_one_line(e)}" + (f" ({cause})" if cause else "")
+            msg = f"{key}: {_one_line(e)}"
+            # the FMU's own log messages, unless the master already quotes them
+            cause = [m for m in handler.messages[-3:] if m.split(": ", 1)[-1] not in msg]
+            if cause:
+                msg += f" ({'; '.join(cause)})"
             part = e.result
             if csv is not None and part is not None and len(part):
                 csv.parent.mkdir(parents=True, exist_ok=True)
