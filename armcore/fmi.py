@@ -36,6 +36,7 @@ from .reference import REFERENCE_SPEC, Reference
 from .units import base_units
 
 _NAN = float("nan")
+_INF = float("inf")
 _isfinite = math.isfinite
 
 STATE_INPUTS = (
@@ -119,6 +120,8 @@ class ArmFmuSlave(Fmi2Slave):
     INPUTS = ()      # (name, unit, description, start)
     #: refresh the outputs at the end of fmi2DoStep (else at the next fmi2GetReal)
     EAGER_OUTPUTS = True
+    #: outputs depend on the inputs at the same instant (setting an input makes them stale)
+    FEEDTHROUGH = True
     OUTPUTS = ()     # (name, unit, description, names of the inputs it depends on)
 
     def __init__(self, **kwargs):
@@ -237,21 +240,23 @@ class ArmFmuSlave(Fmi2Slave):
             self._error("fmi2ExitInitializationMode", f"internal error {e!r}", fatal_for_instance=True)
 
     def do_step(self, current_time, step_size):
-        if self._refuse_if_failed("fmi2DoStep"):
+        if self._failure is not None:
+            self._refuse_if_failed("fmi2DoStep")
             return True
         try:
             if not self._initialized:
                 raise ModelError("fmi2DoStep before fmi2ExitInitializationMode")
-            if not (step_size > 0.0 and _isfinite(step_size) and _isfinite(current_time)):
+            if not (0.0 < step_size < _INF and current_time - current_time == 0.0):
                 raise ModelError(f"communication step {step_size!r} s at t = {current_time!r} s: "
                                  "the step must be finite and > 0")
             if self._dirty:
                 self._refresh()
             self._advance(current_time, step_size)
             self._time = current_time + step_size
-            self._dirty = True
             if self.EAGER_OUTPUTS:
                 self._refresh()
+            else:
+                self._dirty = True
         except (ParameterError, ModelError, ArithmeticError, ValueError) as e:
             self._error("fmi2DoStep", f"{e} (step from t = {current_time!r} s)", fatal_for_instance=True)
         except Exception as e:
@@ -284,7 +289,8 @@ class ArmFmuSlave(Fmi2Slave):
                     vals[vr] = x
                 else:
                     self._set_real_checked(vr, x)
-            self._dirty = True
+            if self.FEEDTHROUGH:
+                self._dirty = True
         except Exception as e:
             self._error("fmi2SetReal", f"internal error {e!r}")
 
@@ -471,6 +477,7 @@ class PlantSlave(ArmFmuSlave):
     description = ("Two-link robot arm (Eq. 48) driven by the joint torques plus the external disturbance "
                    "of Eq. 49, integrated by fixed-step RK4 with substeps no longer than max_step")
     PARAMETERS = tuple((p.name, p) for p in PLANT_SPEC)
+    FEEDTHROUGH = False   # outputs are the state: a new torque acts over the next step only
     INPUTS = tuple((n, u, d, 0.0) for n, u, d in TORQUES)
     OUTPUTS = (
         ("q1", "rad", "Position of joint 1", ()),
@@ -496,6 +503,7 @@ class ReferenceSlave(ArmFmuSlave):
 
     description = "Reference trajectory of Eq. 50: desired positions, velocities and accelerations of both joints"
     PARAMETERS = tuple((p.name, p) for p in REFERENCE_SPEC)
+    FEEDTHROUGH = False
     OUTPUTS = tuple((n, u, d, ()) for n, u, d in REFERENCE_OUTPUTS)
 
     def _make_core(self, values):

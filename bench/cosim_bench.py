@@ -7,10 +7,11 @@ Measures, in one run on this machine, the paper loop (plant, reference, proposed
   (b) direct:  the model core called directly (cosim.direct), same integrator and ordering;
   (c) floor:   bare fmi2GetReal / fmi2SetReal / fmi2DoStep ctypes calls on the same three FMUs, buffers
                built once, no master logic (the same 8 calls per step as the master makes);
+               (a) and (c) run alternately in 20 chunks each, so the machine's drifts hit both alike;
   (d) the end-to-end wall time of `python cosim/run.py` (default study);
 plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
 model time inside it. Prints a table; the last line is one JSON object.
-Each loop figure is the median of --repeat runs.
+Each loop figure is the median of --repeat runs, after one unmeasured warm-up run of each path.
 """
 
 import argparse
@@ -43,18 +44,13 @@ def paper_system(fmus):
                    "controller": fmus["ProposedANFTSMC"]}, conns)
 
 
-def bench_master(fmus, step, stop):
+def master_runner(fmus, step, stop):
+    """(advance(n) -> None, close) for the paper loop through cosim.master."""
     record = [f"plant.{v}" for v in STATE] + ["reference.qd1", "reference.qd2",
                                               "controller.tau1", "controller.tau2"]
     sim = Simulation(paper_system(fmus), step, stop, record=record, record_every=10)
-    try:
-        sim.initialize()
-        t0 = time.perf_counter()
-        sim.advance()
-        wall = time.perf_counter() - t0
-        return sim.N / wall, sim.result
-    finally:
-        sim.close()
+    sim.initialize()
+    return sim.advance, sim.close
 
 
 def bench_direct(step, stop):
@@ -94,38 +90,74 @@ class _Raw:
             shutil.rmtree(d, ignore_errors=True)
 
 
-def bench_floor(fmus, step, stop):
+def floor_runner(fmus, step, stop):
+    """(advance(n) -> None, close) for bare FMI calls on the same three FMUs."""
     raw = _Raw(fmus)
+    p, r, c = raw.slaves["plant"], raw.slaves["reference"], raw.slaves["controller"]
+    # the cheapest bare calls ctypes offers: untyped pointers that keep the GIL, arguments built once
+    # (the master's loop uses the same technique, so this floor is the cost of the FMI calls alone)
+    proto = ctypes.PYFUNCTYPE(ctypes.c_int)
+    get, put, do = (proto(ctypes.cast(p._functions[f], ctypes.c_void_p).value)
+                    for f in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
+    cp, cr, cc = (ctypes.c_void_p(x.component) for x in (p, r, c))
+    n2, n4, n6, n10 = (ctypes.c_size_t(k) for k in (2, 4, 6, 10))
+    tc, hc, flag = c_double(0.0), c_double(step), ctypes.c_int(1)
+    cin = (c_double * 10)()                       # the controller's inputs, filled in place
+    tau = (c_double * 2)()
+    dsize = ctypes.sizeof(c_double)
+    p_out = (c_double * 4).from_buffer(cin, 0)
+    r_out = (c_double * 6).from_buffer(cin, 4 * dsize)
+    vr_p = (c_uint * 4)(*(p.vr[v] for v in STATE))
+    vr_r = (c_uint * 6)(*(r.vr[v] for v in REF))
+    vr_cin = (c_uint * 10)(*(c.vr[v] for v in STATE + REF))
+    vr_tau = (c_uint * 2)(c.vr["tau1"], c.vr["tau2"])
+    vr_ptau = (c_uint * 2)(p.vr["tau1"], p.vr["tau2"])
+    # values at t0, as the master's initialization propagates them
+    get(cp, vr_p, n4, p_out)
+    get(cr, vr_r, n6, r_out)
+    put(cc, vr_cin, n10, cin)
+    get(cc, vr_tau, n2, tau)
+    put(cp, vr_ptau, n2, tau)
+    state = [0]
+
+    def advance(steps):
+        n0 = state[0]
+        for n in range(n0, n0 + steps):
+            tc.value = n * step
+            do(cp, tc, hc, flag)
+            do(cr, tc, hc, flag)
+            do(cc, tc, hc, flag)
+            get(cp, vr_p, n4, p_out)
+            get(cr, vr_r, n6, r_out)
+            put(cc, vr_cin, n10, cin)
+            get(cc, vr_tau, n2, tau)
+            put(cp, vr_ptau, n2, tau)
+        state[0] = n0 + steps
+
+    return advance, raw.close
+
+
+def bench_master_floor(fmus, step, stop, chunks=20):
+    """Steps per second of master and floor, run alternately in chunks so that the drifts of this
+    machine's speed (seconds-scale, measured) hit both alike."""
+    n_steps = round(stop / step)
+    per = n_steps // chunks
+    adv_m, close_m = master_runner(fmus, step, stop)
+    adv_f, close_f = floor_runner(fmus, step, stop)
+    wall_m = wall_f = 0.0
     try:
-        p, r, c = raw.slaves["plant"], raw.slaves["reference"], raw.slaves["controller"]
-        get, put, do = (p._functions[f] for f in ("fmi2GetReal", "fmi2SetReal", "fmi2DoStep"))
-        cp, cr, cc = p.component, r.component, c.component
-        cin = (c_double * 10)()                       # the controller's inputs, filled in place
-        tau = (c_double * 2)()
-        dsize = ctypes.sizeof(c_double)
-        p_out = (c_double * 4).from_buffer(cin, 0)
-        r_out = (c_double * 6).from_buffer(cin, 4 * dsize)
-        vr_p = (c_uint * 4)(*(p.vr[v] for v in STATE))
-        vr_r = (c_uint * 6)(*(r.vr[v] for v in REF))
-        vr_cin = (c_uint * 10)(*(c.vr[v] for v in STATE + REF))
-        vr_tau = (c_uint * 2)(c.vr["tau1"], c.vr["tau2"])
-        vr_ptau = (c_uint * 2)(p.vr["tau1"], p.vr["tau2"])
-        n_steps = round(stop / step)
-        t0 = time.perf_counter()
-        for n in range(n_steps):
-            t = n * step
-            get(cp, vr_p, 4, p_out)
-            get(cr, vr_r, 6, r_out)
-            put(cc, vr_cin, 10, cin)
-            get(cc, vr_tau, 2, tau)
-            put(cp, vr_ptau, 2, tau)
-            do(cp, t, step, 1)
-            do(cr, t, step, 1)
-            do(cc, t, step, 1)
-        wall = time.perf_counter() - t0
-        return n_steps / wall
+        for _ in range(chunks):
+            t0 = time.perf_counter()
+            adv_m(per)
+            t1 = time.perf_counter()
+            adv_f(per)
+            t2 = time.perf_counter()
+            wall_m += t1 - t0
+            wall_f += t2 - t1
     finally:
-        raw.close()
+        close_m()
+        close_f()
+    return per * chunks / wall_m, per * chunks / wall_f
 
 
 def bench_bridge(fmus, calls=20000):
@@ -187,11 +219,16 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     fmus = {p.stem: p for p in build.build(quiet=True)}
+    # warm-up (not measured): the first seconds of a run are markedly slower on this machine (clock
+    # ramp-up, caches), which would penalise whichever path runs first
+    warm = min(args.stop_time, 0.3)
+    bench_master_floor(fmus, args.step, warm, chunks=2), bench_direct(args.step, warm)
     master, directs, floor = [], [], []
-    for _ in range(args.repeat):           # interleaved, so drifts of the machine hit all three alike
-        master.append(bench_master(fmus, args.step, args.stop_time)[0])
+    for _ in range(args.repeat):
+        m, f = bench_master_floor(fmus, args.step, args.stop_time)
+        master.append(m)
+        floor.append(f)
         directs.append(bench_direct(args.step, args.stop_time))
-        floor.append(bench_floor(fmus, args.step, args.stop_time))
     m, d, f = (statistics.median(x) for x in (master, directs, floor))
     bridge = bench_bridge(fmus)
     study = None if args.no_study else bench_study(args.study_runs)

@@ -50,7 +50,7 @@ import math
 import shutil
 import tempfile
 import weakref
-from ctypes import byref, c_char_p, c_double, c_int, c_uint, c_void_p
+from ctypes import byref, c_char_p, c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
@@ -424,6 +424,9 @@ class Simulation:
     record: names "inst.var" of Real variables to record (None: every Real output of every instance).
     record_every: k; rows at n = 0, k, 2k, ... <= N.
     step_hook: optional callable(n, t) called after each communication point (after recording).
+    release_gil: release Python's GIL during each FMI call of the stepping loop (default False: keep it,
+        which is cheaper; set True for native FMUs whose long computations should let other Python
+        threads run).
     debug_logging: loggingOn passed to fmi2Instantiate (default True: pythonfmu forwards no log message at
         all, not even warnings, when it is off). FMU messages go to logger "cosim.master.fmu" with the
         instance name; fmi2OK messages at DEBUG level.
@@ -433,7 +436,8 @@ class Simulation:
 
     def __init__(self, system: System, step: float, stop_time: float, start_time: float = 0.0,
                  ordering: str = "dependencies", record: Iterable[str] | None = None, record_every: int = 1,
-                 step_hook: Callable[[int, float], None] | None = None, debug_logging: bool = True):
+                 step_hook: Callable[[int, float], None] | None = None, debug_logging: bool = True,
+                 release_gil: bool = False):
         self.system = system
         step, stop_time, start_time = float(step), float(stop_time), float(start_time)
         if not (math.isfinite(step) and step > 0):
@@ -457,6 +461,7 @@ class Simulation:
         self.record_every = record_every
         self.step_hook = step_hook
         self.debug_logging = debug_logging
+        self.release_gil = release_gil
 
         if record is None:
             record = [f"{inst}.{v.name}" for inst, md in system.model_descriptions.items()
@@ -498,13 +503,23 @@ class Simulation:
         sysm = self.system
         insts = list(sysm.fmus)
         vr = {inst: {name: v.valueReference for name, v in sysm._vars[inst].items()} for inst in insts}
-        sources = sorted({s for s, _ in sysm.connections}, key=lambda p: (insts.index(p[0]), p[1]))
+        # Each source output is placed by its first consumer (target instance, target value reference), and
+        # the instance groups of a level by their first output's consumer: when one FMU's inputs are fed by
+        # several FMUs of a level (the controller by the plant and the reference), its inputs then lie
+        # contiguous and in value-reference order in S, and fmi2SetReal reads them from S without a copy.
+        consumers: dict[tuple[str, str], tuple[int, int]] = {}
+        for src, dst in sysm.connections:
+            key = (insts.index(dst[0]), vr[dst[0]][dst[1]])
+            consumers[src] = min(consumers.get(src, key), key)
+        sources = sorted({s for s, _ in sysm.connections}, key=lambda p: (consumers[p], insts.index(p[0]), p[1]))
         # source buffer S: [connected source outputs grouped by (level, instance) | extra recorded variables]
         s_index: dict[tuple[str, str], int] = {}
         get_groups: list[tuple[int, str, list[str]]] = []   # (level, inst, [outputs]) in S order
         max_level = max(sysm.levels.values(), default=-1)
         for lv in range(max_level + 1):
-            for inst in insts:
+            level_insts = sorted({s[0] for s in sources if sysm.levels[s] == lv},
+                                 key=lambda i: min(consumers[s] for s in sources if s[0] == i))
+            for inst in level_insts:
                 outs = [s[1] for s in sources if s[0] == inst and sysm.levels[s] == lv]
                 if outs:
                     get_groups.append((lv, inst, outs))
@@ -631,16 +646,32 @@ class Simulation:
                  "            t = t0 + n * h"]
         ind = " " * 12
 
+        # The hot calls go through untyped function pointers with ctypes arguments built once: with
+        # argtypes, ctypes converts every argument on every call (~0.8 us for fmi2GetReal's four). With
+        # release_gil=False (default) the pointers are PYFUNCTYPE: the call keeps the GIL instead of
+        # releasing and re-acquiring it (an FMU that needs it, e.g. pythonfmu's, takes it re-entrantly).
+        proto = ctypes.CFUNCTYPE(c_int) if self.release_gil else ctypes.PYFUNCTYPE(c_int)
+
+        def raw(f):
+            return proto(ctypes.cast(f, c_void_p).value)
+
+        def comp(c):
+            return c_void_p(c.value if isinstance(c, c_void_p) else c)
+
         def emit_call(op, i, indent):
             _, f, c, vr, nvr, buf, inst, fname = op
-            env.update({f"f{i}": f, f"c{i}": c, f"v{i}": vr, f"b{i}": buf, f"i{i}": inst})
-            return [f"{indent}st = f{i}(c{i}, v{i}, {nvr}, b{i})",
+            env.update({f"f{i}": raw(f), f"c{i}": comp(c), f"v{i}": vr, f"n{i}": c_size_t(nvr), f"b{i}": buf,
+                        f"i{i}": inst})
+            return [f"{indent}st = f{i}(c{i}, v{i}, n{i}, b{i})",
                     f"{indent}if st: check(st, i{i}, {fname!r}, t, n, rows)"]
 
+        env.update({"tc": c_double(0.0), "hc": c_double(self.h), "flagc": c_int(env["flag"])})
         i = 0
+        lines.append(f"{ind}tc.value = t")
         for f, c, inst in dosteps:
-            env.update({f"f{i}": f, f"c{i}": c, f"i{i}": inst})
-            lines += [f"{ind}st = f{i}(c{i}, t, h, flag)", f"{ind}if st: check(st, i{i}, 'fmi2DoStep', t, n, rows)"]
+            env.update({f"f{i}": raw(f), f"c{i}": comp(c), f"i{i}": inst})
+            lines += [f"{ind}st = f{i}(c{i}, tc, hc, flagc)",
+                      f"{ind}if st: check(st, i{i}, 'fmi2DoStep', t, n, rows)"]
             i += 1
         lines += [f"{ind}n += 1", f"{ind}t = t0 + n * h"]
         for op in transfer_ops:
@@ -684,6 +715,9 @@ class Simulation:
         lines += ["    finally:",
                   "        cell[0] = n",
                   "        cell[1] = rows"]
+        # every bound object becomes a keyword-only default, i.e. a local of the loop (LOAD_FAST)
+        bound = ", ".join(f"{name}={name}" for name in env if name.isidentifier())
+        lines[0] = f"def loop(n, end, rows, cell, *, {bound}):"
         src = "\n".join(lines) + "\n"
         self._loop_source = src
         exec(compile(src, f"<cosim.master loop {id(self):x}>", "exec"), env)

@@ -17,12 +17,15 @@
  * ctypes from armcore/fmi.py); fmi2GetReal, fmi2SetReal and fmi2DoStep then call
  * its get_real / set_real / do_step directly through the Python C API (resolved at
  * run time with dlsym: the shim needs no Python headers and links no libpython)
- * and drain its log queue only when it is not empty. Every other call, and every
+ * and drain its log queue only when it is not empty. Reading up-to-date values and setting finite
+ * inputs are done in C on the model's value list (direct_get / direct_set), without running Python
+ * code; every other case runs the model's methods. Every other call, and every
  * call of an instance that did not register, goes through pythonfmu unchanged.
  * An exception escaping the model on the fast path is logged and returned as
  * fmi2Error: the instance stays alive (pythonfmu never saw it).
  */
 #define _GNU_SOURCE
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -107,6 +110,9 @@ static struct {
     int (*Object_IsTrue)(PyObj *);
     void (*IncRef)(PyObj *);
     void (*DecRef)(PyObj *);
+    int (*Object_SetAttr)(PyObj *, PyObj *, PyObj *);
+    PyObj *(*Object_GetAttr)(PyObj *, PyObj *);
+    PyObj *True_, *False_, *None_;
     PyObj *(*Err_Occurred)(void);
     void (*Err_Fetch)(PyObj **, PyObj **, PyObj **);
     void (*Err_Clear)(void);
@@ -123,6 +129,8 @@ typedef struct {
     PyObj *model;                       /* fast path: the registered model object (owned ref) */
     PyObj *log_queue;                   /* its log_queue list (owned ref) */
     PyObj *m_get, *m_set, *m_step;      /* interned method names */
+    PyObj *a_values, *a_is_input, *a_dirty, *a_failure;   /* interned attribute names */
+    int feedthrough;                    /* the model's FEEDTHROUGH: setting an input makes outputs stale */
     double last_successful_time;        /* fmi2LastSuccessfulTime of fast-path steps */
     fmi2Type type;                      /* fmi2Instantiate arguments, kept for fmi2Reset */
     char *guid, *resources;
@@ -244,6 +252,8 @@ static int load_python_api(void) {
     PYSYM(Object_GetAttrString, "PyObject_GetAttrString") PYSYM(Object_Str, "PyObject_Str")
     PYSYM(Object_IsTrue, "PyObject_IsTrue") PYSYM(IncRef, "Py_IncRef") PYSYM(DecRef, "Py_DecRef")
     PYSYM(Err_Occurred, "PyErr_Occurred") PYSYM(Err_Fetch, "PyErr_Fetch") PYSYM(Err_Clear, "PyErr_Clear")
+    PYSYM(Object_SetAttr, "PyObject_SetAttr") PYSYM(Object_GetAttr, "PyObject_GetAttr")
+    PYSYM(True_, "_Py_TrueStruct") PYSYM(False_, "_Py_FalseStruct") PYSYM(None_, "_Py_NoneStruct")
 #undef PYSYM
     py.ok = 1;
     return 1;
@@ -257,7 +267,9 @@ static void drop_model(Shim *s) {
     int g = py.GILState_Ensure();
     py.DecRef(s->model); py.DecRef(s->log_queue);
     py.DecRef(s->m_get); py.DecRef(s->m_set); py.DecRef(s->m_step);
+    py.DecRef(s->a_values); py.DecRef(s->a_is_input); py.DecRef(s->a_dirty); py.DecRef(s->a_failure);
     s->model = s->log_queue = s->m_get = s->m_set = s->m_step = NULL;
+    s->a_values = s->a_is_input = s->a_dirty = s->a_failure = NULL;
     py.GILState_Release(g);
 }
 
@@ -271,9 +283,10 @@ int armcore_shim_register(PyObj *model) {
     if (!s || !model || !load_python_api()) return 0;
     PyObj *queue = py.Object_GetAttrString(model, "log_queue");
     if (!queue) { py.Err_Clear(); return 0; }
-    if (s->model) {   /* fmi2Reset constructs a new model object: release the old one (GIL is held) */
+    if (s->model) {   /* a re-registration (not expected): release the old object (GIL is held) */
         py.DecRef(s->model); py.DecRef(s->log_queue);
         py.DecRef(s->m_get); py.DecRef(s->m_set); py.DecRef(s->m_step);
+        py.DecRef(s->a_values); py.DecRef(s->a_is_input); py.DecRef(s->a_dirty); py.DecRef(s->a_failure);
     }
     py.IncRef(model);
     s->model = model;
@@ -281,6 +294,13 @@ int armcore_shim_register(PyObj *model) {
     s->m_get = py.Unicode_InternFromString("get_real");
     s->m_set = py.Unicode_InternFromString("set_real");
     s->m_step = py.Unicode_InternFromString("do_step");
+    s->a_values = py.Unicode_InternFromString("_values");
+    s->a_is_input = py.Unicode_InternFromString("_is_input");
+    s->a_dirty = py.Unicode_InternFromString("_dirty");
+    s->a_failure = py.Unicode_InternFromString("_failure");
+    PyObj *ft = py.Object_GetAttrString(model, "FEEDTHROUGH");
+    s->feedthrough = ft ? py.Object_IsTrue(ft) != 0 : 1;
+    if (ft) py.DecRef(ft); else py.Err_Clear();
     return 1;
 }
 
@@ -336,8 +356,54 @@ static PyObj *vr_list(const fmi2ValueReference vr[], size_t nvr) {
     return l;
 }
 
+/* The common cases without entering Python code, with the GIL held: reading values that are up to
+ * date, and setting finite inputs. These mirror ArmFmuSlave.get_real / set_real (armcore/fmi.py) for
+ * exactly those cases; anything else (stale outputs, a failed instance, a bad value reference, a
+ * parameter, a non-finite value) is left to the Python methods, which check and report it. */
+static int direct_get(Shim *s, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    int done = 0;
+    PyObj *vals = py.Object_GetAttr(s->model, s->a_values);
+    PyObj *dirty = py.Object_GetAttr(s->model, s->a_dirty);
+    PyObj *fail = py.Object_GetAttr(s->model, s->a_failure);
+    if (vals && dirty == py.False_ && fail == py.None_) {
+        py_ssize len = py.List_Size(vals);
+        done = len >= 0;
+        for (size_t i = 0; done && i < nvr; i++) done = vr[i] < (size_t)len;
+        for (size_t i = 0; done && i < nvr; i++) value[i] = py.Float_AsDouble(py.List_GetItem(vals, (py_ssize)vr[i]));
+    }
+    if (py.Err_Occurred()) { py.Err_Clear(); done = 0; }
+    if (vals) py.DecRef(vals);
+    if (dirty) py.DecRef(dirty);
+    if (fail) py.DecRef(fail);
+    return done;
+}
+
+static int direct_set(Shim *s, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    int done = 0;
+    PyObj *vals = py.Object_GetAttr(s->model, s->a_values);
+    PyObj *isin = py.Object_GetAttr(s->model, s->a_is_input);
+    PyObj *fail = py.Object_GetAttr(s->model, s->a_failure);
+    if (vals && isin && fail == py.None_) {
+        py_ssize len = py.List_Size(vals);
+        done = len >= 0 && py.List_Size(isin) == len;
+        for (size_t i = 0; done && i < nvr; i++)
+            done = vr[i] < (size_t)len && py.List_GetItem(isin, (py_ssize)vr[i]) == py.True_ && isfinite(value[i]);
+        for (size_t i = 0; done && i < nvr; i++) {
+            PyObj *x = py.Float_FromDouble(value[i]);
+            if (!x || py.List_SetItem(vals, (py_ssize)vr[i], x) != 0) done = 0;   /* steals x */
+        }
+        if (done && s->feedthrough && py.Object_SetAttr(s->model, s->a_dirty, py.True_) != 0) done = 0;
+    }
+    if (py.Err_Occurred()) { py.Err_Clear(); done = 0; }
+    if (vals) py.DecRef(vals);
+    if (isin) py.DecRef(isin);
+    if (fail) py.DecRef(fail);
+    return done;
+}
+
 static fmi2Status fast_get_real(Shim *s, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     int g = py.GILState_Ensure();
+    if (direct_get(s, vr, nvr, value)) { py.GILState_Release(g); return fmi2OK; }
     PyObj *vrs = vr_list(vr, nvr);
     PyObj *r = vrs ? py.Object_CallMethodObjArgs(s->model, s->m_get, vrs, NULL) : NULL;
     if (vrs) py.DecRef(vrs);
@@ -356,6 +422,7 @@ static fmi2Status fast_get_real(Shim *s, const fmi2ValueReference vr[], size_t n
 
 static fmi2Status fast_set_real(Shim *s, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
     int g = py.GILState_Ensure();
+    if (direct_set(s, vr, nvr, value)) { py.GILState_Release(g); return fmi2OK; }
     PyObj *vrs = vr_list(vr, nvr);
     PyObj *vals = py.List_New((py_ssize)nvr);
     if (vals) for (size_t i = 0; i < nvr; i++) py.List_SetItem(vals, (py_ssize)i, py.Float_FromDouble(value[i]));
