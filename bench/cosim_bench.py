@@ -160,40 +160,61 @@ def bench_master_floor(fmus, step, stop, chunks=20):
     return per * chunks / wall_m, per * chunks / wall_f
 
 
-def bench_bridge(fmus, calls=20000):
-    """Cost of one fmi2GetReal through the whole path vs the Python model method alone."""
-    raw = _Raw(fmus)
-    try:
-        c = raw.slaves["controller"]
-        get = c._functions["fmi2GetReal"]
-        vr = (c_uint * 2)(c.vr["tau1"], c.vr["tau2"])
-        buf = (c_double * 2)()
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            get(c.component, vr, 2, buf)
-        fmi_us = (time.perf_counter() - t0) / calls * 1e6
-        doc = c._functions["fmi2DoStep"]
-        t0 = time.perf_counter()
-        for n in range(calls):
-            doc(c.component, n * 1e-5, 1e-5, 1)
-        step_us = (time.perf_counter() - t0) / calls * 1e6
-    finally:
-        raw.close()
-    # the same Python work without FMI: the adapter's get_real with clean inputs
-    sys.path.insert(0, str(ROOT))
-    from armcore.controllers import CONTROLLERS
-    law = CONTROLLERS["proposed"]()
-    args = (1.0, 1.5, 0.1, -0.1, 0.2, 2.0, 0.0, 0.0, 4.2, -3.0)
-    t0 = time.perf_counter()
-    for _ in range(calls):
-        law.torque(*args)
-    torque_us = (time.perf_counter() - t0) / calls * 1e6
-    t0 = time.perf_counter()
-    for _ in range(calls):
-        [x for x in (0, 1)]
-    listcomp_us = (time.perf_counter() - t0) / calls * 1e6
-    return {"fmi2GetReal_cached_us": fmi_us, "fmi2DoStep_controller_us": step_us,
-            "controller_law_us": torque_us, "python_list_of_two_us": listcomp_us}
+_CALL_COSTS = r"""
+import ctypes, json, sys, time
+from ctypes import c_double, c_uint, c_void_p, c_size_t, c_int
+sys.path.insert(0, sys.argv[1])
+from cosim_bench import _Raw, STATE, REF
+from cosim import build
+fmus = {p.stem: p for p in build.build(quiet=True)}
+raw = _Raw(fmus)
+c, r = raw.slaves["controller"], raw.slaves["reference"]
+N = 20000
+def best(fn):
+    b = 1e9
+    for _ in range(5):
+        t0 = time.perf_counter(); fn(); b = min(b, (time.perf_counter() - t0) / N * 1e6)
+    return b
+out = {}
+proto = ctypes.PYFUNCTYPE(c_int)
+for label, typed in (("fmpy-typed", True), ("untyped", False)):
+    f = {k: (c._functions[k] if typed else proto(ctypes.cast(c._functions[k], c_void_p).value))
+         for k in ("fmi2GetReal", "fmi2SetReal", "fmi2SetDebugLogging")}
+    fd = r._functions["fmi2DoStep"] if typed else proto(ctypes.cast(r._functions["fmi2DoStep"], c_void_p).value)
+    cc, cr = (c.component, r.component) if typed else (c_void_p(c.component), c_void_p(r.component))
+    vr2 = (c_uint * 2)(c.vr["tau1"], c.vr["tau2"]); b2 = (c_double * 2)()
+    vr10 = (c_uint * 10)(*(c.vr[v] for v in STATE + REF)); b10 = (c_double * 10)(1, 1.5, 0, 0, .2, 2, 0, 0, 4.2, -3)
+    n2, n10 = (2, 10) if typed else (c_size_t(2), c_size_t(10))
+    z = 0 if typed else c_int(0)
+    zs = 0 if typed else c_size_t(0)
+    tc, hc, fl = (0.0, 1e-5, 1) if typed else (c_double(0.0), c_double(1e-5), c_int(1))
+    def get():
+        for _ in range(N): f["fmi2GetReal"](cc, vr2, n2, b2)
+    def put():
+        for _ in range(N): f["fmi2SetReal"](cc, vr10, n10, b10)
+    def step():
+        for _ in range(N): fd(cr, tc, hc, fl)
+    def noop():
+        for _ in range(N): f["fmi2SetDebugLogging"](cc, z, zs, None)
+    get()  # the torque is now up to date: the timed reads below are of current values
+    out[label] = {"fmi2GetReal(2)": best(get), "fmi2SetReal(10)": best(put),
+                  "fmi2DoStep(reference)": best(step), "no-op call": best(noop)}
+raw.close()
+print(json.dumps(out))
+"""
+
+
+def bench_call_costs():
+    """Per-call cost [us] of FMI calls on our FMUs: fmpy's typed pointers vs untyped ones, with the
+    shim's fast path on (default) and off (pythonfmu's bridge). Each in a fresh process."""
+    res = {}
+    for label, env in (("fast path", "1"), ("pythonfmu bridge", "0")):
+        r = subprocess.run([sys.executable, "-c", _CALL_COSTS, str(Path(__file__).parent)], capture_output=True,
+                           text=True, env={**os.environ, "ARMCORE_FMU_FAST_PATH": env}, cwd=str(ROOT))
+        if r.returncode != 0:
+            raise SystemExit(f"call-cost measurement failed:\n{r.stderr}")
+        res[label] = json.loads(r.stdout.strip().splitlines()[-1])
+    return res
 
 
 def bench_study(runs):
@@ -230,7 +251,7 @@ def main(argv=None):
         floor.append(f)
         directs.append(bench_direct(args.step, args.stop_time))
     m, d, f = (statistics.median(x) for x in (master, directs, floor))
-    bridge = bench_bridge(fmus)
+    costs = bench_call_costs()
     study = None if args.no_study else bench_study(args.study_runs)
 
     n = round(args.stop_time / args.step)
@@ -241,7 +262,12 @@ def main(argv=None):
         print(f"{label:<34}{v:>12.0f}{1e6 / v:>10.2f}")
     print(f"master / floor  = {m / f:.3f}   (target >= 0.9)")
     print(f"master / direct = {m / d:.3f}   (target >= 0.5)")
-    print("floor breakdown (us per call): " + ", ".join(f"{k} {v:.2f}" for k, v in bridge.items()))
+    print("cost of one FMI call [us] (best of 5 x 20000; fresh process each):")
+    cols = list(next(iter(next(iter(costs.values())).values())))
+    print(f"{'binary path':<18}{'ctypes pointer':<16}" + "".join(f"{c:>23}" for c in cols))
+    for path, by_ptr in costs.items():
+        for ptr, vals in by_ptr.items():
+            print(f"{path:<18}{ptr:<16}" + "".join(f"{vals[c]:>23.2f}" for c in cols))
     if study is not None:
         print(f"python cosim/run.py (default study): {study:.1f} s wall   (target <= 90 s)")
     print(json.dumps({"master_steps_per_s": round(m, 1), "direct_steps_per_s": round(d, 1),

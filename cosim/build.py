@@ -13,7 +13,6 @@ no win64 binary rather than one without the status shim.
 """
 
 import argparse
-import io
 import os
 import shutil
 import subprocess

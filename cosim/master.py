@@ -525,7 +525,7 @@ class Simulation:
                     get_groups.append((lv, inst, outs))
                     for o in outs:
                         s_index[(inst, o)] = len(s_index)
-        n_src = len(s_index)
+
         extra: dict[str, list[str]] = {}                  # other recorded variables, one GetReal per instance
         for ref in self._record_refs:
             if ref not in s_index and ref not in sysm.fed_by:
@@ -784,7 +784,7 @@ class Simulation:
 
     def _initialize(self):
         from fmpy import extract
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
+        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, \
             fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
         from fmpy import calloc, free
 

@@ -6,7 +6,6 @@ declare that an output has no feedthrough (dependencies="") or to add units.
 """
 from __future__ import annotations
 
-import shutil
 import textwrap
 import xml.etree.ElementTree as ET
 import zipfile

@@ -4,9 +4,8 @@ fmpy's FMU2Slave methods raise on a non-OK status; here the underlying ctypes fu
 (``slave._functions``) are called directly, and the FMU's log messages are captured through a logger
 callback (with fmpy's C logger proxy, which formats the variadic message).
 """
-import ctypes
 import math
-from ctypes import byref, c_char, c_double, c_int, c_size_t, c_uint, c_void_p
+from ctypes import byref, c_char, c_double, c_int, c_size_t, c_uint
 
 from fmpy import read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cosim.master import simulate
-from cosim.ssp import (REFERENCE, ROOT, STATE, TORQUE, export_ssp, libcosim_run, paper_connections,
+from cosim.ssp import (ROOT, STATE, TORQUE, export_ssp, libcosim_run, paper_connections,
                        paper_fmus, read_ssp, run_ours, validate_ssd)
 
 RECORD = [f"plant.{n}" for n in STATE] + [f"controller.{n}" for n in TORQUE] + ["reference.qd1"]

@@ -6,9 +6,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import pytest
-
-from reliability_driver import ALL_FMUS, OK, library
+from reliability_driver import ALL_FMUS
 
 WORKER = Path(__file__).with_name("reliability_worker.py")
 CYCLES = 500
