@@ -771,8 +771,12 @@ class Simulation:
         if self._closed:
             raise RuntimeError("simulation is closed")
         self._initialized = True
+        self._closing_on_error(self._initialize)
+
+    def _closing_on_error(self, fn, *args):
+        """Run fn; on any exception (Ctrl-C included) attach the rows so far, close everything, re-raise."""
         try:
-            self._initialize()
+            return fn(*args)
         except BaseException as e:
             if not isinstance(e, SimulationError):
                 try:
@@ -897,16 +901,7 @@ class Simulation:
         if self._closed:
             raise RuntimeError("simulation is closed")
         end = self.N if steps is None else min(self.N, self.n + int(steps))
-        try:
-            self._loop(end)
-        except BaseException as e:
-            if not isinstance(e, SimulationError):
-                try:
-                    e.result = self.result
-                except Exception:  # noqa: BLE001
-                    pass
-            self.close()
-            raise
+        self._closing_on_error(self._loop, end)
         return self.result
 
     def advance_to(self, time: float) -> Result:
