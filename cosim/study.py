@@ -254,7 +254,9 @@ def comparison_table(metrics_by_key):
             for j in range(2):
                 o, r = m[name][j], p[name][j]
                 fmt = "{:.4g}" if name == "isv" else "{:.4f}"
-                cells += [fmt.format(o), f"{r:.4f}", f"{100 * rel(o, r):+.1f}%"]
+                # ISV: a ratio of ~1e4-1e8 says nothing more than "not comparable" (README, "The study")
+                diff = f"×{o / r:.3g}" if name == "isv" and r else f"{100 * rel(o, r):+.1f}%"
+                cells += [fmt.format(o), f"{r:.4f}", diff]
             if name == "isv":
                 band = "not comparable"
             else:
