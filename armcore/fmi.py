@@ -307,6 +307,7 @@ class ArmFmuSlave(Fmi2Slave):
             else:
                 self._values[vr] = x
                 self._params_changed = True
+                self._dirty = True      # every output may depend on a parameter
         else:
             self._error("fmi2SetReal", f"variable {m.name} (causality {m.causality}) cannot be set")
 
@@ -330,6 +331,7 @@ class ArmFmuSlave(Fmi2Slave):
                 else:
                     self._values[vr] = bool(x)
                     self._params_changed = True
+                    self._dirty = True
         except Exception as e:
             self._error("fmi2SetBoolean", f"internal error {e!r}")
 

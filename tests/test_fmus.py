@@ -159,3 +159,26 @@ def test_fmu_resources_import_only_stdlib_and_pythonfmu(fmus):
                         continue
                     for m in mods:
                         assert m.split(".")[0] in allowed, (name, src, m)
+
+
+def test_outputs_follow_a_parameter_set_after_they_were_read_in_initialization_mode(fmus, extract_dir):
+    """A master may read initial outputs, then set another start value, then read again."""
+    from fmpy import read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    path = fmus["RobotArmPlant"]
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract_dir(path), modelIdentifier="RobotArmPlant",
+                  instanceName="p")
+    s.instantiate()
+    try:
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        assert s.getReal([vr["q1"]]) == [1.0]
+        s.setReal([vr["q1_start"]], [0.3])
+        assert s.getReal([vr["q1"]]) == [0.3]
+        s.exitInitializationMode()
+        assert s.getReal([vr["q1"]]) == [0.3]
+        s.terminate()
+    finally:
+        s.freeInstance()
