@@ -182,3 +182,43 @@ def test_outputs_follow_a_parameter_set_after_they_were_read_in_initialization_m
         s.terminate()
     finally:
         s.freeInstance()
+
+
+def test_an_exception_escaping_the_model_on_the_fast_path_is_an_error_not_a_crash(fmus, extract_dir):
+    """The shim's fast path turns an exception out of get_real/set_real/do_step into fmi2Error, keeps
+    the instance alive and logs the exception's text."""
+    import ctypes
+    import gc
+
+    from fmpy import read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    path = fmus["ReferenceTrajectory"]
+    md = read_model_description(str(path))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract_dir(path), modelIdentifier="ReferenceTrajectory",
+                  instanceName="broken")
+    s.instantiate()
+    try:
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        model = [o for o in gc.get_objects()
+                 if type(o).__name__ == "ReferenceTrajectory" and getattr(o, "instance_name", "") == "broken"]
+        assert len(model) == 1 and model[0]._fast_path
+
+        def boom(*args):
+            raise RuntimeError("deliberate failure")
+        model[0].do_step = boom
+        model[0]._dirty = True            # force get_real off the C shortcut, into Python
+        model[0].get_real = boom
+        do = s._functions["fmi2DoStep"]
+        get = s._functions["fmi2GetReal"]
+        buf = (ctypes.c_double * 1)()
+        vr = (ctypes.c_uint * 1)(md.modelVariables[-1].valueReference)
+        assert do(s.component, 0.0, 1e-3, 1) == 3
+        assert get(s.component, vr, 1, buf) == 3
+        del model[0].do_step, model[0].get_real   # the instance is alive: the class methods work again
+        assert do(s.component, 0.0, 1e-3, 1) == 0
+        assert get(s.component, vr, 1, buf) == 0
+        s.terminate()
+    finally:
+        s.freeInstance()
