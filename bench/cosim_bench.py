@@ -29,19 +29,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim import build, direct  # noqa: E402
-from cosim.master import Simulation, System  # noqa: E402
+from cosim import build, direct, study  # noqa: E402
+from cosim.master import Simulation  # noqa: E402
 
-STATE = ("q1", "q2", "dq1", "dq2")
-REF = ("qd1", "qd2", "dqd1", "dqd2", "ddqd1", "ddqd2")
+STATE, REF = study.STATE, study.REFERENCE
 
 
 def paper_system(fmus):
-    conns = [(f"plant.{v}", f"controller.{v}") for v in STATE]
-    conns += [(f"reference.{v}", f"controller.{v}") for v in REF]
-    conns += [("controller.tau1", "plant.tau1"), ("controller.tau2", "plant.tau2")]
-    return System({"plant": fmus["RobotArmPlant"], "reference": fmus["ReferenceTrajectory"],
-                   "controller": fmus["ProposedANFTSMC"]}, conns)
+    return study.make_system({"plant": fmus["RobotArmPlant"], "reference": fmus["ReferenceTrajectory"],
+                              "controller": fmus["ProposedANFTSMC"]})
 
 
 def master_runner(fmus, step, stop):

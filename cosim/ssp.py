@@ -30,17 +30,13 @@ SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 
-CONTROLLERS = {"proposed": "ProposedANFTSMC", "anftsmc16": "ANFTSMC16", "fntsmc17": "FNTSMC17",
-               "sfsmc21": "SFSMC21"}
-STATE = ("q1", "q2", "dq1", "dq2")
-REFERENCE = ("qd1", "qd2", "dqd1", "dqd2", "ddqd1", "ddqd2")
-TORQUE = ("tau1", "tau2")
+# the paper's system is defined once, in cosim.study
+from cosim.study import CONNECTIONS, REFERENCE, STATE, TORQUE  # noqa: E402
+from cosim.study import CONTROLLER_FMUS as CONTROLLERS  # noqa: E402
 
 
 def paper_connections():
-    return ([(f"plant.{n}", f"controller.{n}") for n in STATE]
-            + [(f"reference.{n}", f"controller.{n}") for n in REFERENCE]
-            + [(f"controller.{n}", f"plant.{n}") for n in TORQUE])
+    return list(CONNECTIONS)
 
 
 def paper_fmus(controller="proposed", fmu_dir=None):
