@@ -264,7 +264,7 @@ class ArmFmuSlave(Fmi2Slave):
         return True
 
     def get_real(self, vrs):
-        if self._refuse_if_failed("fmi2GetReal"):
+        if self._failure is not None and self._refuse_if_failed("fmi2GetReal"):
             # the values as they were at the failure, for diagnostics only: the status is fmi2Error
             return [float(self._values[vr]) for vr in vrs]
         try:
