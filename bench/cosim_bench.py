@@ -3,7 +3,7 @@
     python bench/cosim_bench.py [--step 1e-5] [--stop-time 1.0] [--repeat 3] [--no-study]
 
 Measures, in one run on this machine, the paper loop (plant, reference, proposed controller):
-  (a) master:  through cosim.master (dependencies ordering, recording q, qd, tau every 10 steps);
+  (a) master:  through fmikit.master (dependencies ordering, recording q, qd, tau every 10 steps);
   (b) direct:  the model core called directly (cosim.direct), same integrator and ordering;
   (c) floor:   bare fmi2GetReal / fmi2SetReal / fmi2DoStep ctypes calls on the same three FMUs, buffers
                built once, no master logic (the same 8 calls per step as the master makes);
@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from cosim import build, direct, study  # noqa: E402
-from cosim.master import Simulation  # noqa: E402
+from fmikit.master import Simulation  # noqa: E402
 
 STATE, REF = study.STATE, study.REFERENCE
 
@@ -41,7 +41,7 @@ def paper_system(fmus):
 
 
 def master_runner(fmus, step, stop):
-    """(advance(n) -> None, close) for the paper loop through cosim.master."""
+    """(advance(n) -> None, close) for the paper loop through fmikit.master."""
     record = [f"plant.{v}" for v in STATE] + ["reference.qd1", "reference.qd2",
                                               "controller.tau1", "controller.tau2"]
     sim = Simulation(paper_system(fmus), step, stop, record=record, record_every=10)
@@ -253,7 +253,7 @@ def main(argv=None):
     n = round(args.stop_time / args.step)
     print(f"paper loop (plant + reference + proposed), h = {args.step:g} s, {n} steps, median of {args.repeat}")
     print(f"{'path':<34}{'steps/s':>12}{'us/step':>10}")
-    for label, v in (("(a) master (cosim.master)", m), ("(b) direct (model core, no FMI)", d),
+    for label, v in (("(a) master (fmikit.master)", m), ("(b) direct (model core, no FMI)", d),
                      ("(c) floor (bare ctypes FMI calls)", f)):
         print(f"{label:<34}{v:>12.0f}{1e6 / v:>10.2f}")
     print(f"master / floor  = {m / f:.3f}   (target >= 0.9)")

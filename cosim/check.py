@@ -235,7 +235,7 @@ def dependencies(md, inst, op):
 
 
 def default_experiment(fmu, md):
-    from cosim.master import SimulationError, simulate
+    from fmikit.master import SimulationError, simulate
     import numpy as np
     de = md.defaultExperiment
     start = float(de.startTime) if de and de.startTime is not None else 0.0

@@ -54,7 +54,7 @@ def simulate_from(fmu, opts, inputs=None):
 
 
 def closed_loop_signals(fmus):
-    from cosim.master import simulate
+    from fmikit.master import simulate
     from cosim.ssp import paper_connections
     loop = {"plant": fmus["RobotArmPlant"], "reference": fmus["ReferenceTrajectory"],
             "controller": fmus["ProposedANFTSMC"]}

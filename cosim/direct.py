@@ -14,7 +14,7 @@ contract") exactly:
   still stale inputs with the new estimates); then all inputs are set.
   The recorded tau1, tau2 are the torque as transferred (the plant's input
   over the next step); the recorded diagnostics are the controller's outputs
-  after the transfer, i.e. its law at the new inputs (cosim/master.py reads
+  after the transfer, i.e. its law at the new inputs (fmikit/master.py reads
   unconnected outputs after the transfer). Estimates are the controller state.
 
 Rows are recorded at n = 0, k, 2k, ... (<= N), t = start + n step, with the

@@ -26,7 +26,7 @@ if __package__ in (None, ""):                         # python cosim/run.py
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from cosim import study  # noqa: E402
-from cosim.master import ConfigurationError  # noqa: E402
+from fmikit.master import ConfigurationError  # noqa: E402
 
 #: full-resolution window returned for the step study's torque figure
 ZOOM = (5.0, 5.05)

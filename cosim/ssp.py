@@ -9,7 +9,7 @@ The SSP holds SystemStructure.ssd (components = the three FMUs under resources/,
 units, the connections, every parameter value of every component as an inline ssv:ParameterSet, and the
 DefaultExperiment) and the FMUs. ``validate_ssd`` checks the SSD against the SSP 1.0 schema shipped with
 fmpy (lxml, imports resolved from that folder). ``load_ssp`` reads it with ``fmpy.ssp.read_ssd``,
-extracts the FMUs and returns a :class:`cosim.master.System`. ``libcosim_run`` runs a system (FMU paths or
+extracts the FMUs and returns a :class:`fmikit.master.System`. ``libcosim_run`` runs a system (FMU paths or
 an .ssp file) in libcosim (libcosimpy: ``CosimExecution.from_ssp_file`` loads SSP natively).
 """
 from __future__ import annotations
@@ -208,8 +208,8 @@ def read_ssp(path):
 
 
 def load_ssp(path):
-    """A cosim.master.System of the SSP (its FMUs extracted to a folder removed by the caller: .ssp_dir)."""
-    from cosim.master import System
+    """A fmikit.master.System of the SSP (its FMUs extracted to a folder removed by the caller: .ssp_dir)."""
+    from fmikit.master import System
     fmus, connections, parameters, times, tmp = read_ssp(path)
     system = System(fmus, connections, parameters)
     system.ssp_dir = tmp
@@ -218,7 +218,7 @@ def load_ssp(path):
 
 
 def run_ours(path, step, stop_time, ordering="dependencies", record=None):
-    from cosim.master import Simulation
+    from fmikit.master import Simulation
     system = load_ssp(path)
     try:
         return Simulation(system, step, stop_time, ordering=ordering, record=record).run()

@@ -1,4 +1,4 @@
-"""The paper's study on the generic master (cosim.master knows nothing of robots; this module does).
+"""The paper's study on the generic master (fmikit.master knows nothing of robots; this module does).
 
 System (docs/ARCHITECTURE.md, "Ports"): three FMU instances
 
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim import metrics as M
-from cosim.master import ConfigurationError, Result, Simulation, SimulationError, System
+from fmikit.master import ConfigurationError, Result, Simulation, SimulationError, System
 
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "fmus"
@@ -191,7 +191,7 @@ def run_controller(key, step=DEFAULT_STEP, stop_time=STOP_TIME, algorithm="depen
     if algorithm not in ALGORITHMS:
         raise StudyError(f"algorithm must be one of {', '.join(ALGORITHMS)}, got {algorithm!r}")
     csv = Path(out_dir) / f"{key}.csv" if out_dir is not None else None
-    fmu_log = logging.getLogger("cosim.master.fmu")
+    fmu_log = logging.getLogger("fmikit.master.fmu")
     handler = _FmuMessages()
     fmu_log.addHandler(handler)
     t0 = _time.perf_counter()

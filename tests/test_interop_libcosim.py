@@ -18,7 +18,7 @@ import pytest
 
 pytest.importorskip("libcosimpy")
 
-from cosim.master import simulate  # noqa: E402
+from fmikit.master import simulate  # noqa: E402
 from cosim.ssp import REFERENCE, STATE, TORQUE, libcosim_run, paper_connections, paper_fmus  # noqa: E402
 
 STEP_NS = 1953125            # 1/512 s, exact in binary and in nanoseconds

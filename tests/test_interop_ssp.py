@@ -6,7 +6,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from cosim.master import simulate
+from fmikit.master import simulate
 from cosim.ssp import (ROOT, STATE, TORQUE, export_ssp, libcosim_run, paper_connections,
                        paper_fmus, read_ssp, run_ours, validate_ssd)
 

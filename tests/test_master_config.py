@@ -1,4 +1,4 @@
-"""Configuration checks of the generic master (cosim.master): every error is a ConfigurationError."""
+"""Configuration checks of the generic master (fmikit.master): every error is a ConfigurationError."""
 import sys
 from pathlib import Path
 
@@ -6,7 +6,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pytest  # noqa: E402
 
-from cosim.master import ConfigurationError, Simulation, System
+from fmikit.master import ConfigurationError, Simulation, System
 from master_fmus import master_fmus  # noqa: E402,F401 - session fixture
 
 

@@ -1,4 +1,4 @@
-"""Runs of the generic master (cosim.master) on pythonfmu test FMUs with exactly known answers."""
+"""Runs of the generic master (fmikit.master) on pythonfmu test FMUs with exactly known answers."""
 import logging
 import os
 import sys
@@ -10,7 +10,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from fmpy.util import read_csv  # noqa: E402
 
-from cosim.master import ConfigurationError, Simulation, SimulationError, System, simulate  # noqa: E402
+from fmikit.master import ConfigurationError, Simulation, SimulationError, System, simulate  # noqa: E402
 from master_fmus import master_fmus  # noqa: E402,F401 - session fixture
 
 H, K, R, X0 = 0.1, 2.0, 3.0, 1.0
@@ -183,7 +183,7 @@ def test_keyboard_interrupt_cleans_up(fmus):
 
 
 def test_warning_is_logged_and_run_continues(fmus, caplog):
-    with caplog.at_level(logging.WARNING, logger="cosim.master"):
+    with caplog.at_level(logging.WARNING, logger="fmikit.master"):
         res = Simulation(loop_system(fmus, plant__warn_time=0.2), H, 0.5, record=["plant.x"]).run()
     assert len(res) == 6
     msgs = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]

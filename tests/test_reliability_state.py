@@ -155,7 +155,7 @@ def test_state_of_another_model_or_garbage_is_refused_and_instance_unchanged(fmu
 
 
 def test_master_snapshot_restore_of_the_paper_loop(fmus):
-    from cosim.master import Simulation, System
+    from fmikit.master import Simulation, System
     conns = [(f"plant.{n}", f"ctrl.{n}") for n in ("q1", "q2", "dq1", "dq2")]
     conns += [(f"ref.{n}", f"ctrl.{n}") for n in ("qd1", "qd2", "dqd1", "dqd2", "ddqd1", "ddqd2")]
     conns += [("ctrl.tau1", "plant.tau1"), ("ctrl.tau2", "plant.tau2")]

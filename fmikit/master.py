@@ -26,7 +26,7 @@ Per-step sequence at communication point n -> n+1:
 The stepping loop is generated once per Simulation as straight-line Python over the raw ctypes function
 pointers (``Simulation._loop_source``); the status is checked as a plain int.
 
-Status handling: fmi2Warning is logged (logger ``cosim.master``); fmi2Discard/Error/Fatal raise
+Status handling: fmi2Warning is logged (logger ``fmikit.master``); fmi2Discard/Error/Fatal raise
 :class:`SimulationError` naming the instance, the FMI call and the time, with the rows recorded so far in
 ``.result``. All instances are terminated (unless in error/fatal state or never initialized), freed, and the
 extraction folders removed, also on KeyboardInterrupt.
@@ -66,8 +66,8 @@ __all__ = [
     "simulate",
 ]
 
-log = logging.getLogger("cosim.master")
-fmu_log = logging.getLogger("cosim.master.fmu")
+log = logging.getLogger("fmikit.master")
+fmu_log = logging.getLogger("fmikit.master.fmu")
 
 #: Call fmi2FreeInstance on an instance that returned fmi2Fatal? pythonfmu 0.7.0 returns from it but leaves
 #: the interpreter corrupted (segfault at a later garbage collection, measured), so: no.
@@ -428,7 +428,7 @@ class Simulation:
         which is cheaper; set True for native FMUs whose long computations should let other Python
         threads run).
     debug_logging: loggingOn passed to fmi2Instantiate (default True: pythonfmu forwards no log message at
-        all, not even warnings, when it is off). FMU messages go to logger "cosim.master.fmu" with the
+        all, not even warnings, when it is off). FMU messages go to logger "fmikit.master.fmu" with the
         instance name; fmi2OK messages at DEBUG level.
 
     Use as a context manager or call close(); run() closes by default.
@@ -720,7 +720,7 @@ class Simulation:
         lines[0] = f"def loop(n, end, rows, cell, *, {bound}):"
         src = "\n".join(lines) + "\n"
         self._loop_source = src
-        exec(compile(src, f"<cosim.master loop {id(self):x}>", "exec"), env)
+        exec(compile(src, f"<fmikit.master loop {id(self):x}>", "exec"), env)
         return env["loop"]
 
     # -- status handling ---------------------------------------------------------------------------------------
