@@ -96,8 +96,7 @@ def test_bad_parameters(fmus, params, match):
 
 def test_parameters_nested_and_typed(fmus):
     s = system(fmus, parameters={"plant": {"x0": 1, "ival": 2, "flag": True}, "ctrl.k": 3.0})
-    assert s.parameters == {("plant", "x0"): 1.0, ("plant", "ival"): 2, ("plant", "flag"): True,
-                            ("ctrl", "k"): 3.0}
+    assert s.parameters == {"plant": {"x0": 1.0, "ival": 2, "flag": True}, "ctrl": {"k": 3.0}}
 
 
 def test_algebraic_loop(fmus):

@@ -10,7 +10,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from fmpy.util import read_csv  # noqa: E402
 
-from fmikit.master import ConfigurationError, Simulation, SimulationError, System, simulate  # noqa: E402
+from fmikit.master import (ConfigurationError, Simulation, SimulationError, System, binding,  # noqa: E402
+                           release_extractions, simulate)
 from master_fmus import master_fmus  # noqa: E402,F401 - session fixture
 
 H, K, R, X0 = 0.1, 2.0, 3.0, 1.0
@@ -41,9 +42,16 @@ def jacobi_recurrence(n_steps, h=H, k=K, r=R, x0=X0):
 
 def assert_cleaned(sim, fatal=()):
     assert sim.closed
-    assert sim.extract_dirs and not any(os.path.exists(d) for d in sim.extract_dirs)
     # after fmi2Fatal an instance is deliberately not freed (pythonfmu 0.7.0 crashes later if it is)
     assert sim.instance_states == {inst: "fatal" if inst in fatal else "freed" for inst in sim.system.fmus}
+    # extraction folders are shared per process: releasing removes exactly those no live instance uses
+    dirs = dict(zip(sim.system.fmus, sim.extract_dirs))
+    assert len(dirs) == len(sim.system.fmus) and all(os.path.isdir(d) for d in dirs.values())
+    release_extractions()
+    for inst, d in dirs.items():
+        assert os.path.exists(d) == (binding.users(d) > 0), (inst, d)
+        if inst in fatal:
+            assert binding.users(d) > 0
 
 
 def test_dependencies_ordering_closed_form(fmus):
