@@ -26,7 +26,7 @@ if __package__ in (None, ""):                         # python cosim/run.py
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from cosim import study  # noqa: E402
-from fmikit.master import ConfigurationError  # noqa: E402
+from fmikit.master import ConfigurationError, parse_assignment  # noqa: E402
 
 #: full-resolution window returned for the step study's torque figure
 ZOOM = (5.0, 5.05)
@@ -57,11 +57,8 @@ def parse_args(argv):
     ap.add_argument("--steps", default=None,
                     help="step study: comma list of macro steps h1,h2,... (each a full study into OUT/h=<h>/)")
     ap.add_argument("--param", action="append", default=[], metavar="INST.NAME=VALUE",
-                    help="parameter of instance plant, reference or controller, e.g. plant.m1=0.6 (repeatable)")
-    ap.add_argument("--plant-param", action="append", default=[], metavar="NAME=VALUE",
-                    help="same as --param plant.NAME=VALUE")
-    ap.add_argument("--controller-param", action="append", default=[], metavar="NAME=VALUE",
-                    help="same as --param controller.NAME=VALUE (applied to every controller run)")
+                    help="parameter of instance plant, reference or controller (the controller's applies to every "
+                         "controller run), e.g. plant.m1=0.6, controller.nominal.m2=1.5 (repeatable)")
     ap.add_argument("--fmu-dir", default=None,
                     help="folder with the six FMUs, used as they are (default: fmus/, rebuilt when stale)")
     ap.add_argument("--plant-fmu", default=None, help="plant FMU to use instead of <fmu-dir>/RobotArmPlant.fmu")
@@ -78,37 +75,15 @@ def parse_args(argv):
     return ap.parse_args(argv)
 
 
-def _value(text):
-    low = text.strip().lower()
-    if low in ("true", "false"):
-        return low == "true"
-    for conv in (int, float):
-        try:
-            return conv(text)
-        except ValueError:
-            pass
-    raise UsageError(f"parameter value {text!r} is not a number or true/false")
-
-
 def parameters(args):
-    """{"plant": {...}, "reference": {...}, "controller": {...}} from the --*param options."""
-    out = {"plant": {}, "reference": {}, "controller": {}}
-    items = [(p, None) for p in args.param]
-    items += [(p, "plant") for p in args.plant_param] + [(p, "controller") for p in args.controller_param]
-    for text, inst in items:
-        if "=" not in text:
-            raise UsageError(f"parameter {text!r} is not of the form NAME=VALUE")
-        name, value = (s.strip() for s in text.split("=", 1))
-        if inst is None:
-            if "." not in name:
-                raise UsageError(f"--param {text!r}: expected INST.NAME=VALUE with INST one of plant, reference, "
-                                 "controller")
-            inst, name = name.split(".", 1)
-            if inst not in out:
-                raise UsageError(f"--param {text!r}: unknown instance {inst!r}; known: plant, reference, controller")
-        if not name:
-            raise UsageError(f"parameter {text!r} has no name")
-        out[inst][name] = _value(value)
+    """{inst: {name: value}} from the --param options (checked by the master before any run)."""
+    out = {}
+    for text in args.param:
+        try:
+            inst, name, value = parse_assignment(text)
+        except ValueError as e:
+            raise UsageError(f"--param: {e}") from None
+        out.setdefault(inst, {})[name] = value
     return out
 
 
@@ -252,14 +227,14 @@ def _main(args):
         fmu_dir = Path(args.fmu_dir)
 
     cfg = dict(stop_time=args.stop_time, algorithm=args.algorithm, fmu_dir=fmu_dir, plant_fmu=args.plant_fmu,
-               reference_fmu=args.reference_fmu, controller_fmu=args.controller_fmu,
-               plant_params=params["plant"], controller_params=params["controller"],
-               reference_params=params["reference"], csv_step=args.csv_step)
-    # configuration checks in this process (FMU files, model descriptions, connections, parameter names)
+               reference_fmu=args.reference_fmu, controller_fmu=args.controller_fmu, parameters=params,
+               csv_step=args.csv_step)
+    # the master's configuration check in this process, before any worker starts: FMU files, model
+    # descriptions, connections, and every parameter's name, type, causality, variability and min/max
     for k in keys:
         try:
             study.make_system(study.fmu_paths(k, fmu_dir, args.plant_fmu, args.reference_fmu, args.controller_fmu),
-                              params["plant"], params["controller"], params["reference"])
+                              params)
         except ConfigurationError as e:
             raise study.StudyError(f"{k}: {study._one_line(e)}") from e
 

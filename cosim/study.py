@@ -92,14 +92,9 @@ CONNECTIONS = ([(f"plant.{v}", f"controller.{v}") for v in STATE]
                + [(f"controller.{v}", f"plant.{v}") for v in TORQUE])
 
 
-def _prefixed(params, inst):
-    return {f"{inst}.{k}": v for k, v in (params or {}).items()}
-
-
-def make_system(paths, plant_params=None, controller_params=None, reference_params=None):
-    """The checked master System of the paper loop."""
-    parameters = {**_prefixed(plant_params, "plant"), **_prefixed(reference_params, "reference"),
-                  **_prefixed(controller_params, "controller")}
+def make_system(paths, parameters=None):
+    """The checked master System of the paper loop; parameters: {inst: {name: value}} (inst = plant,
+    reference or controller), checked by the master against the FMUs' model descriptions."""
     return System({"plant": paths["plant"], "reference": paths["reference"], "controller": paths["controller"]},
                   CONNECTIONS, parameters)
 
@@ -178,10 +173,10 @@ def csv_rows(result: Result, every: int) -> Result:
 
 def run_controller(key, step=DEFAULT_STEP, stop_time=STOP_TIME, algorithm="dependencies", out_dir=None,
                    fmu_dir=FMU_DIR, plant_fmu=None, reference_fmu=None, controller_fmu=None,
-                   plant_params=None, controller_params=None, reference_params=None, csv_step=1e-3,
-                   chattering_from=CHATTERING_FROM):
+                   parameters=None, csv_step=1e-3, chattering_from=CHATTERING_FROM):
     """Run the paper loop through the FMUs for controller ``key``.
 
+    parameters: {inst: {name: value}} for the instances plant, reference, controller.
     Returns {"key", "step", "stop_time", "algorithm", "data": {column: array} (every step), "metrics",
     "csv": path or None, "elapsed": s}. With ``out_dir`` the rows are written to ``<out_dir>/<key>.csv``
     (master's Result.to_csv; every ``csv_step`` seconds, 0: every step). Raises :class:`StudyError`
@@ -198,7 +193,7 @@ def run_controller(key, step=DEFAULT_STEP, stop_time=STOP_TIME, algorithm="depen
     try:
         try:
             paths = fmu_paths(key, fmu_dir, plant_fmu, reference_fmu, controller_fmu)
-            system = make_system(paths, plant_params, controller_params, reference_params)
+            system = make_system(paths, parameters)
             sim = Simulation(system, step, stop_time, ordering=algorithm, record=record_names(system))
         except ConfigurationError as e:
             raise StudyError(f"{key}: {_one_line(e)}") from e

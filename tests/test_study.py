@@ -133,25 +133,41 @@ def test_bad_connection(fmus, tmp_path):
     _assert_one_line_error(p, "connection", "plant")
 
 
-@pytest.mark.parametrize("option", [["--param", "plant.m1=-1"], ["--plant-param", "m1=-1"]])
-def test_invalid_parameter_value(fmus, tmp_path, option):
-    p = _run(*option, "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
-    _assert_one_line_error(p, "m1 = -1", "outside the allowed range")
+def test_invalid_parameter_value(fmus, tmp_path):
+    p = _run("--param", "plant.m1=-1", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
+    _assert_one_line_error(p, "parameter plant.m1 = -1.0 is outside [0.0, inf] (min of RobotArmPlant)")
 
 
 def test_invalid_controller_parameter_value_and_unknown_name(fmus, tmp_path):
-    p = _run("--controller-param", "r2=3", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
-    _assert_one_line_error(p, "r2")
+    p = _run("--param", "controller.r2=3", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
+    _assert_one_line_error(p, "parameter controller.r2 = 3.0 is outside [1.0, 2.0] (min/max of ProposedANFTSMC)")
     p = _run("--param", "plant.nope=1", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
-    _assert_one_line_error(p, "nope")
+    _assert_one_line_error(p, "parameter plant.nope: instance 'plant' has no variable 'nope'")
     p = _run("--param", "plant.m1=abc", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
     _assert_one_line_error(p, "abc")
+    p = _run("--param", "ctrl.k=1", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
+    _assert_one_line_error(p, "unknown instance 'ctrl' (known: plant, reference, controller)")
+
+
+def test_parameters_are_checked_before_any_worker_starts(fmus, tmp_path, monkeypatch, capsys):
+    from cosim import run
+
+    def no_workers(*args, **kwargs):
+        raise AssertionError("a run was started")
+
+    monkeypatch.setattr(run, "run_jobs", no_workers)
+    code = run.main(["--fmu-dir", str(fmus["RobotArmPlant"].parent), "--controllers", "proposed,sfsmc21",
+                     "--param", "controller.nominal.m2=-2", "--stop-time", "0.01", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 1 and "run was started" not in err
+    assert err.strip() == "run.py: error: proposed: parameter controller.nominal.m2 = -2.0 is outside [0.0, inf] " \
+                          "(min of ProposedANFTSMC)"
 
 
 def test_fmu_error_during_run_writes_partial_results(fmus, tmp_path):
     out = tmp_path / "o"
     # k = 1e5 with h = 5e-5: the discrete loop is unstable, the plant state overflows after a few steps
-    p = _run("--controller-param", "k=1e5", "--controllers", "anftsmc16", "--stop-time", 0.01, "--out", out)
+    p = _run("--param", "controller.k=1e5", "--controllers", "anftsmc16", "--stop-time", 0.01, "--out", out)
     err = _assert_one_line_error(p, "fmi2DoStep", "fmi2Error", str(out / "anftsmc16.csv"))
     assert "non-finite" in err
     rows = read_csv(str(out / "anftsmc16.csv"))
