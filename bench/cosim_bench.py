@@ -3,11 +3,15 @@
     python bench/cosim_bench.py [--step 1e-5] [--stop-time 1.0] [--repeat 3] [--no-study]
 
 Measures, in one run on this machine, the paper loop (plant, reference, proposed controller):
-  (a) master:  through fmikit.master (dependencies ordering, recording q, qd, tau every 10 steps);
-  (b) direct:  the model core called directly (cosim.direct), same integrator and ordering;
-  (c) floor:   bare fmi2GetReal / fmi2SetReal / fmi2DoStep ctypes calls on the same three FMUs, buffers
-               built once, no master logic (the same 8 calls per step as the master makes);
-               (a) and (c) run alternately in 20 chunks each, so the machine's drifts hit both alike;
+  (a) master:    through fmikit.master (dependencies ordering, recording q, qd, tau every 10 steps): its
+                 step loop, plain Python over prebound ctypes pointers;
+  (a') generated: the same Simulation and bound call lists, stepped by a loop generated as straight-line
+                 Python (every call unrolled, every object a local): what code generation would gain;
+  (b) direct:    the model core called directly (cosim.direct), same integrator and ordering;
+  (c) floor:     bare fmi2GetReal / fmi2SetReal / fmi2DoStep ctypes calls on the same three FMUs, buffers
+                 built once, no master logic (the same 8 calls per step as the master makes);
+                 (a), (a') and (c) run in turn in 20 chunks each (the order rotating), so the machine's
+                 drifts hit all three alike;
   (d) the end-to-end wall time of `python cosim/run.py` (default study);
 plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
 model time inside it. Prints a table; the last line is one JSON object.
@@ -26,6 +30,8 @@ import time
 from ctypes import c_double, c_uint
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
@@ -40,13 +46,48 @@ def paper_system(fmus):
                               "controller": fmus["ProposedANFTSMC"]})
 
 
+RECORD = [f"plant.{v}" for v in STATE] + ["reference.qd1", "reference.qd2", "controller.tau1", "controller.tau2"]
+
+
 def master_runner(fmus, step, stop):
-    """(advance(n) -> None, close) for the paper loop through fmikit.master."""
-    record = [f"plant.{v}" for v in STATE] + ["reference.qd1", "reference.qd2",
-                                              "controller.tau1", "controller.tau2"]
-    sim = Simulation(paper_system(fmus), step, stop, record=record, record_every=10)
+    """(advance(n) -> None, close, sim) for the paper loop through fmikit.master."""
+    sim = Simulation(paper_system(fmus), step, stop, record=RECORD, record_every=10)
     sim.initialize()
-    return sim.advance, sim.close
+    return sim.advance, sim.close, sim
+
+
+def generated_loop_source(sim):
+    """Straight-line Python for the steps of ``sim`` over its bound call lists; (source, globals)."""
+    env = {"fail": sim._fail, "observe": sim._observe, "sim": sim, "t0": sim.t0, "h": sim.h,
+           "tc": sim._tc, "hc": sim._hc, "flag": sim._flag}
+    body = ["t = t0 + n * h", "tc.value = t"]
+    for i, (f, c, inst) in enumerate(sim._dosteps):
+        env.update({f"d{i}": f, f"dc{i}": c, f"di{i}": inst})
+        body += [f"st = d{i}(dc{i}, tc, hc, flag)", f"if st: fail(st, di{i}, 'fmi2DoStep', t, n)"]
+    body += ["n += 1", "t = t0 + n * h"]
+    for k, (f, c, v, nv, b, inst, fname) in enumerate(sim._step_ops):
+        env.update({f"f{k}": f, f"c{k}": c, f"v{k}": v, f"n{k}": nv, f"b{k}": b, f"i{k}": inst})
+        body += [f"st = f{k}(c{k}, v{k}, n{k}, b{k})", f"if st: fail(st, i{k}, {fname!r}, t, n)"]
+    body += ["if n == due:", "    due = observe(n, t)"]
+    bound = ", ".join(f"{name}={name}" for name in env)     # keyword defaults: locals of the loop
+    lines = [f"def loop(n, end, due, *, {bound}):", "    try:", "        while n < end:"]
+    lines += [" " * 12 + line for line in body]
+    lines += ["    finally:", "        sim.n = n"]
+    return "\n".join(lines) + "\n", env
+
+
+def generated_runner(fmus, step, stop):
+    """(advance(n) -> None, close): the master's Simulation stepped by a generated loop."""
+    sim = Simulation(paper_system(fmus), step, stop, record=RECORD, record_every=10)
+    sim.initialize()
+    src, env = generated_loop_source(sim)
+    exec(compile(src, "<generated master loop>", "exec"), env)
+    loop = env["loop"]
+
+    def advance(steps):
+        loop(sim.n, min(sim.N, sim.n + steps), sim._due)
+
+    return advance, sim.close, sim
 
 
 def bench_direct(step, stop):
@@ -130,30 +171,29 @@ def floor_runner(fmus, step, stop):
             put(cp, vr_ptau, n2, tau)
         state[0] = n0 + steps
 
-    return advance, raw.close
+    return advance, raw.close, None
 
 
-def bench_master_floor(fmus, step, stop, chunks=20):
-    """Steps per second of master and floor, run alternately in chunks so that the drifts of this
-    machine's speed (seconds-scale, measured) hit both alike."""
+def bench_loops(fmus, step, stop, chunks=20):
+    """Steps per second of master, generated and floor, run in turn in chunks (rotating which goes first)
+    so that the drifts of this machine's speed (seconds-scale) hit all three alike."""
     n_steps = round(stop / step)
     per = n_steps // chunks
-    adv_m, close_m = master_runner(fmus, step, stop)
-    adv_f, close_f = floor_runner(fmus, step, stop)
-    wall_m = wall_f = 0.0
+    runners = [master_runner(fmus, step, stop), generated_runner(fmus, step, stop), floor_runner(fmus, step, stop)]
+    wall = [0.0, 0.0, 0.0]
     try:
-        for _ in range(chunks):
-            t0 = time.perf_counter()
-            adv_m(per)
-            t1 = time.perf_counter()
-            adv_f(per)
-            t2 = time.perf_counter()
-            wall_m += t1 - t0
-            wall_f += t2 - t1
+        for c in range(chunks):
+            for j in (c % 3, (c + 1) % 3, (c + 2) % 3):
+                t0 = time.perf_counter()
+                runners[j][0](per)
+                wall[j] += time.perf_counter() - t0
+        a, b = runners[0][2].result, runners[1][2].result
+        if not (len(a) == len(b) and np.array_equal(a.data, b.data)):
+            raise SystemExit("the generated loop's rows differ from the master's")
     finally:
-        close_m()
-        close_f()
-    return per * chunks / wall_m, per * chunks / wall_f
+        for _, close, _ in runners:
+            close()
+    return tuple(per * chunks / w for w in wall)
 
 
 _CALL_COSTS = r"""
@@ -239,23 +279,25 @@ def main(argv=None):
     # warm-up (not measured): the first seconds of a run are markedly slower on this machine (clock
     # ramp-up, caches), which would penalise whichever path runs first
     warm = min(args.stop_time, 0.3)
-    bench_master_floor(fmus, args.step, warm, chunks=2), bench_direct(args.step, warm)
-    master, directs, floor = [], [], []
+    bench_loops(fmus, args.step, warm, chunks=3), bench_direct(args.step, warm)
+    master, generated, directs, floor = [], [], [], []
     for _ in range(args.repeat):
-        m, f = bench_master_floor(fmus, args.step, args.stop_time)
+        m, g, f = bench_loops(fmus, args.step, args.stop_time)
         master.append(m)
+        generated.append(g)
         floor.append(f)
         directs.append(bench_direct(args.step, args.stop_time))
-    m, d, f = (statistics.median(x) for x in (master, directs, floor))
+    m, g, d, f = (statistics.median(x) for x in (master, generated, directs, floor))
     costs = bench_call_costs()
     study = None if args.no_study else bench_study(args.study_runs)
 
     n = round(args.stop_time / args.step)
     print(f"paper loop (plant + reference + proposed), h = {args.step:g} s, {n} steps, median of {args.repeat}")
     print(f"{'path':<34}{'steps/s':>12}{'us/step':>10}")
-    for label, v in (("(a) master (fmikit.master)", m), ("(b) direct (model core, no FMI)", d),
-                     ("(c) floor (bare ctypes FMI calls)", f)):
+    for label, v in (("(a) master (fmikit.master)", m), ("(a') generated loop, same plan", g),
+                     ("(b) direct (model core, no FMI)", d), ("(c) floor (bare ctypes FMI calls)", f)):
         print(f"{label:<34}{v:>12.0f}{1e6 / v:>10.2f}")
+    print(f"master / generated = {m / g:.3f}   (plain loop vs generated code on the same plan)")
     print(f"master / floor  = {m / f:.3f}   (target >= 0.9)")
     print(f"master / direct = {m / d:.3f}   (target >= 0.5)")
     print("cost of one FMI call [us] (best of 5 x 20000; fresh process each):")
@@ -266,7 +308,8 @@ def main(argv=None):
             print(f"{path:<18}{ptr:<16}" + "".join(f"{vals[c]:>23.2f}" for c in cols))
     if study is not None:
         print(f"python cosim/run.py (default study): {study:.1f} s wall   (target <= 90 s)")
-    print(json.dumps({"master_steps_per_s": round(m, 1), "direct_steps_per_s": round(d, 1),
+    print(json.dumps({"master_steps_per_s": round(m, 1), "generated_steps_per_s": round(g, 1),
+                      "master_vs_generated": round(m / g, 4), "direct_steps_per_s": round(d, 1),
                       "floor_steps_per_s": round(f, 1), "master_vs_floor": round(m / f, 4),
                       "master_vs_direct": round(m / d, 4),
                       "study_wall_s": None if study is None else round(study, 2)}))

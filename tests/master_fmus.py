@@ -199,9 +199,14 @@ def build_all(outdir: Path) -> MasterFMUs:
     ctrl_rad = patch_model_description(ctrl, outdir / "ControllerRad.fmu", attributes={"y": {"unit": "rad"}})
     gain_deps = patch_model_description(gain, outdir / "GainDeps.fmu",
                                         dependencies={"out1": ["in1"], "out2": []})
+    # bounds for the master's parameter check: k in [0.5, 4.0], r >= -1.0; ival in [0, 3]
+    ctrl_bounded = patch_model_description(ctrl, outdir / "ControllerBounded.fmu",
+                                           attributes={"k": {"min": 0.5, "max": 4.0}, "r": {"min": -1.0}})
+    integ_bounded = patch_model_description(integ_raw, outdir / "IntegratorBounded.fmu", dependencies=no_ft,
+                                            attributes={"ival": {"min": 0, "max": 3}, "x0": {"max": 10.0}})
     return MasterFMUs(integ_raw=integ_raw, integ=integ, ctrl=ctrl, gain=gain, gain_deps=gain_deps,
                       integ_state=integ_state, ctrl_state=ctrl_state, integ_rad=integ_rad,
-                      ctrl_m=ctrl_m, ctrl_rad=ctrl_rad)
+                      ctrl_m=ctrl_m, ctrl_rad=ctrl_rad, ctrl_bounded=ctrl_bounded, integ_bounded=integ_bounded)
 
 
 try:

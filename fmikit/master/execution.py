@@ -32,6 +32,15 @@ from .observers import Observation, Observer, Result, StepHook, TimeSeriesObserv
 from .system import System
 
 
+def _gather(moves, takes, S_np, _unused) -> int:
+    """Copy source values into the input buffer (memmove runs or one np.take); a step-loop call."""
+    for dst, src, size in moves:
+        ctypes.memmove(dst, src, size)
+    for idx, out in takes:
+        np.take(S_np, idx, out=out, mode="clip")
+    return 0
+
+
 class Snapshot:
     """Saved state of a whole system (FMU states of every instance + the master's counters)."""
 
@@ -127,70 +136,79 @@ class Simulation:
     # -- binding: the call lists of the step loop, built once after instantiation ------------------------------
 
     def _bind(self):
+        """Flatten each transfer plan into one tuple of calls ``f(c, v, k, b) -> status`` with their
+        arguments built once: an FMI call through a raw pointer, or a gather of values into ``I``."""
         inst = self._instances
         gil = self.release_gil
 
-        def bound(call):
+        def fmi(call):
             return (inst[call.inst].raw(call.function, gil), inst[call.inst].component, call.vrs,
                     c_size_t(len(call.vrs)), call.buf, call.inst, call.function)
 
-        def stage(st):
-            return (tuple(bound(c) for c in st.reads), tuple(st.moves), tuple(st.takes),
-                    tuple(bound(c) for c in st.writes))
+        def flat(stages):
+            ops = []
+            for st in stages:
+                ops += [fmi(c) for c in st.reads]
+                if st.moves or st.takes:
+                    ops.append((_gather, tuple(st.moves), tuple(st.takes), self.layout.S_np, None, "", "gather"))
+                ops += [fmi(c) for c in st.writes]
+            return tuple(ops)
 
-        self._initial_stages = tuple(stage(s) for s in self.layout.dependency_stages())
-        self._step_stages = tuple(stage(s) for s in self.algorithm.step_stages(self.layout))
-        self._extra_reads = tuple(bound(c) for c in self.layout.extra_reads)
+        self._initial_ops = flat(self.layout.dependency_stages())
+        self._step_ops = flat(self.algorithm.step_stages(self.layout))
+        self._extra_ops = tuple(fmi(c) for c in self.layout.extra_reads)
         self._dosteps = tuple((i.raw("fmi2DoStep", gil), i.component, name) for name, i in inst.items())
+        # the step loop's tuples are short; a failing call is named through the id of its pointer
+        self._loop_dosteps = tuple((f, c) for f, c, _ in self._dosteps)
+        self._loop_calls = tuple(op[:5] for op in self._step_ops)
+        self._call_names = {id(op[0]): (op[5], op[6]) for op in self._step_ops}
+        self._call_names.update({id(f): (name, "fmi2DoStep") for f, _, name in self._dosteps})
         self._tc, self._hc = c_double(self.t0), c_double(self.h)
         # noSetFMUStatePriorToCurrentPoint: true unless every FMU can restore states (snapshots)
         self._flag = c_int(0 if self.system.can_get_and_set_state else 1)
 
     # -- the step loop ---------------------------------------------------------------------------------------
 
-    def _transfer(self, stages, t: float, n: int):
-        take, memmove, fail, S_np = np.take, ctypes.memmove, self._fail, self.layout.S_np
-        for reads, moves, takes, writes in stages:
-            for f, c, v, k, b, inst, fname in reads:
-                st = f(c, v, k, b)
-                if st:
-                    fail(st, inst, fname, t, n)
-            for dst, src, size in moves:
-                memmove(dst, src, size)
-            for idx, out in takes:
-                take(S_np, idx, out=out, mode="clip")
-            for f, c, v, k, b, inst, fname in writes:
-                st = f(c, v, k, b)
-                if st:
-                    fail(st, inst, fname, t, n)
+    def _transfer(self, ops, t: float, n: int):
+        """Run a transfer outside the step loop (initialization, observed extras)."""
+        for f, c, v, k, b, inst, fname in ops:
+            st = f(c, v, k, b)
+            if st:
+                self._fail(st, inst, fname, t, n)
 
     def _steps(self, end: int):
         """Macro steps from the current point to ``end``: the only step loop."""
         n, t0, h, due = self.n, self.t0, self.h, self._due
         tc, hc, flag = self._tc, self._hc, self._flag
-        dosteps, stages, transfer, fail, observe = self._dosteps, self._step_stages, self._transfer, self._fail, \
-            self._observe
+        dosteps, calls, observe = self._loop_dosteps, self._loop_calls, self._observe
         try:
             while n < end:
                 t = t0 + n * h
                 tc.value = t
-                for f, c, inst in dosteps:
+                for f, c in dosteps:
                     st = f(c, tc, hc, flag)
                     if st:
-                        fail(st, inst, "fmi2DoStep", t, n)
+                        self._fail_call(st, f, t, n)
                 n += 1
                 t = t0 + n * h
-                transfer(stages, t, n)
+                for f, c, v, k, b in calls:
+                    st = f(c, v, k, b)
+                    if st:
+                        self._fail_call(st, f, t, n)
                 if n == due:
                     due = observe(n, t)
         finally:
             self.n = n
 
+    def _fail_call(self, status: int, f, t: float, n: int):
+        inst, fname = self._call_names[id(f)]
+        self._fail(status, inst, fname, t, n)
+
     def _observe(self, n: int, t: float) -> int:
         """Call the observers due at ``n``; returns the next point at which one is due (N + 1: none)."""
         due = [o for o in self.observers if n % o.every == 0]
-        if self._extra_reads and any(id(o) in self._extra_readers for o in due):
-            self._transfer(((self._extra_reads, (), (), ()),), t, n)
+        if self._extra_ops and any(id(o) in self._extra_readers for o in due):
+            self._transfer(self._extra_ops, t, n)
         for o in due:
             o.observe(n, t)
         self._due = min([(n // o.every + 1) * o.every for o in self.observers if o.every] + [self.N + 1])
@@ -268,13 +286,13 @@ class Simulation:
             i.state = "initializing"
             if st:
                 self._fail(st, name, "fmi2EnterInitializationMode", t0)
-        self._transfer(self._initial_stages, t0, 0)
+        self._transfer(self._initial_ops, t0, 0)
         for name, i in self._instances.items():
             st = i.function("fmi2ExitInitializationMode")(i.component)
             i.state = "initialized"
             if st:
                 self._fail(st, name, "fmi2ExitInitializationMode", t0)
-        self._transfer(self._initial_stages, t0, 0)
+        self._transfer(self._initial_ops, t0, 0)
         self.n = 0
         self._observe(0, t0)
 
@@ -404,7 +422,7 @@ class Simulation:
             i.terminate(self.time)
         for i in self._instances.values():
             i.free()
-        self._initial_stages = self._step_stages = self._extra_reads = self._dosteps = ()
+        self._initial_ops = self._step_ops = self._extra_ops = self._dosteps = ()
 
     @property
     def closed(self) -> bool:

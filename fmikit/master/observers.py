@@ -19,7 +19,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from .algorithm import MAX_MOVE_RUNS, runs
+from . import algorithm
 from .errors import ConfigurationError
 from .system import split_ref
 
@@ -135,9 +135,9 @@ class TimeSeriesObserver(Observer):
         self._row_bytes = len(idx) * _DSIZE
         self._dst = self._data.ctypes.data
         # a few memmoves when the columns lie in a few runs of the value buffer, else one np.take
-        pieces = runs(idx)
+        pieces = algorithm.runs(idx)
         self._moves = [(j * _DSIZE, obs.address + s * _DSIZE, k * _DSIZE) for j, s, k in pieces] \
-            if len(pieces) <= MAX_MOVE_RUNS else None
+            if len(pieces) <= algorithm.MAX_MOVE_RUNS else None
         self._idx = np.array(idx, dtype=np.intp)
         self._values = obs.values
 
