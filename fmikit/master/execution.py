@@ -29,7 +29,7 @@ from .algorithm import ALGORITHMS, Layout
 from .binding import Instance, MessageSink, callbacks, log
 from .errors import DISCARD, ERROR, FATAL, WARNING, ConfigurationError, SimulationError, status_name
 from .observers import Observation, Observer, Result, StepHook, TimeSeriesObserver, positive_every
-from .system import System
+from .system import System, split_ref
 
 
 def _gather(moves, takes, S_np, _unused) -> int:
@@ -113,12 +113,12 @@ class Simulation:
             if not isinstance(obs, Observer):
                 raise ConfigurationError(f"observer {obs!r} is not a fmikit.master.Observer")
             positive_every(obs.every, f"observer {type(obs).__name__}.every")
-        observed = [tuple(r) for obs in self.observers for r in obs.variables]
-        for ref in observed:
-            system._lookup(ref, "observed variable")
-        self.layout = Layout(system, observed)
-        self._extra_readers = {id(o) for o in self.observers
-                               if any(tuple(r) in self.layout.extra_refs for r in o.variables)}
+        reads = {id(o): [split_ref(r, f"observer {type(o).__name__}") for r in o.variables] for o in self.observers}
+        for refs in reads.values():
+            for ref in refs:
+                system._lookup(ref, f"observed variable {ref[0]}.{ref[1]}")
+        self.layout = Layout(system, [ref for refs in reads.values() for ref in refs])
+        self._extra_readers = {key for key, refs in reads.items() if any(r in self.layout.extra_refs for r in refs)}
         observation = Observation(self.layout.S_np, ctypes.addressof(self.layout.S), self.layout.index,
                                   self.N, self.t0, self.h)
         for obs in self.observers:

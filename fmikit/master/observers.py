@@ -76,7 +76,8 @@ class Observation:
 
 
 class Observer:
-    """Base class (see the module doc). ``variables``: [(inst, name)] it reads."""
+    """Base class (see the module doc). ``variables``: the (inst, name) pairs or "inst.name" strings it
+    reads; :attr:`Observation.index` is keyed by (inst, name). An observer serves one Simulation."""
     every: int = 1
     variables: Sequence[tuple[str, str]] = ()
 
