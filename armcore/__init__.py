@@ -1,10 +1,7 @@
 """Model core of the two-link arm study: plain Python, no FMI, no numpy.
 
-Every equation of the paper lives once in this package. The FMU adapters
-(`armcore.fmi`) and the direct closed loop (`cosim.direct`) call it; nothing
-here knows about FMI or about a master. Module-level state is constants only,
-so that several FMUs can load their own copy of the package in one process.
-
-Relative imports only: each FMU bundles this package under a unique module
-name (see ``armcore.fmi.load_core``).
+Every equation of the paper lives once in this package. The FMU specs (``plant_fmu``,
+``reference_fmu``, ``controller_fmu``) and the direct closed loop (``cosim.direct``) call it; nothing
+here knows about FMI or about a master. Module-level state is constants only, so that several FMUs can
+load their own copy of the package in one process.
 """

@@ -1,27 +1,5 @@
-"""FMU entry point: the proposed adaptive fast fixed-time sliding-mode controller (Table 1).
+"""FMU spec of the controller ProposedANFTSMC (armcore.controllers.proposed)."""
+from armcore.controllers.proposed import ProposedANFTSMC
+from controller_fmu.common import controller_spec
 
-Built by `python cosim/build.py`. The class is a thin adapter defined in
-armcore/fmi.py; the bundled model core is loaded under a module name unique to
-this FMU, so that any set of these FMUs can share one Python process.
-"""
-import importlib.util as _util
-import os as _os
-import sys as _sys
-
-_name = __name__ + "_armcore"
-if _name not in _sys.modules:
-    _spec = _util.spec_from_file_location(
-        _name, _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), "armcore", "__init__.py"))
-    _sys.modules[_name] = _util.module_from_spec(_spec)
-    _spec.loader.exec_module(_sys.modules[_name])
-_fmi = __import__(_name + ".fmi", fromlist=["fmi"])
-
-
-class ProposedANFTSMC(_fmi.ControllerSlave):
-    """The proposed adaptive fast fixed-time sliding-mode controller (Table 1)."""
-    KEY = "proposed"
-
-    # pythonfmu 0.7.0 finds the slave class of a second instance in a process only
-    # when the entry script's class defines __init__ itself (measured): keep it.
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+SPEC = controller_spec(ProposedANFTSMC)

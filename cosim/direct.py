@@ -23,7 +23,7 @@ values as they are after the transfer at that point.
 
 import numpy as np
 
-from armcore.controllers import CONTROLLERS
+from armcore.controllers.catalog import CONTROLLERS
 from armcore.plant import Plant
 from armcore.reference import Reference
 

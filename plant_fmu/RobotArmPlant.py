@@ -1,26 +1,32 @@
-"""FMU entry point: the plant: the true two-link arm with its disturbance.
+"""FMU spec of the plant: the true two-link arm (Eq. 48) with the disturbance of Eq. 49, RK4-integrated.
 
-Built by `python cosim/build.py`. The class is a thin adapter defined in
-armcore/fmi.py; the bundled model core is loaded under a module name unique to
-this FMU, so that any set of these FMUs can share one Python process.
+Inputs: the joint torques, held over each communication step. Outputs: the joint state, which depends on
+no input at the same instant (a new torque acts over the next step only).
 """
-import importlib.util as _util
-import os as _os
-import sys as _sys
-
-_name = __name__ + "_armcore"
-if _name not in _sys.modules:
-    _spec = _util.spec_from_file_location(
-        _name, _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), "armcore", "__init__.py"))
-    _sys.modules[_name] = _util.module_from_spec(_spec)
-    _spec.loader.exec_module(_sys.modules[_name])
-_fmi = __import__(_name + ".fmi", fromlist=["fmi"])
+from armcore.about import ABOUT
+from armcore.plant import PLANT_SPEC, Plant
+from armcore.ports import JOINT_STATE, JOINT_TORQUE
+from fmikit.spec import FmuSpec, Input, Output, Parameter
 
 
-class RobotArmPlant(_fmi.PlantSlave):
-    """The plant: the true two-link arm with its disturbance."""
+def _state(plant, time, torque):
+    return (plant.q1, plant.q2, plant.dq1, plant.dq2)
 
-    # pythonfmu 0.7.0 finds the slave class of a second instance in a process only
-    # when the entry script's class defines __init__ itself (measured): keep it.
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
+
+def _step(plant, time, step, torque):
+    plant.step(time, step, torque[0], torque[1])
+
+
+SPEC = FmuSpec(
+    "RobotArmPlant",
+    description=("Two-link robot arm (Eq. 48) driven by the joint torques plus the external disturbance "
+                 "of Eq. 49, integrated by fixed-step RK4 with substeps no longer than max_step"),
+    model=lambda parameters: Plant(**parameters),
+    parameters=[Parameter.of(p) for p in PLANT_SPEC],
+    inputs=[Input(n, u, d) for n, u, d in JOINT_TORQUE],
+    outputs=[Output(n, u, d, depends=()) for n, u, d in JOINT_STATE],
+    evaluate=_state,
+    advance=_step,
+    eager_outputs=True,
+    **ABOUT,
+)

@@ -220,7 +220,7 @@ def bounded_parameters(lib):
 def specs_of(model):
     """(fmi name, Param) of every parameter of the FMU ``model`` (from the armcore tables)."""
     from armcore.arm import NOMINAL_ARM_SPEC
-    from armcore.controllers import CONTROLLERS
+    from armcore.controllers.catalog import CONTROLLERS
     from armcore.plant import PLANT_SPEC
     from armcore.reference import REFERENCE_SPEC
     if model == "RobotArmPlant":

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from armcore.arm import NOMINAL_ARM_SPEC, Arm
-from armcore.controllers import CONTROLLERS, ANFTSMC16, FNTSMC17, ProposedANFTSMC, SFSMC21
+from armcore.controllers.catalog import CONTROLLERS, ANFTSMC16, FNTSMC17, ProposedANFTSMC, SFSMC21
 from armcore.params import Param, ParameterError
 from armcore.reference import Reference
 

@@ -9,7 +9,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np
 import pytest
 
-from armcore.controllers import CONTROLLERS
+from armcore.controllers.catalog import CONTROLLERS
 from armcore.plant import Plant
 from armcore.reference import Reference
 from cosim import metrics

@@ -6,7 +6,7 @@ import random
 import numpy as np
 import pytest
 
-from armcore.controllers import CONTROLLERS
+from armcore.controllers.catalog import CONTROLLERS
 from reliability_driver import ALL_FMUS, CONTROLLER_KEYS, ERROR, OK, library
 
 H = 1e-3

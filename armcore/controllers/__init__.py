@@ -1,11 +1,4 @@
-"""The four controllers of the study (Table 1 and Table 2 of the paper)."""
+"""The controllers of the study, one module each; ``catalog.CONTROLLERS`` maps the study's keys to them.
 
-from .anftsmc16 import ANFTSMC16
-from .fntsmc17 import FNTSMC17
-from .proposed import ProposedANFTSMC
-from .sfsmc21 import SFSMC21
-
-#: study key -> controller class, in the order of Table 3
-CONTROLLERS = {
-    cls.KEY: cls for cls in (ProposedANFTSMC, ANFTSMC16, FNTSMC17, SFSMC21)
-}
+This file imports nothing, so that a controller's FMU bundles only its own law.
+"""

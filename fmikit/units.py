@@ -1,8 +1,9 @@
-"""SI unit strings of the FMUs and their FMI 2.0 BaseUnit exponents.
+"""SI unit strings and their FMI 2.0 BaseUnit exponents.
 
-Grammar (the one used in armcore's tables): ``num[/den]`` where each side is
-``1`` or ``.``-separated symbols with an optional integer power, e.g. ``N.m``,
-``rad/s2``, ``N.m.s2/rad2``, ``1/s``. Symbols: kg, m, s, rad, N, Hz.
+Grammar: ``num[/den]`` where each side is ``1`` or ``.``-separated symbols with an
+optional integer power, e.g. ``N.m``, ``rad/s2``, ``N.m.s2/rad2``, ``1/s``, ``V.s/rad``.
+Symbols: the SI base units kg, m, s, A, K, mol, cd, the radian, and the derived
+units N, J, W, V, Ohm, Hz.
 """
 
 import re
@@ -12,7 +13,15 @@ _SYMBOLS = {
     "m": {"m": 1},
     "s": {"s": 1},
     "rad": {"rad": 1},
+    "A": {"A": 1},
+    "K": {"K": 1},
+    "mol": {"mol": 1},
+    "cd": {"cd": 1},
     "N": {"kg": 1, "m": 1, "s": -2},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "W": {"kg": 1, "m": 2, "s": -3},
+    "V": {"kg": 1, "m": 2, "s": -3, "A": -1},
+    "Ohm": {"kg": 1, "m": 2, "s": -3, "A": -2},
     "Hz": {"s": -1},
 }
 _TOKEN = re.compile(r"^([A-Za-z]+)(\d*)$")

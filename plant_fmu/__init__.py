@@ -1,0 +1,1 @@
+"""FMU spec of the plant (``RobotArmPlant``); built by ``python cosim/build.py``."""

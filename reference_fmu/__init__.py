@@ -1,0 +1,1 @@
+"""FMU spec of the reference trajectory (``ReferenceTrajectory``); built by ``python cosim/build.py``."""
