@@ -8,7 +8,7 @@ import pytest
 
 from fmikit.master import simulate
 from cosim.ssp import (ROOT, STATE, TORQUE, export_ssp, libcosim_run, paper_connections,
-                       paper_fmus, read_ssp, run_ours, validate_ssd)
+                       paper_fmus, read_ssp, run_ssp, validate_ssd)
 
 RECORD = [f"plant.{n}" for n in STATE] + [f"controller.{n}" for n in TORQUE] + ["reference.qd1"]
 STEP_NS = 1953125
@@ -46,7 +46,7 @@ def test_ssd_content(ssp):
 
 
 def test_our_master_runs_the_ssp(ssp):
-    from_ssp = run_ours(ssp, 1e-3, 1.0, record=RECORD)
+    from_ssp = run_ssp(ssp, 1e-3, 1.0, record=RECORD)
     direct = simulate(paper_fmus("proposed"), paper_connections(), step=1e-3, stop_time=1.0, record=RECORD)
     for k in RECORD:
         assert np.array_equal(from_ssp[k], direct[k]), k
@@ -54,7 +54,7 @@ def test_our_master_runs_the_ssp(ssp):
 
 def test_libcosim_runs_the_ssp_like_our_master(ssp):
     t, lc = libcosim_run(ssp, STEP_NS, 1.0, RECORD)
-    ours = run_ours(ssp, H, 1.0, ordering="jacobi", record=RECORD)
+    ours = run_ssp(ssp, H, 1.0, ordering="jacobi", record=RECORD)
     assert len(t) == len(ours) == 513
     for k in RECORD:
         assert np.max(np.abs(lc[k] - ours[k])) <= 1e-9, k
@@ -64,6 +64,6 @@ def test_ssp_parameter_values_are_applied(fmus, tmp_path):
     out = export_ssp(tmp_path / "p.ssp", "proposed", parameters={"plant.q1_start": 0.5, "plant.q2_start": -0.25})
     assert validate_ssd(out) == []
     _, lc = libcosim_run(out, STEP_NS, 0.01, ["plant.q1", "plant.q2"])
-    ours = run_ours(out, H, 0.01953125, ordering="jacobi", record=["plant.q1", "plant.q2"])
+    ours = run_ssp(out, H, 0.01953125, ordering="jacobi", record=["plant.q1", "plant.q2"])
     assert lc["plant.q1"][0] == ours["plant.q1"][0] == 0.5
     assert lc["plant.q2"][0] == ours["plant.q2"][0] == -0.25
