@@ -11,10 +11,10 @@ import sys
 from pathlib import Path
 
 from armcore.controllers.catalog import CONTROLLERS
+from cosim import project_dir
 from fmikit.builder import BuildError, build_fmu, source_files
 
-ROOT = Path(__file__).resolve().parent.parent
-FMU_DIR = ROOT / "fmus"
+FMU_DIR = project_dir() / "fmus"
 
 #: model identifier -> spec reference, in build order
 SPECS = {
@@ -50,7 +50,7 @@ def build(names=None, out_dir=FMU_DIR, force=False, quiet=False):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("names", nargs="*", help=f"FMUs to build (default: all of {', '.join(SPECS)})")
-    ap.add_argument("--out", default=str(FMU_DIR), help="output folder (default: fmus/ of the source tree)")
+    ap.add_argument("--out", default=str(FMU_DIR), help="output folder (default: fmus/ of the source checkout, else of the working directory)")
     ap.add_argument("--force", action="store_true", help="rebuild even when up to date")
     args = ap.parse_args(argv)
     try:

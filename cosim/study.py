@@ -28,10 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from cosim import metrics as M
+from cosim import project_dir
 from fmikit.master import ConfigurationError, Result, Simulation, SimulationError, System
 
-ROOT = Path(__file__).resolve().parent.parent
-FMU_DIR = ROOT / "fmus"
+FMU_DIR = project_dir() / "fmus"
 
 #: study key -> controller FMU (model identifier)
 CONTROLLER_FMUS = {"proposed": "ProposedANFTSMC", "anftsmc16": "ANFTSMC16",
