@@ -9,6 +9,8 @@ from fmpy.util import read_csv
 
 from cosim.crosscheck import ROOT, compare, read_opt, simulate_from
 
+pytestmark = pytest.mark.interop
+
 MODELS = ["ANFTSMC16", "FNTSMC17", "ProposedANFTSMC", "ReferenceTrajectory", "RobotArmPlant", "SFSMC21"]
 
 

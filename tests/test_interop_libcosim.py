@@ -21,6 +21,8 @@ pytest.importorskip("libcosimpy")
 from fmikit.master import simulate  # noqa: E402
 from cosim.ssp import REFERENCE, STATE, TORQUE, libcosim_run, paper_connections, paper_fmus  # noqa: E402
 
+pytestmark = pytest.mark.interop
+
 STEP_NS = 1953125            # 1/512 s, exact in binary and in nanoseconds
 H = STEP_NS * 1e-9
 SOURCES = ([f"plant.{n}" for n in STATE] + [f"reference.{n}" for n in REFERENCE]

@@ -10,6 +10,8 @@ from fmikit.master import simulate
 from cosim.ssp import (ROOT, STATE, TORQUE, export_ssp, libcosim_run, paper_connections,
                        paper_fmus, read_ssp, run_ssp, validate_ssd)
 
+pytestmark = pytest.mark.interop
+
 RECORD = [f"plant.{n}" for n in STATE] + [f"controller.{n}" for n in TORQUE] + ["reference.qd1"]
 STEP_NS = 1953125
 H = STEP_NS * 1e-9
