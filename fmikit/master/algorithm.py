@@ -101,10 +101,11 @@ class Layout:
             extra_groups.append((inst, names, len(index)))
             for name in names:
                 index[(inst, name)] = len(index)
-        for dst, src in system.fed_by.items():
+        n_s = len(index)
+        for dst, src in system.fed_by.items():     # a connected input reads as the value transferred to it
             index.setdefault(dst, index[src])
         self.index = index
-        self.S = (c_double * max(len(index), 1))()
+        self.S = (c_double * max(n_s, 1))()
         self.S_np = np.frombuffer(self.S, dtype=np.float64)
 
         # I: connected inputs grouped by (level of their source, target instance), in value-reference order

@@ -3,8 +3,8 @@ pointers, and the FMU logger callback.
 
 Extraction cache: an FMU file is unzipped once per process, keyed by its resolved path, size and
 modification time (a rebuilt FMU is extracted again); every instance of it, in any Simulation, loads the
-binary from that folder. Folders are removed at process exit, or earlier by
-:func:`release_extractions` once no live instance uses them.
+binary from that folder. Folders are removed at exit of the process that extracted them, or earlier by
+:func:`release_extractions` once no live instance uses them; a forked child starts with an empty cache.
 
 Logging: fmpy's C logger proxy (which formats the variadic message) keeps one Python callback per
 process, the last one registered. Every Simulation therefore registers the same module-level callback
@@ -17,6 +17,7 @@ import atexit
 import ctypes
 import itertools
 import logging
+import os
 import shutil
 import tempfile
 import threading
@@ -87,6 +88,17 @@ def release_extractions() -> list[str]:
 def _remove_all_extractions():
     for folder in list(_extracted.values()):
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def _forget_after_fork():
+    """A forked child starts with an empty cache: the parent's folders stay the parent's to remove."""
+    global _lock
+    _lock = threading.Lock()
+    _extracted.clear()
+    _users.clear()
+
+
+os.register_at_fork(after_in_child=_forget_after_fork)
 
 
 # ----------------------------------------------------------------------------------------------------------
