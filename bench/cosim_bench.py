@@ -7,11 +7,11 @@ Measures, in one run on this machine, the paper loop (plant, reference, proposed
                  step loop, plain Python over prebound ctypes pointers;
   (a') generated: the same Simulation and bound call lists, stepped by a loop generated as straight-line
                  Python (every call unrolled, every object a local): what code generation would gain;
-  (b) direct:    the model core called directly (cosim.direct), same integrator and ordering;
+  (b) direct:    the model core called directly (the loop of cosim.direct), same integrator and ordering;
   (c) floor:     bare fmi2GetReal / fmi2SetReal / fmi2DoStep ctypes calls on the same three FMUs, buffers
                  built once, no master logic (the same 8 calls per step as the master makes);
-                 (a), (a') and (c) run in turn in 20 chunks each (the order rotating), so the machine's
-                 drifts hit all three alike;
+                 (a), (a'), (b) and (c) run in turn in 20 chunks each (the order rotating), so the
+                 machine's drifts hit all four alike;
   (d) the end-to-end wall time of `python cosim/run.py` (default study);
 plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
 model time inside it. Prints a table; the last line is one JSON object.
@@ -90,11 +90,32 @@ def generated_runner(fmus, step, stop):
     return advance, sim.close, sim
 
 
-def bench_direct(step, stop):
-    t0 = time.perf_counter()
-    direct.simulate("proposed", step=step, stop_time=stop, record_every=10)
-    wall = time.perf_counter() - t0
-    return round(stop / step) / wall
+def direct_runner(step, stop):
+    """(advance(n) -> None, close, None): the loop of cosim.direct.simulate (dependencies ordering,
+    recording every 10 steps) on the model core, its state kept between chunks."""
+    from armcore.plant import Plant
+    from armcore.reference import Reference
+    plant, ref, ctrl = Plant(), Reference(), direct.make_controller("proposed")
+    evaluate, torque, advance_law, pstep = ref.evaluate, ctrl.torque, ctrl.advance, plant.step
+    diag, est = ctrl.diag, ctrl.estimates
+    rows = []
+    state = [0]
+
+    def advance(steps):
+        append = rows.append
+        n0 = state[0]
+        for n in range(n0, n0 + steps):
+            t = n * step
+            r = evaluate(t)
+            q1, q2, dq1, dq2 = plant.q1, plant.q2, plant.dq1, plant.dq2
+            tau1, tau2 = torque(q1, q2, dq1, dq2, *r)
+            if n % 10 == 0:
+                append((t, q1, q2, dq1, dq2, *r, tau1, tau2, *diag, *est))
+            advance_law(step)
+            pstep(t, step, tau1, tau2)
+        state[0] = n0 + steps
+
+    return advance, rows.clear, None
 
 
 class _Raw:
@@ -175,15 +196,17 @@ def floor_runner(fmus, step, stop):
 
 
 def bench_loops(fmus, step, stop, chunks=20):
-    """Steps per second of master, generated and floor, run in turn in chunks (rotating which goes first)
-    so that the drifts of this machine's speed (seconds-scale) hit all three alike."""
+    """Steps per second of master, generated, floor and direct, run in turn in chunks (rotating which
+    goes first) so that the drifts of this machine's speed (seconds-scale) hit all four alike."""
     n_steps = round(stop / step)
     per = n_steps // chunks
-    runners = [master_runner(fmus, step, stop), generated_runner(fmus, step, stop), floor_runner(fmus, step, stop)]
-    wall = [0.0, 0.0, 0.0]
+    runners = [master_runner(fmus, step, stop), generated_runner(fmus, step, stop), floor_runner(fmus, step, stop),
+               direct_runner(step, stop)]
+    k = len(runners)
+    wall = [0.0] * k
     try:
         for c in range(chunks):
-            for j in (c % 3, (c + 1) % 3, (c + 2) % 3):
+            for j in [(c + i) % k for i in range(k)]:
                 t0 = time.perf_counter()
                 runners[j][0](per)
                 wall[j] += time.perf_counter() - t0
@@ -279,14 +302,14 @@ def main(argv=None):
     # warm-up (not measured): the first seconds of a run are markedly slower on this machine (clock
     # ramp-up, caches), which would penalise whichever path runs first
     warm = min(args.stop_time, 0.3)
-    bench_loops(fmus, args.step, warm, chunks=3), bench_direct(args.step, warm)
+    bench_loops(fmus, args.step, warm, chunks=4)
     master, generated, directs, floor = [], [], [], []
     for _ in range(args.repeat):
-        m, g, f = bench_loops(fmus, args.step, args.stop_time)
+        m, g, f, d = bench_loops(fmus, args.step, args.stop_time)
         master.append(m)
         generated.append(g)
         floor.append(f)
-        directs.append(bench_direct(args.step, args.stop_time))
+        directs.append(d)
     m, g, d, f = (statistics.median(x) for x in (master, generated, directs, floor))
     costs = bench_call_costs()
     study = None if args.no_study else bench_study(args.study_runs)
@@ -300,6 +323,7 @@ def main(argv=None):
     print(f"master / generated = {m / g:.3f}   (plain loop vs generated code on the same plan)")
     print(f"master / floor  = {m / f:.3f}   (target >= 0.9)")
     print(f"master / direct = {m / d:.3f}   (target >= 0.5)")
+    print(f"generated / floor = {g / f:.3f}, generated / direct = {g / d:.3f}   (the loop before the package split)")
     print("cost of one FMI call [us] (best of 5 x 20000; fresh process each):")
     cols = list(next(iter(next(iter(costs.values())).values())))
     print(f"{'binary path':<18}{'ctypes pointer':<16}" + "".join(f"{c:>23}" for c in cols))
@@ -311,7 +335,8 @@ def main(argv=None):
     print(json.dumps({"master_steps_per_s": round(m, 1), "generated_steps_per_s": round(g, 1),
                       "master_vs_generated": round(m / g, 4), "direct_steps_per_s": round(d, 1),
                       "floor_steps_per_s": round(f, 1), "master_vs_floor": round(m / f, 4),
-                      "master_vs_direct": round(m / d, 4),
+                      "master_vs_direct": round(m / d, 4), "generated_vs_floor": round(g / f, 4),
+                      "generated_vs_direct": round(g / d, 4),
                       "study_wall_s": None if study is None else round(study, 2)}))
 
 
