@@ -13,6 +13,8 @@ Measures, in one run on this machine, the paper loop (plant, reference, proposed
                  (a), (a'), (b) and (c) run in turn in 20 chunks each (the order rotating), so the
                  machine's drifts hit all four alike;
   (d) the end-to-end wall time of `python cosim/run.py` (default study);
+  (e) with --baseline-master FILE: another master module with the same API (e.g. an earlier version) in
+      the same rotation, its rows checked equal to the master's;
 plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
 model time inside it. Prints a table; the last line is one JSON object.
 Each loop figure is the median of --repeat runs, after one unmeasured warm-up run of each path.
@@ -195,13 +197,30 @@ def floor_runner(fmus, step, stop):
     return advance, raw.close, None
 
 
-def bench_loops(fmus, step, stop, chunks=20):
-    """Steps per second of master, generated, floor and direct, run in turn in chunks (rotating which
-    goes first) so that the drifts of this machine's speed (seconds-scale) hit all four alike."""
+def baseline_runner(path, fmus, step, stop):
+    """(advance(n) -> None, close, sim) for the paper loop through another master module (a file with the
+    same System/Simulation API, e.g. an earlier version: ``git show REV:fmikit/master.py > old.py``)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("baseline_master", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    system = mod.System({"plant": fmus["RobotArmPlant"], "reference": fmus["ReferenceTrajectory"],
+                         "controller": fmus["ProposedANFTSMC"]}, study.CONNECTIONS)
+    sim = mod.Simulation(system, step, stop, record=RECORD, record_every=10)
+    sim.initialize()
+    return sim.advance, sim.close, sim
+
+
+def bench_loops(fmus, step, stop, chunks=20, baseline=None):
+    """Steps per second of master, generated, floor, direct (and a baseline master), run in turn in
+    chunks (rotating which goes first) so that the drifts of this machine's speed (seconds-scale) hit all
+    of them alike."""
     n_steps = round(stop / step)
     per = n_steps // chunks
     runners = [master_runner(fmus, step, stop), generated_runner(fmus, step, stop), floor_runner(fmus, step, stop),
                direct_runner(step, stop)]
+    if baseline:
+        runners.append(baseline_runner(baseline, fmus, step, stop))
     k = len(runners)
     wall = [0.0] * k
     try:
@@ -210,9 +229,11 @@ def bench_loops(fmus, step, stop, chunks=20):
                 t0 = time.perf_counter()
                 runners[j][0](per)
                 wall[j] += time.perf_counter() - t0
-        a, b = runners[0][2].result, runners[1][2].result
-        if not (len(a) == len(b) and np.array_equal(a.data, b.data)):
-            raise SystemExit("the generated loop's rows differ from the master's")
+        a = runners[0][2].result
+        for j, what in ((1, "generated loop"), (4, "baseline master")):
+            b = runners[j][2].result if j < k else a
+            if not (len(a) == len(b) and np.array_equal(a.data, b.data)):
+                raise SystemExit(f"the {what}'s rows differ from the master's")
     finally:
         for _, close, _ in runners:
             close()
@@ -223,9 +244,8 @@ _CALL_COSTS = r"""
 import ctypes, json, sys, time
 from ctypes import c_double, c_uint, c_void_p, c_size_t, c_int
 sys.path.insert(0, sys.argv[1])
-from cosim_bench import _Raw, STATE, REF
-from cosim import build
-fmus = {p.stem: p for p in build.build(quiet=True)}
+from cosim_bench import _Raw, STATE, REF, fmu_paths
+fmus = fmu_paths(sys.argv[2] if len(sys.argv) > 2 and sys.argv[2] else None)
 raw = _Raw(fmus)
 c, r = raw.slaves["controller"], raw.slaves["reference"]
 N = 20000
@@ -263,12 +283,20 @@ print(json.dumps(out))
 """
 
 
-def bench_call_costs():
+def fmu_paths(fmu_dir=None):
+    """{model identifier: path}: the FMUs in ``fmu_dir`` as they are, or fmus/ built when stale."""
+    if fmu_dir:
+        return {p.stem: p for p in sorted(Path(fmu_dir).glob("*.fmu"))}
+    return {p.stem: p for p in build.build(quiet=True)}
+
+
+def bench_call_costs(fmu_dir=None):
     """Per-call cost [us] of FMI calls on our FMUs: fmpy's typed pointers vs untyped ones, with the
     shim's fast path on (default) and off (pythonfmu's bridge). Each in a fresh process."""
     res = {}
     for label, env in (("fast path", "1"), ("pythonfmu bridge", "0")):
-        r = subprocess.run([sys.executable, "-c", _CALL_COSTS, str(Path(__file__).parent)], capture_output=True,
+        r = subprocess.run([sys.executable, "-c", _CALL_COSTS, str(Path(__file__).parent), fmu_dir or ""],
+                           capture_output=True,
                            text=True, env={**os.environ, "ARMCORE_FMU_FAST_PATH": env}, cwd=str(ROOT))
         if r.returncode != 0:
             raise SystemExit(f"call-cost measurement failed:\n{r.stderr}")
@@ -296,22 +324,24 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3, help="runs per loop figure (median)")
     ap.add_argument("--study-runs", type=int, default=1, help="runs of cosim/run.py (median)")
     ap.add_argument("--no-study", action="store_true", help="skip the end-to-end study timing")
+    ap.add_argument("--fmu-dir", default=None, help="use the FMUs in this folder as they are (default: fmus/, "
+                                                     "rebuilt when stale)")
+    ap.add_argument("--baseline-master", default=None, metavar="FILE",
+                    help="also run another master module with the same API in the rotation (e.g. the one "
+                         "before a change: git show REV:fmikit/master.py > FILE)")
     args = ap.parse_args(argv)
 
-    fmus = {p.stem: p for p in build.build(quiet=True)}
+    fmus = fmu_paths(args.fmu_dir)
     # warm-up (not measured): the first seconds of a run are markedly slower on this machine (clock
     # ramp-up, caches), which would penalise whichever path runs first
     warm = min(args.stop_time, 0.3)
-    bench_loops(fmus, args.step, warm, chunks=4)
-    master, generated, directs, floor = [], [], [], []
+    bench_loops(fmus, args.step, warm, chunks=5, baseline=args.baseline_master)
+    figures = []
     for _ in range(args.repeat):
-        m, g, f, d = bench_loops(fmus, args.step, args.stop_time)
-        master.append(m)
-        generated.append(g)
-        floor.append(f)
-        directs.append(d)
-    m, g, d, f = (statistics.median(x) for x in (master, generated, directs, floor))
-    costs = bench_call_costs()
+        figures.append(bench_loops(fmus, args.step, args.stop_time, baseline=args.baseline_master))
+    m, g, f, d, *b = (statistics.median(x) for x in zip(*figures))
+    b = b[0] if b else None
+    costs = bench_call_costs(args.fmu_dir)
     study = None if args.no_study else bench_study(args.study_runs)
 
     n = round(args.stop_time / args.step)
@@ -323,7 +353,10 @@ def main(argv=None):
     print(f"master / generated = {m / g:.3f}   (plain loop vs generated code on the same plan)")
     print(f"master / floor  = {m / f:.3f}   (target >= 0.9)")
     print(f"master / direct = {m / d:.3f}   (target >= 0.5)")
-    print(f"generated / floor = {g / f:.3f}, generated / direct = {g / d:.3f}   (the loop before the package split)")
+    print(f"generated / floor = {g / f:.3f}, generated / direct = {g / d:.3f}")
+    if b is not None:
+        print(f"baseline ({args.baseline_master}): {b:.0f} steps/s; baseline / floor = {b / f:.3f}, "
+              f"baseline / direct = {b / d:.3f}, master / baseline = {m / b:.3f}")
     print("cost of one FMI call [us] (best of 5 x 20000; fresh process each):")
     cols = list(next(iter(next(iter(costs.values())).values())))
     print(f"{'binary path':<18}{'ctypes pointer':<16}" + "".join(f"{c:>23}" for c in cols))
@@ -337,6 +370,8 @@ def main(argv=None):
                       "floor_steps_per_s": round(f, 1), "master_vs_floor": round(m / f, 4),
                       "master_vs_direct": round(m / d, 4), "generated_vs_floor": round(g / f, 4),
                       "generated_vs_direct": round(g / d, 4),
+                      "baseline_steps_per_s": None if b is None else round(b, 1),
+                      "master_vs_baseline": None if b is None else round(m / b, 4),
                       "study_wall_s": None if study is None else round(study, 2)}))
 
 

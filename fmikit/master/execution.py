@@ -206,13 +206,19 @@ class Simulation:
 
     def _observe(self, n: int, t: float) -> int:
         """Call the observers due at ``n``; returns the next point at which one is due (N + 1: none)."""
-        due = [o for o in self.observers if n % o.every == 0]
-        if self._extra_ops and any(id(o) in self._extra_readers for o in due):
-            self._transfer(self._extra_ops, t, n)
-        for o in due:
-            o.observe(n, t)
-        self._due = min([(n // o.every + 1) * o.every for o in self.observers if o.every] + [self.N + 1])
-        return self._due
+        extra, nxt = self._extra_ops, self.N + 1
+        for o in self.observers:
+            every = o.every
+            if n % every == 0:
+                if extra and id(o) in self._extra_readers:     # read once, before the first that needs them
+                    self._transfer(extra, t, n)
+                    extra = ()
+                o.observe(n, t)
+            m = (n // every + 1) * every
+            if m < nxt:
+                nxt = m
+        self._due = nxt
+        return nxt
 
     # -- status handling -------------------------------------------------------------------------------------
 
