@@ -39,18 +39,14 @@ _DIST_NAMES = tuple(p.name for p in DISTURBANCE_SPEC)
 class Plant:
     """State (q1, q2, dq1, dq2) of the true arm and its RK4 integrator."""
 
-    __slots__ = ("arm", "disturbance", "max_step", "start", "q1", "q2", "dq1", "dq2")
+    __slots__ = ("arm", "disturbance", "max_step", "q1", "q2", "dq1", "dq2")
 
     def __init__(self, owner="", **values):
         v = validated(PLANT_SPEC, values, owner)
         self.arm = Arm(TRUE_ARM_SPEC, owner, **{k: v[k] for k in _ARM_NAMES})
         self.disturbance = Disturbance(owner, **{k: v[k] for k in _DIST_NAMES})
         self.max_step = v["max_step"]
-        self.start = (v["q1_start"], v["q2_start"], v["dq1_start"], v["dq2_start"])
-        self.q1, self.q2, self.dq1, self.dq2 = self.start
-
-    def reset(self):
-        self.q1, self.q2, self.dq1, self.dq2 = self.start
+        self.q1, self.q2, self.dq1, self.dq2 = v["q1_start"], v["q2_start"], v["dq1_start"], v["dq2_start"]
 
     def get_state(self):
         return [self.q1, self.q2, self.dq1, self.dq2]

@@ -1,6 +1,7 @@
 """Figures of the study (Figs. 1-7 of the paper) and of the step study. matplotlib, Agg backend."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import matplotlib
@@ -9,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from armcore.controllers.catalog import CONTROLLERS  # noqa: E402
 from cosim.study import LABELS  # noqa: E402
 
 COLORS = {"proposed": "tab:red", "anftsmc16": "tab:blue", "fntsmc17": "tab:green", "sfsmc21": "tab:purple"}
@@ -28,6 +30,24 @@ def _robust_limits(t, y, after=0.3, margin=0.1):
     lo, hi = float(np.min(y[sel])), float(np.max(y[sel]))
     pad = margin * max(hi - lo, 1e-9)
     return lo - pad, hi + pad
+
+
+#: diagnostics not shown in Fig. 5 (the sliding variables; Fig. 5 is about the adaptation)
+SLIDING_VARIABLES = ("s1", "s2")
+
+
+def fig5_signals(key):
+    """([(name, unit)] of the law's adaptive estimates (its STATES), [(name, unit)] of its other diagnostic
+    outputs (DIAGNOSTICS without the sliding variables: e.g. eta_hat, or FNTSMC [17]'s switching gain xi,
+    which is computed from known bounds and is no estimate))."""
+    law = CONTROLLERS[key]
+    return ([(n, u) for n, u, _d in law.STATES],
+            [(n, u) for n, u, _d in law.DIAGNOSTICS if n not in SLIDING_VARIABLES])
+
+
+def display_unit(unit):
+    """An FMI unit string for a plot label: N.m.s2/rad2 -> N·m·s²/rad²."""
+    return re.sub(r"(?<=[A-Za-z])2", "²", unit.replace(".", "·"))
 
 
 def single_controller_figures(key, data, out_dir, step):
@@ -92,18 +112,19 @@ def single_controller_figures(key, data, out_dir, step):
     axes[0].set_title(f"Fig. 4 - control torques, {name}")
     paths.append(_save(fig, out / "fig4_control_torques.png"))
 
-    est = [n for n in ("phi0_hat", "phi1_hat", "phi2_hat", "eta_hat", "omega1_hat", "omega2_hat", "omega3_hat",
-                       "xi") if n in data]
-    units = {"phi0_hat": "N·m", "phi1_hat": "N·m/rad", "phi2_hat": "N·m·s²/rad²", "eta_hat": "N·m",
-             "omega1_hat": "rad/s²", "omega2_hat": "1/s²", "omega3_hat": "1/rad", "xi": "rad/s²"}
-    fig, axes = plt.subplots(max(1, len(est)), 1, figsize=(8, 1.9 * max(1, len(est)) + 0.8), sharex=True,
+    estimates, diagnostics = fig5_signals(key)
+    estimates = [e for e in estimates if e[0] in data]
+    diagnostics = [d for d in diagnostics if d[0] in data]
+    panels = [(n, u, COLORS[key], "") for n, u in estimates] + [(n, u, "0.35", " (diagnostic)") for n, u in diagnostics]
+    fig, axes = plt.subplots(max(1, len(panels)), 1, figsize=(8, 1.9 * max(1, len(panels)) + 0.8), sharex=True,
                              squeeze=False)
-    for n, ax in zip(est, axes[:, 0]):
-        ax.plot(t, data[n], color=COLORS[key], lw=1.0)
-        ax.set_ylabel(f"{n} [{units[n]}]")
+    for (n, unit, color, role), ax in zip(panels, axes[:, 0]):
+        ax.plot(t, data[n], color=color, lw=1.0)
+        ax.set_ylabel(f"{n} [{display_unit(unit)}]{role}", fontsize=8)
         ax.grid(alpha=0.3)
-    if not est:
-        axes[0, 0].text(0.5, 0.5, "this controller has no adaptive estimate", ha="center", va="center")
+    if not estimates:
+        axes[0, 0].text(0.5, 0.9, "this controller has no adaptive estimate", ha="center", va="top",
+                        transform=axes[0, 0].transAxes)
     axes[-1, 0].set_xlabel("time [s]")
     axes[0, 0].set_title(f"Fig. 5 - adaptive estimates, {name}")
     paths.append(_save(fig, out / "fig5_adaptive_estimates.png"))

@@ -66,12 +66,9 @@ class ANFTSMC16(Controller):
         self._eta, self._k = g["eta"], g["k"]
         self._rho0, self._rho1, self._rho2 = g["rho0"], g["rho1"], g["rho2"]
 
-    def torque(self, q1, q2, dq1, dq2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
+    def commanded_acceleration(self, q1, q2, dq1, dq2, x11, x12, x21, x22, ddqd1, ddqd2):
+        # x1 = e, x2 = de in the notation of [16]
         alpha, beta, k1, k2 = self._alpha, self._beta, self._k1, self._k2
-        x11 = q1 - qd1
-        x12 = q2 - qd2
-        x21 = dq1 - dqd1
-        x22 = dq2 - dqd2
         ax11, ax12, ax21, ax22 = abs(x11), abs(x12), abs(x21), abs(x22)
         s1 = x11 + k1 * copysign(ax11 ** alpha, x11) + k2 * copysign(ax21 ** beta, x21)
         s2 = x12 + k1 * copysign(ax12 ** alpha, x12) + k2 * copysign(ax22 ** beta, x22)
@@ -84,15 +81,6 @@ class ANFTSMC16(Controller):
               - k * s1 - sw * _sign(s1))
         u2 = (-ibk2 * ax22 ** tmb * (1.0 + ak1 * ax12 ** am1) * _sign(x22)
               - k * s2 - sw * _sign(s2))
-        model = self.model
-        m1, m2 = model.mass_times(q2, ddqd1 + u1, ddqd2 + u2)
-        b1, b2 = model.bias(q1, q2, dq1, dq2)
         g = sqrt(s1 * s1 + s2 * s2) * sqrt(x21 * x21 + x22 * x22) ** self._bm1
-        rates = self.rates
-        rates[0] = self._rho0 * g
-        rates[1] = self._rho1 * g * nq
-        rates[2] = self._rho2 * g * ndq2
-        diag = self.diag
-        diag[0] = s1
-        diag[1] = s2
-        return m1 + b1, m2 + b2
+        return (ddqd1 + u1, ddqd2 + u2, (s1, s2),
+                (self._rho0 * g, self._rho1 * g * nq, self._rho2 * g * ndq2))

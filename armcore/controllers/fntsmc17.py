@@ -51,27 +51,17 @@ class FNTSMC17(Controller):
         self._K1, self._K2 = g["K1"], g["K2"]
         self._b0, self._b1, self._b2 = g["b0"], g["b1"], g["b2"]
 
-    def torque(self, q1, q2, dq1, dq2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
+    def commanded_acceleration(self, q1, q2, dq1, dq2, x11, x12, x21, x22, ddqd1, ddqd2):
+        # x1 = e, x2 = de in the notation of [17]
         g1, g2 = self._g1, self._g2
-        x11 = q1 - qd1
-        x12 = q2 - qd2
-        x21 = dq1 - dqd1
-        x22 = dq2 - dqd2
         ax11, ax12, ax21, ax22 = abs(x11), abs(x12), abs(x21), abs(x22)
         s1 = x11 + copysign(ax11 ** g1, x11) + copysign(ax21 ** g2, x21)
         s2 = x12 + copysign(ax12 ** g1, x12) + copysign(ax22 ** g2, x22)
-        model = self.model
-        xi = model.inverse_mass_spectral_norm(q2) * (
+        xi = self.model.inverse_mass_spectral_norm(q2) * (
             self._b0 + self._b1 * sqrt(q1 * q1 + q2 * q2) + self._b2 * (dq1 * dq1 + dq2 * dq2))
         ns = sqrt(s1 * s1 + s2 * s2)
         ku = (xi + self._K1) / ns if ns > 0.0 else 0.0
         K2, ig2, g1m1, tmg2 = self._K2, self._inv_g2, self._g1m1, self._tmg2
         u1 = -K2 * s1 - ku * s1 - ig2 * (1.0 + g1 * ax11 ** g1m1) * copysign(ax21 ** tmg2, x21)
         u2 = -K2 * s2 - ku * s2 - ig2 * (1.0 + g1 * ax12 ** g1m1) * copysign(ax22 ** tmg2, x22)
-        m1, m2 = model.mass_times(q2, ddqd1 + u1, ddqd2 + u2)
-        b1, b2 = model.bias(q1, q2, dq1, dq2)
-        diag = self.diag
-        diag[0] = s1
-        diag[1] = s2
-        diag[2] = xi
-        return m1 + b1, m2 + b2
+        return ddqd1 + u1, ddqd2 + u2, (s1, s2, xi), ()

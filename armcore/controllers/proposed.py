@@ -83,7 +83,7 @@ class ProposedANFTSMC(Controller):
         self._r2m1 = r2 - 1.0
         self._two_m_r2 = 2.0 - r2
         self._r4, self._r5 = g["r4"], g["r5"]
-        self._l1, self._l2 = g["lambda1"], g["lambda2"]
+        self._lambda1, self._lambda2 = g["lambda1"], g["lambda2"]
         self._mu = g["mu"]
         self._c = pi / (2.0 * g["mu"])
         self._eps = g["epsilon"]
@@ -117,16 +117,12 @@ class ProposedANFTSMC(Controller):
             return self._c * (1.0 - cx * cx / 6.0)
         return sin(cx) / x
 
-    def torque(self, q1, q2, dq1, dq2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
+    def commanded_acceleration(self, q1, q2, dq1, dq2, e1, e2, de1, de2, ddqd1, ddqd2):
         r2 = self._r2
         inv_r2 = self._inv_r2
         r2m1 = self._r2m1
         tmr = self._two_m_r2
-        r4, r5, l1, l2 = self._r4, self._r5, self._l1, self._l2
-        e1 = q1 - qd1
-        e2 = q2 - qd2
-        de1 = dq1 - dqd1
-        de2 = dq2 - dqd2
+        r4, r5, lambda1, lambda2 = self._r4, self._r5, self._lambda1, self._lambda2
         h1, hs1 = self.h_terms(e1)
         h2, hs2 = self.h_terms(e2)
         ade1 = abs(de1)
@@ -149,20 +145,11 @@ class ProposedANFTSMC(Controller):
         den = nts + self._eps
         k = eta / den if den > 0.0 else 0.0
         v1 = (-inv_r2 * hs1 * copysign(ade1 ** tmr, de1)
-              - inv_r2 * self.rho_over_x(x1) * (l1 * copysign(as1 ** r4, s1) + l2 * copysign(as1 ** r5, s1))
+              - inv_r2 * self.rho_over_x(x1) * (lambda1 * copysign(as1 ** r4, s1)
+                                                + lambda2 * copysign(as1 ** r5, s1))
               - ts1 * k)
         v2 = (-inv_r2 * hs2 * copysign(ade2 ** tmr, de2)
-              - inv_r2 * self.rho_over_x(x2) * (l1 * copysign(as2 ** r4, s2) + l2 * copysign(as2 ** r5, s2))
+              - inv_r2 * self.rho_over_x(x2) * (lambda1 * copysign(as2 ** r4, s2)
+                                                + lambda2 * copysign(as2 ** r5, s2))
               - ts2 * k)
-        model = self.model
-        m1, m2 = model.mass_times(q2, ddqd1 + v1, ddqd2 + v2)
-        b1, b2 = model.bias(q1, q2, dq1, dq2)
-        rates = self.rates
-        rates[0] = nts
-        rates[1] = nts * nq
-        rates[2] = nts * ndq2
-        diag = self.diag
-        diag[0] = s1
-        diag[1] = s2
-        diag[2] = eta
-        return m1 + b1, m2 + b2
+        return ddqd1 + v1, ddqd2 + v2, (s1, s2, eta), (nts, nts * nq, nts * ndq2)

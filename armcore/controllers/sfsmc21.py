@@ -79,12 +79,9 @@ class SFSMC21(Controller):
         p = ax ** self._rm1
         return self._Ka * copysign(p * ax, x) + self._Kb * x, self._Kar * p + self._Kb
 
-    def torque(self, q1, q2, dq1, dq2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
+    def commanded_acceleration(self, q1, q2, dq1, dq2, x11, x12, x21, x22, ddqd1, ddqd2):
+        # x1 = e, x2 = de in the notation of [21]; a = q_d'' - (C1 A(x1) + C2 B^(beta-1)(x1)) x2 (tau0)
         beta, bm1, C1, C2 = self._beta, self._bm1, self._C1, self._C2
-        x11 = q1 - qd1
-        x12 = q2 - qd2
-        x21 = dq1 - dqd1
-        x22 = dq2 - dqd2
         f1, fp1 = self.f_terms(x11)
         f2, fp2 = self.f_terms(x12)
         ax11, ax12 = abs(x11), abs(x12)
@@ -92,14 +89,15 @@ class SFSMC21(Controller):
         pb2 = ax12 ** bm1
         s1 = x21 + C1 * f1 + C2 * copysign(pb1 * ax11, x11)
         s2 = x22 + C1 * f2 + C2 * copysign(pb2 * ax12, x12)
-        model = self.model
-        m1, m2 = model.mass_times(q2, ddqd1 - (C1 * fp1 + C2 * beta * pb1) * x21,
-                                  ddqd2 - (C1 * fp2 + C2 * beta * pb2) * x22)
-        b1, b2 = model.bias(q1, q2, dq1, dq2)
+        return (ddqd1 - (C1 * fp1 + C2 * beta * pb1) * x21,
+                ddqd2 - (C1 * fp2 + C2 * beta * pb2) * x22, (s1, s2), ())
+
+    def torque(self, q1, q2, dq1, dq2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
+        """tau0 (Controller.torque) + tau1 + tau2, the terms of [21] outside M0."""
+        t01, t02 = Controller.torque(self, q1, q2, dq1, dq2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2)
+        s1, s2 = self.diag
         as1, as2 = abs(s1), abs(s2)
         g1, g2, K1, K2 = self._g1, self._g2, self._K1, self._K2
-        t01 = m1 + b1
-        t02 = m2 + b2
         t11 = -K1 * copysign(as1 ** g1, s1) - K2 * copysign(as1 ** g2, s1)
         t12 = -K1 * copysign(as2 ** g1, s2) - K2 * copysign(as2 ** g2, s2)
         ns = sqrt(s1 * s1 + s2 * s2)
@@ -112,7 +110,4 @@ class SFSMC21(Controller):
             t22 = -k * s2
         else:
             t21 = t22 = 0.0
-        diag = self.diag
-        diag[0] = s1
-        diag[1] = s2
         return t01 + t11 + t21, t02 + t12 + t22
