@@ -1,4 +1,5 @@
-"""Two-link planar arm, Eq. 48 of the paper (M q'' + C q' + G = tau + tau_d).
+"""Two-link planar arm, Eq. 48 of the paper (M q'' + C q' + G = tau + tau_d), as read in
+docs/PAPER_READING.md, R2 (C12 = -h q2').
 
 All functions take plain floats and return tuples of floats; no numpy.
 """
@@ -7,7 +8,7 @@ from math import cos, sin
 
 from .params import Param, positive, validated
 
-# Section 4: the true arm, and the nominal model every controller uses.
+# Section 4: the true arm, and the nominal model every controller uses (docs/PAPER_READING.md, R2).
 TRUE_ARM = dict(l1=1.0, l2=0.8, m1=0.5, m2=1.5, J1=5.0, J2=5.0, g=9.8)
 NOMINAL_ARM = dict(l1=1.0, l2=0.8, m1=0.6, m2=1.8, J1=6.0, J2=6.0, g=9.8)
 
@@ -57,8 +58,8 @@ class Arm:
     def coriolis_matrix(self, q2, dq1, dq2):
         """(C11, C12, C21, C22) in Christoffel form, for which dM/dt - 2C is skew.
 
-        Its product C q' equals the paper's (with C12 = -h q2' as read in
-        INTERPRETATION.md): see docs/DECISIONS.md.
+        Its product C q' equals the paper's (with C12 = -h q2', docs/PAPER_READING.md, R2):
+        see docs/DECISIONS.md, "Coriolis matrix".
         """
         h = self._b * sin(q2)
         return -h * dq2, -h * (dq1 + dq2), h * dq1, 0.0

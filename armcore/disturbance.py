@@ -1,4 +1,4 @@
-"""External torque disturbance, Eq. 49.
+"""External torque disturbance, Eq. 49 (docs/PAPER_READING.md, R3).
 
 tau_d,i(t) = A_i sin(2 pi f t) + B_i sin(w_i t + phi_i), with the paper's
 A = (0.5, 0.5), f = 100 Hz, B = (2, 1), w = (1, 2) rad/s, phi = (0, pi/2)

@@ -1,5 +1,5 @@
 """The plant: the true arm of Eq. 48 driven by tau + tau_d (Eq. 49), integrated
-by fixed-step RK4.
+by fixed-step RK4 (docs/PAPER_READING.md, R2-R4).
 
 A macro step of length h under a constant input torque is covered by
 n = ceil(h / max_step) equal substeps; the disturbance is evaluated at every
@@ -18,6 +18,7 @@ class ModelError(ArithmeticError):
     """The model cannot go on (non-finite input or state)."""
 
 
+#: Section 4: q(0) = [1, 1.5] rad, q'(0) = 0 (docs/PAPER_READING.md, R4)
 INITIAL_STATE_SPEC = (
     free("q1_start", 1.0, "rad", "Initial position of joint 1, q1(0)"),
     free("q2_start", 1.5, "rad", "Initial position of joint 2, q2(0)"),

@@ -1,4 +1,4 @@
-"""Reference trajectory, Eq. 50, with analytic derivatives.
+"""Reference trajectory, Eq. 50, with analytic derivatives (docs/PAPER_READING.md, R4).
 
 qd_i(t) = c0_i + c1_i exp(-k1 t) + c2_i exp(-k2 t); the paper has
 c0 = (1.25, 1.25), c1 = (-1.4, 1), c2 = (0.35, -0.25), k1 = 1/s, k2 = 4/s.

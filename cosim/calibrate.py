@@ -33,7 +33,7 @@ def table(step):
     lines = [f"### step = {step:g} s (dependencies ordering, 10 s)", "",
              "| controller | IAE1 (paper) | IAE2 (paper) | t_adj1 (paper) | t_adj2 (paper) | ISV1 | ISV2 "
              "| peak tau1/tau2 | chattering1/2 [N.m rms >20 Hz] | run time | within band |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "|---" * 11 + "|"]
     for key, paper in TABLE3.items():
         (m1, m2), elapsed = measure(key, step)
         got = (m1["iae"], m2["iae"], m1["adjustment_time"], m2["adjustment_time"])

@@ -1,4 +1,4 @@
-"""Performance metrics of the study (Eq. 54-55 and the paper's Table 3).
+"""Performance metrics of the study (Eq. 54-55 and the paper's Table 3; docs/PAPER_READING.md, R15).
 
 All functions take uniformly or non-uniformly sampled numpy arrays (time in s).
 """
@@ -26,7 +26,8 @@ def isv(t, tau):
 
 
 def adjustment_time(t, e, band=0.001):
-    """Last time |e| leaves the band |e| <= band, linearly interpolated between samples.
+    """Last time |e| leaves the band |e| <= band, linearly interpolated between samples: the paper's
+    "adjustment time", which it does not define (docs/PAPER_READING.md, R15).
 
     0 if |e| is inside the band from the start and never leaves it. If |e| is
     outside the band at the last sample, the last sample time is returned.

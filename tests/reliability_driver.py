@@ -17,8 +17,8 @@ _MD_CACHE = {}
 
 #: (instance name, status, message) of every message logged by any instance in this process.
 #: fmpy's C logger proxy (which formats the variadic message) keeps ONE Python logger per process: the last
-#: one registered receives the messages of every FMU (measured). So all libraries share one callbacks struct
-#: and this one list; use unique instance names.
+#: one registered receives the messages of every FMU. So all libraries share one callbacks struct and this
+#: one list; use unique instance names.
 MESSAGES = []
 
 

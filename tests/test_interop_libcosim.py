@@ -51,7 +51,7 @@ def test_libcosim_equals_our_jacobi_master(runs):
     _, lc, ours = runs
     worst = {k: float(np.max(np.abs(lc[k] - ours[k]))) for k in SOURCES}
     assert max(worst.values()) <= 1e-9, worst
-    assert max(worst.values()) == 0.0, worst          # measured: bit for bit
+    assert max(worst.values()) == 0.0, worst          # identical inputs to every step on this grid: bit for bit
 
 
 def test_initialization_and_first_step_agree(runs):

@@ -51,7 +51,8 @@ def test_property_based_random_parameters_and_inputs(fmus):
 
 def test_reset_returns_to_start_values(fmus):
     """After changing parameters and stepping, fmi2Reset + initialization with defaults gives the outputs of
-    a fresh instance; reset also clears an error. In subprocesses: fmi2Reset was seen to segfault in a
-    later fmi2ExitInitializationMode when FMU-state tests had run earlier in the same process."""
+    a fresh instance; reset also clears an error. Runs in subprocesses: with pythonfmu 0.7.0, fmi2Reset in a
+    process that has used FMU states can segfault a later fmi2ExitInitializationMode (docs/DECISIONS.md,
+    "Test isolation")."""
     report = _run_workers("reset", fmus, 5)
     assert sorted(report) == sorted(ALL_FMUS)

@@ -1,5 +1,5 @@
 """ANFTSMC of reference [16] (Eq. 51 of the paper; Table 2), as read in
-/work/shared/paper/INTERPRETATION.md (alpha = 2, omega2 typo fixed).
+docs/PAPER_READING.md, R12 (alpha = 2 where Table 2 prints 0.2; omega2_hat where Eq. 51 prints omega1_hat).
 
 With x1 = e, x2 = de:
 

@@ -14,7 +14,7 @@ Contract, used by the FMU spec (controller_fmu) and by the direct loop alike:
 * ``get_state()`` / ``set_state(list)`` hold everything the controller
   remembers (JSON-serialisable floats).
 
-Every law here is a computed-torque law on the nominal model (docs/PAPER_READING.md, R4):
+Every law here is a computed-torque law on the nominal model (docs/PAPER_READING.md, R5):
 
     e = q - q_d,  de = q' - q_d',  tau = M0(q) a + C0(q, q') q' + G0(q)
 

@@ -1,5 +1,5 @@
 """FNTSMC of reference [17] (Eq. 52 of the paper; Table 2), as read in
-/work/shared/paper/INTERPRETATION.md.
+docs/PAPER_READING.md, R13 ((xi + K1) where Eq. 52 prints (xi + s)).
 
 With x1 = e, x2 = de:
 

@@ -1,6 +1,6 @@
 """Proposed adaptive nonsingular fast terminal sliding mode controller
-(Eq. 16-17, 28-33, 39-41, 47 of the paper; Table 1), as read in
-/work/shared/paper/INTERPRETATION.md.
+(Eq. 16-17, 28-33, 39-41, 47 of the paper; Table 1), as read in docs/PAPER_READING.md
+(R6 h and h~, R7 surface and Theta, R8 rho(x)/x, R9 the law, R10 adaptation, R11 Table 1).
 
 Per joint i, with e = q - q_d, de = q' - q_d':
 
@@ -14,9 +14,9 @@ Per joint i, with e = q - q_d, de = q' - q_d':
     d phi0_hat/dt = ||Theta s||, d phi1_hat/dt = ||Theta s|| ||q||,
     d phi2_hat/dt = ||Theta s|| ||q'||^2                                   (Eq. 41)
 
-ht(x) = x h'(x) (Eq. 33 with the a3 typo fixed). rho(x)/x is evaluated as one
-bounded function (limit pi/(2 mu) at x = 0). epsilon = 0 gives Eq. 40 (pure
-unit vector, taken as 0 at Theta s = 0).
+ht(x) = x h'(x) (Eq. 33 with a3 in its second term, R6). rho(x)/x is evaluated as
+one bounded function (limit pi/(2 mu) at x = 0, R8). epsilon = 0 gives Eq. 40 (pure
+unit vector, taken as 0 at Theta s = 0, R9).
 """
 
 from math import copysign, pi, sin, sqrt

@@ -1,5 +1,5 @@
 """SFSMC of reference [21] (Eq. 53 of the paper; Table 2), as read in
-/work/shared/paper/INTERPRETATION.md.
+docs/PAPER_READING.md, R14.
 
 With x1 = e, x2 = de:
 
@@ -15,7 +15,7 @@ With x1 = e, x2 = de:
 Ka, Kb make f C1 at |x| = delta:
     Ka = (1 - alpha)/(1 - r) delta^(alpha - r),  Kb = (alpha - r)/(1 - r) delta^(alpha - 1).
 C1, C2 (= c I) and K1, K2 (= k I) are scalars (diagonal matrices with equal entries).
-sigma is not given in the paper: default 0.35 (see INTERPRETATION.md).
+sigma is not given in the paper: default 0.35 (docs/PAPER_READING.md, R14).
 """
 
 from math import copysign, sqrt
