@@ -1,5 +1,5 @@
 """Proposed adaptive nonsingular fast terminal sliding mode controller
-(Eq. 16-17, 28-33, 39-41, 47 of the paper; Table 1), as read in docs/PAPER_READING.md
+(Eq. 16-17, 28-33, 39-41, 47 of the paper; Table 1), as read in docs/PAPER_READING.md, R6-R11
 (R6 h and h~, R7 surface and Theta, R8 rho(x)/x, R9 the law, R10 adaptation, R11 Table 1).
 
 Per joint i, with e = q - q_d, de = q' - q_d':
