@@ -70,7 +70,7 @@ class Controller:
         de1 = dq1 - dqd1
         de2 = dq2 - dqd2
         a1, a2, diag, rates = self.commanded_acceleration(q1, q2, dq1, dq2, e1, e2, de1, de2, ddqd1, ddqd2)
-        # in place: callers hold references to these lists (cosim.direct, the FMU's outputs)
+        # in place: callers may hold these lists (cosim.direct binds them once per run)
         self.diag[:] = diag
         self.rates[:] = rates
         model = self.model
