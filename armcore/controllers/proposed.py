@@ -1,6 +1,6 @@
 """Proposed adaptive nonsingular fast terminal sliding mode controller
-(Eq. 16-17, 28-33, 39-41, 47 of the paper; Table 1), as read in
-/work/shared/paper/INTERPRETATION.md.
+(Eq. 16-17, 28-33, 39-41, 47 of the paper; Table 1), as read in docs/PAPER_READING.md, R6-R11
+(R6 h and h~, R7 surface and Theta, R8 rho(x)/x, R9 the law, R10 adaptation, R11 Table 1).
 
 Per joint i, with e = q - q_d, de = q' - q_d':
 
@@ -14,9 +14,9 @@ Per joint i, with e = q - q_d, de = q' - q_d':
     d phi0_hat/dt = ||Theta s||, d phi1_hat/dt = ||Theta s|| ||q||,
     d phi2_hat/dt = ||Theta s|| ||q'||^2                                   (Eq. 41)
 
-ht(x) = x h'(x) (Eq. 33 with the a3 typo fixed). rho(x)/x is evaluated as one
-bounded function (limit pi/(2 mu) at x = 0). epsilon = 0 gives Eq. 40 (pure
-unit vector, taken as 0 at Theta s = 0).
+ht(x) = x h'(x) (Eq. 33 with a3 in its second term, R6). rho(x)/x is evaluated as
+one bounded function (limit pi/(2 mu) at x = 0, R8). epsilon = 0 gives Eq. 40 (pure
+unit vector, taken as 0 at Theta s = 0, R9).
 """
 
 from math import copysign, pi, sin, sqrt
@@ -83,7 +83,7 @@ class ProposedANFTSMC(Controller):
         self._r2m1 = r2 - 1.0
         self._two_m_r2 = 2.0 - r2
         self._r4, self._r5 = g["r4"], g["r5"]
-        self._l1, self._l2 = g["lambda1"], g["lambda2"]
+        self._lambda1, self._lambda2 = g["lambda1"], g["lambda2"]
         self._mu = g["mu"]
         self._c = pi / (2.0 * g["mu"])
         self._eps = g["epsilon"]
@@ -117,16 +117,12 @@ class ProposedANFTSMC(Controller):
             return self._c * (1.0 - cx * cx / 6.0)
         return sin(cx) / x
 
-    def torque(self, q1, q2, dq1, dq2, qd1, qd2, dqd1, dqd2, ddqd1, ddqd2):
+    def commanded_acceleration(self, q1, q2, dq1, dq2, e1, e2, de1, de2, ddqd1, ddqd2):
         r2 = self._r2
         inv_r2 = self._inv_r2
         r2m1 = self._r2m1
         tmr = self._two_m_r2
-        r4, r5, l1, l2 = self._r4, self._r5, self._l1, self._l2
-        e1 = q1 - qd1
-        e2 = q2 - qd2
-        de1 = dq1 - dqd1
-        de2 = dq2 - dqd2
+        r4, r5, lambda1, lambda2 = self._r4, self._r5, self._lambda1, self._lambda2
         h1, hs1 = self.h_terms(e1)
         h2, hs2 = self.h_terms(e2)
         ade1 = abs(de1)
@@ -149,20 +145,11 @@ class ProposedANFTSMC(Controller):
         den = nts + self._eps
         k = eta / den if den > 0.0 else 0.0
         v1 = (-inv_r2 * hs1 * copysign(ade1 ** tmr, de1)
-              - inv_r2 * self.rho_over_x(x1) * (l1 * copysign(as1 ** r4, s1) + l2 * copysign(as1 ** r5, s1))
+              - inv_r2 * self.rho_over_x(x1) * (lambda1 * copysign(as1 ** r4, s1)
+                                                + lambda2 * copysign(as1 ** r5, s1))
               - ts1 * k)
         v2 = (-inv_r2 * hs2 * copysign(ade2 ** tmr, de2)
-              - inv_r2 * self.rho_over_x(x2) * (l1 * copysign(as2 ** r4, s2) + l2 * copysign(as2 ** r5, s2))
+              - inv_r2 * self.rho_over_x(x2) * (lambda1 * copysign(as2 ** r4, s2)
+                                                + lambda2 * copysign(as2 ** r5, s2))
               - ts2 * k)
-        model = self.model
-        m1, m2 = model.mass_times(q2, ddqd1 + v1, ddqd2 + v2)
-        b1, b2 = model.bias(q1, q2, dq1, dq2)
-        rates = self.rates
-        rates[0] = nts
-        rates[1] = nts * nq
-        rates[2] = nts * ndq2
-        diag = self.diag
-        diag[0] = s1
-        diag[1] = s2
-        diag[2] = eta
-        return m1 + b1, m2 + b2
+        return ddqd1 + v1, ddqd2 + v2, (s1, s2, eta), (nts, nts * nq, nts * ndq2)
