@@ -256,3 +256,10 @@ def test_wide_recording_paths(fmus, order):
                 "plant.fail_time": -1.0, "plant.raise_time": -1.0, "plant.warn_time": -1.0, "ctrl.k": K, "ctrl.r": R}
     for name in order:
         np.testing.assert_allclose(res[name], np.broadcast_to(expected[name], (6,)), rtol=0, atol=1e-12)
+
+
+def test_release_gil_gives_the_same_bits(fmus):
+    kept = Simulation(loop_system(fmus), H, 1.0, record=RECORD).run()
+    released = Simulation(loop_system(fmus), H, 1.0, record=RECORD, release_gil=True).run()
+    np.testing.assert_array_equal(released.data, kept.data)
+    np.testing.assert_allclose(kept["plant.x"], R + (X0 - R) * (1 - H * K) ** np.arange(11), rtol=0, atol=1e-12)
