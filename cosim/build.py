@@ -172,9 +172,16 @@ def main(argv=None):
     ap.add_argument("names", nargs="*", help=f"FMUs to build (default: all of {', '.join(SOURCES)})")
     ap.add_argument("--out", default=str(FMU_DIR), help="output folder (default: fmus/)")
     ap.add_argument("--force", action="store_true", help="rebuild even when up to date")
+    ap.add_argument("--native", action="store_true",
+                    help="build the native (C) FMUs into OUT/native/ instead (cosim/native_build.py)")
     args = ap.parse_args(argv)
     try:
-        paths = build(args.names, args.out, force=args.force)
+        if args.native:
+            from cosim import native_build
+            paths = native_build.build(args.names, args.out, force=args.force)
+            args.out = str(native_build.native_dir(args.out))
+        else:
+            paths = build(args.names, args.out, force=args.force)
     except BuildError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1

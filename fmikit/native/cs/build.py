@@ -1,0 +1,125 @@
+"""Build a native FMI 2.0 Co-Simulation FMU from a model description and the model's C sources.
+
+``build_native_fmu(model_description_xml, model_sources, out_path)`` generates the variable table
+(``fmikit/native/model_header.py``), derives the native model description
+(``fmikit/native/description.py``), compiles the layer (``fmi2_cs.c``) with the model sources into one
+shared library per platform with ``python -m ziglang cc`` and zips the FMU.
+
+Compilation: ``-O2 -ffp-contract=off -fno-builtin`` (no fused multiply-add, no libm call replaced by
+inline code or constant folding of a call: the results are those of the C expressions evaluated in
+IEEE double with the system libm), ``-mcpu=baseline`` (runs on every x86-64), no debug info, stripped,
+no build id: the binaries are byte-identical across builds and machines with the same zig. linux64
+links glibc's libm.so.6 dynamically (the libm CPython calls); win64 uses zig's MinGW-w64 runtime.
+
+Archive: sorted entries, fixed timestamps (1980-01-01), fixed permissions.
+"""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import zipfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from fmikit.native.description import native_model_description
+from fmikit.native.model_header import read_variables, variable_table_header
+
+HERE = Path(__file__).resolve().parent
+LAYER_SOURCES = (HERE / "fmi2_cs.c",)
+LAYER_HEADERS = (HERE / "fmikit_model.h",)
+MODEL_SYMBOL = "fmikit_model_object"
+
+#: platform folder -> (zig target, file suffix)
+PLATFORMS = {
+    "linux64": ("x86_64-linux-gnu", ".so"),
+    "win64": ("x86_64-windows-gnu", ".dll"),
+}
+
+CFLAGS = ("-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-builtin", "-mcpu=baseline", "-std=c99",
+          "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror", "-fvisibility=hidden")
+
+_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+
+
+class NativeBuildError(RuntimeError):
+    pass
+
+
+def fmi_headers() -> Path:
+    import fmpy
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def zig_cc() -> list[str]:
+    return [sys.executable, "-m", "ziglang", "cc"]
+
+
+def compile_shared_library(platform: str, sources, include_dirs, out_file, defines=()) -> Path:
+    """Compile ``sources`` into one shared library for ``platform`` (a key of PLATFORMS)."""
+    target, _suffix = PLATFORMS[platform]
+    cmd = zig_cc() + ["-target", target, *CFLAGS, "-shared"]
+    if platform != "win64":
+        cmd += ["-fPIC", "-Wl,--build-id=none"]
+    cmd += ["-s"] + [f"-D{d}" for d in defines] + [f"-I{d}" for d in include_dirs]
+    cmd += ["-o", str(out_file)] + [str(s) for s in sources] + ["-lm"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise NativeBuildError(f"compilation for {platform} failed ({r.returncode}):\n{' '.join(cmd)}\n"
+                               f"{r.stdout}{r.stderr}")
+    return Path(out_file)
+
+
+def _source_digest_inputs(model_sources, include_dirs) -> dict[str, bytes]:
+    files = {}
+    for p in list(LAYER_SOURCES) + list(LAYER_HEADERS) + [Path(s) for s in model_sources]:
+        files[p.name] = p.read_bytes()
+    for d in include_dirs:
+        for p in sorted(Path(d).glob("*.h")):
+            files.setdefault(p.name, p.read_bytes())
+    return files
+
+
+def build_native_fmu(model_description_xml: str, model_sources, out_path, strict_bounds=None,
+                     include_dirs=None, platforms=("linux64", "win64")) -> Path:
+    """Write the native FMU ``out_path`` (its model identifier is the source description's).
+
+    model_sources: the model's C files (one of them defines the ``fmikit_model`` object named
+    FMIKIT_MODEL_SYMBOL and includes "fmikit_variables.h"); include_dirs: folders of their headers
+    (default: the folders of the sources); strict_bounds: {parameter name: (lower_open, upper_open)}.
+    """
+    model_sources = [Path(s).resolve() for s in model_sources]
+    include_dirs = [Path(d).resolve() for d in (include_dirs or sorted({s.parent for s in model_sources}))]
+    xml = native_model_description(model_description_xml, _source_digest_inputs(model_sources, include_dirs))
+    model_identifier, _guid, _vars = read_variables(xml)
+    header = variable_table_header(xml, strict_bounds)
+    out_path = Path(out_path)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    entries = {"modelDescription.xml": xml.encode("utf-8")}
+    with tempfile.TemporaryDirectory(prefix=f"native_{model_identifier}_") as tmp:
+        tmp = Path(tmp)
+        (tmp / "fmikit_variables.h").write_text(header)
+        incs = [tmp, HERE, fmi_headers()] + include_dirs
+        sources = list(LAYER_SOURCES) + model_sources
+
+        def one(platform):
+            suffix = PLATFORMS[platform][1]
+            out = tmp / platform / (model_identifier + suffix)
+            out.parent.mkdir()
+            compile_shared_library(platform, sources, incs, out, defines=[f"FMIKIT_MODEL_SYMBOL={MODEL_SYMBOL}"])
+            return platform, out.read_bytes()
+
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            for platform, data in pool.map(one, platforms):
+                entries[f"binaries/{platform}/{model_identifier}{PLATFORMS[platform][1]}"] = data
+    part = out_path.with_suffix(".fmu.part")
+    with zipfile.ZipFile(part, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
+            info.create_system = 3
+            z.writestr(info, entries[name])
+    os.replace(part, out_path)
+    return out_path
