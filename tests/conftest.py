@@ -36,3 +36,11 @@ def extract_dir():
     yield _extract
     for d in made:
         shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def native_fmus():
+    """Model identifier -> path of the native FMU in fmus/native/ (rebuilt when stale)."""
+    from cosim import native_build
+    paths = native_build.build(quiet=True)
+    return {p.stem: p for p in paths}

@@ -27,7 +27,7 @@ from fmikit.native.description import native_model_description
 from fmikit.native.model_header import read_variables, variable_table_header
 
 HERE = Path(__file__).resolve().parent
-LAYER_SOURCES = (HERE / "fmi2_cs.c",)
+LAYER_SOURCES = (HERE / "fmi2_cs.c", HERE / "fmikit_util.c")
 LAYER_HEADERS = (HERE / "fmikit_model.h",)
 MODEL_SYMBOL = "fmikit_model_object"
 
