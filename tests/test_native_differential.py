@@ -20,7 +20,7 @@ from armcore.params import ParameterError
 from armcore.controllers import CONTROLLERS
 from armcore.plant import PLANT_SPEC, ModelError, Plant
 from armcore.reference import REFERENCE_SPEC, Reference
-from tests.native_support import LAW_INDEX, build_core_library, doubles
+from native_support import LAW_INDEX, build_core_library, doubles
 
 
 def bits(x):
