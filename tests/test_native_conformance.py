@@ -23,13 +23,29 @@ def fmus(native_fmus):
     return native_fmus
 
 
-def test_native_state_of_another_model_or_garbage_is_refused_and_instance_unchanged(fmus):
+_KEEP = []
+
+
+def _route_fmu_messages_to_the_driver():
+    """fmpy's C logger proxy sends every FMU message to the Python logger registered last (the master's,
+    once a master test ran in this process): register the driver's logger again."""
     from ctypes import byref
 
+    import reliability_driver as rd
+    from fmpy import calloc, free
     from fmpy.logging import addLoggerProxy
+    cb = rd.fmi2CallbackFunctions()
+    cb.logger = rd.fmi2CallbackLoggerTYPE(rd._log)
+    cb.allocateMemory = rd.fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = rd.fmi2CallbackFreeMemoryTYPE(free)
+    _KEEP.append(cb)
+    addLoggerProxy(byref(cb))
+
+
+def test_native_state_of_another_model_or_garbage_is_refused_and_instance_unchanged(fmus):
     plant, ctrl = library(fmus["RobotArmPlant"]), library(fmus["ProposedANFTSMC"])
     other = library(fmus["ANFTSMC16"])
-    addLoggerProxy(byref(ctrl.callbacks))   # fmpy's proxy logs to the last registered logger (the master's?)
+    _route_fmu_messages_to_the_driver()
     p, c, o = plant.instantiate("nx_plant"), ctrl.instantiate("nx_ctrl"), other.instantiate("nx_other")
     try:
         assert p.initialize() == OK and c.initialize() == OK and o.initialize() == OK

@@ -1,0 +1,226 @@
+"""The native FMUs (fmus/native/<id>.fmu) against their Python twins: same model description but for
+what the binary changes, the same messages for the same mistakes, the same results bit for bit through
+the master, a reproducible build, fmpy validation, and a C host without Python."""
+import math
+import os
+import re
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reliability_driver import ERROR, OK, bounded_parameters, invalid_values, library
+
+MODELS = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
+HERE = Path(__file__).resolve().parent
+
+
+def _xml(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        return z.read("modelDescription.xml").decode()
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_validate_finds_no_problem(native_fmus, model):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(str(native_fmus[model])) == []
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_model_description_is_the_python_one_but_guid_tool_and_capabilities(fmus, native_fmus, model):
+    from fmikit.native.description import CAPABILITIES, GENERATION_TOOL
+    py, nat = _xml(fmus[model]), _xml(native_fmus[model])
+    assert re.search(r'generationTool="([^"]*)"', nat).group(1) == GENERATION_TOOL
+    py_guid = re.search(r'guid="([^"]*)"', py).group(1)
+    nat_guid = re.search(r'guid="([^"]*)"', nat).group(1)
+    assert nat_guid != py_guid and re.fullmatch(r"\{[0-9a-f-]{36}\}", nat_guid)
+    for k, v in CAPABILITIES.items():
+        assert re.search(rf'<CoSimulation\b[^>]*\s{k}="{v}"', nat), k
+
+    def strip(x):
+        x = re.sub(r'\s(guid|generationTool)="[^"]*"', "", x)
+        for k in CAPABILITIES:
+            x = re.sub(rf'\s{k}="[^"]*"', "", x)
+        return x
+    assert strip(py) == strip(nat)
+
+
+def test_build_is_byte_reproducible(native_fmus, tmp_path):
+    """Rebuilt elsewhere: the same bytes (binaries for both platforms, XML, archive); no build path in
+    the binaries."""
+    from cosim import native_build
+    again = native_build.build_one("ReferenceTrajectory", tmp_path)
+    assert again.read_bytes() == native_fmus["ReferenceTrajectory"].read_bytes()
+    with zipfile.ZipFile(again) as z:
+        names = z.namelist()
+        assert "binaries/linux64/ReferenceTrajectory.so" in names
+        assert "binaries/win64/ReferenceTrajectory.dll" in names
+        for n in names:
+            if n.startswith("binaries/"):
+                data = z.read(n)
+                for path in (str(tmp_path), str(HERE.parent), "/tmp/"):
+                    assert path.encode() not in data, (n, path)
+
+
+# --- same mistakes, same messages ---------------------------------------------------------------------
+
+def _exit_message(lib, name, value, instance):
+    inst = lib.instantiate(instance)
+    try:
+        assert inst.setup() == OK
+        assert inst.set(**{name: value}) == OK
+        assert inst.enter() == OK
+        mark = len(lib.messages)
+        st = inst.exit()
+        msgs = [m for s, m in inst.messages(mark) if s == ERROR]
+        refused = inst.step(0.0, 1e-3)
+        return st, msgs, refused
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_bad_parameter_gives_the_python_fmus_message(fmus, native_fmus, model):
+    """Every invalid value of every bounded parameter: fmi2Error at fmi2ExitInitializationMode with the
+    message of the Python FMU, character for character; later calls refused."""
+    py, nat = library(fmus[model]), library(native_fmus[model])
+    checked = 0
+    for name, p in bounded_parameters(nat):
+        for bad in invalid_values(p) + [math.nan, math.inf]:
+            st_p, msg_p, ref_p = _exit_message(py, name, bad, "badpar")
+            st_n, msg_n, ref_n = _exit_message(nat, name, bad, "badpar")
+            assert st_n == st_p == ERROR and ref_n == ref_p == ERROR, (name, bad)
+            assert msg_n[:1] == msg_p[:1] and msg_n, (name, bad, msg_n, msg_p)
+            checked += 1
+    if model != "ReferenceTrajectory" or bounded_parameters(nat):
+        assert checked > 0
+    if model == "ProposedANFTSMC":
+        st, msgs, _ = _exit_message(nat, "r2", 2.5, "inst")
+        assert msgs[0] == "inst: fmi2ExitInitializationMode: r2 = 2.5 is outside the allowed range (1.0, 2.0)"
+
+
+@pytest.mark.parametrize("model", ["RobotArmPlant", "ProposedANFTSMC"])
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_non_finite_input_gives_the_python_fmus_message_and_keeps_the_value(fmus, native_fmus, model, bad):
+    results = []
+    for lib in (library(fmus[model]), library(native_fmus[model])):
+        inst = lib.instantiate("nonfinite")
+        try:
+            assert inst.initialize() == OK
+            name = lib.names("input")[0]
+            assert inst.set(**{name: 0.25}) == OK
+            mark = len(lib.messages)
+            st = inst.set(**{name: bad})
+            msgs = [m for s, m in inst.messages(mark) if s == ERROR]
+            kept = inst.get(name)
+            step = inst.step(0.0, 1e-3)
+            results.append((st, msgs, kept, step))
+        finally:
+            inst.free()
+    assert results[0] == results[1]
+    st, msgs, kept, step = results[1]
+    assert st == ERROR and kept == (OK, [0.25]) and step == OK and "previous value 0.25 is kept" in msgs[0]
+
+
+def test_state_machine_refuses_calls_out_of_order(native_fmus):
+    lib = library(native_fmus["ProposedANFTSMC"])
+    inst = lib.instantiate("order")
+    try:
+        mark = len(lib.messages)
+        assert inst.get("tau1")[0] == ERROR                   # no fmi2GetReal before initialization mode
+        assert inst.step(0.0, 1e-3) == ERROR                   # no step before initialization
+        assert inst.exit() == ERROR                            # not in initialization mode
+        msgs = [m for s, m in inst.messages(mark) if s == ERROR]
+        assert len(msgs) == 3 and all("not allowed in state instantiated" in m for m in msgs), msgs
+        assert inst.initialize() == OK                         # the instance is still usable
+        assert inst.step(0.0, 1e-3) == OK
+        assert inst.terminate() == OK
+        assert inst.set(q1=1.0) == ERROR and inst.step(1e-3, 1e-3) == ERROR
+        assert inst.get("tau1")[0] == OK                       # outputs readable after fmi2Terminate
+        assert inst.reset() == OK and inst.initialize() == OK and inst.step(0.0, 1e-3) == OK
+    finally:
+        inst.free()
+
+
+def test_torque_has_direct_feedthrough_and_do_step_advances_the_estimates(native_fmus, fmus):
+    """The timing contract: tau read after setting inputs is the law at those inputs; fmi2DoStep moves the
+    estimates with the rates of that instant. Native and Python FMUs agree bit for bit."""
+    seen = []
+    for lib in (library(fmus["ProposedANFTSMC"]), library(native_fmus["ProposedANFTSMC"])):
+        inst = lib.instantiate("contract")
+        try:
+            assert inst.initialize() == OK
+            rows = []
+            for k, q1 in enumerate((1.0, 0.5, 0.7)):
+                assert inst.set(q1=q1, q2=1.5, dq1=0.3) == OK
+                rows.append(inst.get("tau1", "tau2", "phi0_hat"))
+                assert inst.step(k * 1e-3, 1e-3) == OK
+                rows.append(inst.get("phi0_hat"))
+            seen.append(rows)
+        finally:
+            inst.free()
+    assert seen[0] == seen[1]
+    taus = [r[1][0] for r in seen[1][0::2]]
+    assert len(set(taus)) == 3                       # a new q1 gives a new torque before any step
+    assert seen[1][1][1][0] != seen[1][0][1][2]      # the step moved phi0_hat
+
+
+# --- the paper loop through the master ----------------------------------------------------------------
+
+def _loop(paths, key, stop, ordering):
+    from cosim import study
+    from fmikit.master import Simulation
+    system = study.make_system(paths)
+    return Simulation(system, study.DEFAULT_STEP, stop, ordering=ordering, record=study.record_names(system)).run()
+
+
+def _paths(d, key):
+    from cosim import study
+    return study.fmu_paths(key, d)
+
+
+@pytest.mark.parametrize("ordering", ["dependencies", "jacobi"])
+@pytest.mark.parametrize("key", ["proposed", "anftsmc16", "fntsmc17", "sfsmc21"])
+def test_paper_loop_native_equals_python_bit_for_bit(fmus, native_fmus, key, ordering):
+    """0.2 s (4000 steps at the default 5e-5 s) through fmikit.master: every recorded value identical."""
+    py = _loop(_paths(fmus["RobotArmPlant"].parent, key), key, 0.2, ordering)
+    nat = _loop(_paths(native_fmus["RobotArmPlant"].parent, key), key, 0.2, ordering)
+    assert py.names == nat.names
+    assert np.asarray(py.time).tobytes() == np.asarray(nat.time).tobytes()
+    a, b = np.asarray(py.data), np.asarray(nat.data)
+    assert a.shape == b.shape and a.tobytes() == b.tobytes(), np.argwhere(a != b)[:3]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", ["proposed", "anftsmc16", "fntsmc17", "sfsmc21"])
+def test_paper_loop_10_s_native_equals_python_bit_for_bit(fmus, native_fmus, key):
+    """The study's runs: 10 s at 5e-5 s (200 000 steps), dependencies ordering, every recorded value."""
+    from cosim import study
+    py = _loop(_paths(fmus["RobotArmPlant"].parent, key), key, study.STOP_TIME, "dependencies")
+    nat = _loop(_paths(native_fmus["RobotArmPlant"].parent, key), key, study.STOP_TIME, "dependencies")
+    a, b = np.asarray(py.data), np.asarray(nat.data)
+    assert len(a) == 200001 and a.tobytes() == b.tobytes(), np.argwhere(a != b)[:3]
+
+
+# --- a host without Python ------------------------------------------------------------------------------
+
+@pytest.mark.interop
+def test_c_host_runs_every_native_fmu_without_python(native_fmus, extract_dir, tmp_path):
+    """tests/c_host/fmi2_host.c runs each native FMU's DefaultExperiment with `env -i PATH=/usr/bin:/bin`:
+    no Python, no LD_PRELOAD, nothing but libc/libm."""
+    import fmpy
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        pytest.skip("no C compiler")
+    exe = tmp_path / "fmi2_host"
+    subprocess.run([cc, "-O2", "-Wall", "-Werror", f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(exe),
+                    str(HERE / "c_host" / "fmi2_host.c"), "-ldl", "-lm"], check=True, capture_output=True)
+    for name in MODELS:
+        d = extract_dir(native_fmus[name])
+        p = subprocess.run(["env", "-i", "PATH=/usr/bin:/bin", str(exe), d], capture_output=True, text=True,
+                           timeout=120)
+        assert p.returncode == 0, f"{name}: exit {p.returncode}\n{p.stdout}\n{p.stderr}"
+        assert p.stdout.startswith(f"{name} (FMI 2.0): 100000 steps of 0.0001 s to t = 10 s"), p.stdout
