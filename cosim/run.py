@@ -62,6 +62,8 @@ def parse_args(argv):
                     help="same as --param plant.NAME=VALUE")
     ap.add_argument("--controller-param", action="append", default=[], metavar="NAME=VALUE",
                     help="same as --param controller.NAME=VALUE (applied to every controller run)")
+    ap.add_argument("--native", action="store_true",
+                    help="use the native (C) FMUs of fmus/native/ (built when stale; docs/NATIVE.md)")
     ap.add_argument("--fmu-dir", default=None,
                     help="folder with the six FMUs, used as they are (default: fmus/, rebuilt when stale)")
     ap.add_argument("--plant-fmu", default=None, help="plant FMU to use instead of <fmu-dir>/RobotArmPlant.fmu")
@@ -246,8 +248,13 @@ def _main(args):
         needed = [study.CONTROLLER_FMUS[k] for k in keys if not args.controller_fmu]
         needed += [n for n, opt in ((study.PLANT_FMU, args.plant_fmu), (study.REFERENCE_FMU, args.reference_fmu))
                    if not opt]
-        build.build(needed, quiet=not args.debug)
-        fmu_dir = study.FMU_DIR
+        if args.native:
+            from cosim import native_build
+            native_build.build(needed, quiet=not args.debug)
+            fmu_dir = native_build.native_dir(study.FMU_DIR)
+        else:
+            build.build(needed, quiet=not args.debug)
+            fmu_dir = study.FMU_DIR
     else:
         fmu_dir = Path(args.fmu_dir)
 

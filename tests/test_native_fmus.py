@@ -224,3 +224,21 @@ def test_c_host_runs_every_native_fmu_without_python(native_fmus, extract_dir, t
                            timeout=120)
         assert p.returncode == 0, f"{name}: exit {p.returncode}\n{p.stdout}\n{p.stderr}"
         assert p.stdout.startswith(f"{name} (FMI 2.0): 100000 steps of 0.0001 s to t = 10 s"), p.stdout
+
+
+def test_study_on_native_fmus_gives_the_same_metrics(fmus, native_fmus, tmp_path):
+    """`python cosim/run.py --native` writes the metrics.json and CSVs of the Python FMUs (run times aside)."""
+    import json
+    import sys
+    out = {}
+    for kind, extra in (("python", []), ("native", ["--native"])):
+        d = tmp_path / kind
+        r = subprocess.run([sys.executable, str(HERE.parent / "cosim" / "run.py"), *extra, "--stop-time", "0.1",
+                            "--controllers", "proposed,anftsmc16", "--no-figures", "--jobs", "1", "--out", str(d)],
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        metrics = json.loads((d / "metrics.json").read_text())
+        for m in metrics["controllers"].values():
+            m.pop("run_time_s")
+        out[kind] = (metrics, [(d / f"{k}.csv").read_bytes() for k in ("proposed", "anftsmc16")])
+    assert out["python"] == out["native"]
