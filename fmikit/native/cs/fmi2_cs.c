@@ -70,6 +70,7 @@ typedef struct {
     double *values;
     void *data;
     fmikit_error err;
+    char why[256];           /* reason a state is refused */
 } instance;
 
 #define N_VARS (MODEL->n_variables)
@@ -481,11 +482,11 @@ fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[],
 
 /* a state of this model (same GUID and size)? else the reason */
 static const char *foreign_state(instance *c, const snapshot *s, size_t size) {
-    static char why[256];
+    char *why = c->why;
     if (size < sizeof(snapshot) || memcmp(s->magic, SNAPSHOT_MAGIC, sizeof SNAPSHOT_MAGIC) != 0)
         return "it is not an FMU state of a native fmikit FMU";
     if (strncmp(s->guid, MODEL->guid, sizeof s->guid) != 0 || s->total_size != c->size) {
-        snprintf(why, sizeof why, "the state belongs to '%.63s' (GUID %.63s), not to %s", s->model_identifier,
+        snprintf(why, sizeof c->why, "the state belongs to '%.63s' (GUID %.63s), not to %s", s->model_identifier,
                  s->guid, MODEL->model_identifier);
         return why;
     }
