@@ -11,8 +11,6 @@ bounds only), and where the source model description comes from: ``python_model_
 """
 from __future__ import annotations
 
-import tempfile
-import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -39,9 +37,9 @@ def native_dir(out_dir) -> Path:
 
 
 def parameter_specs(name):
-    """(FMI name, armcore Param) of every parameter of the FMU ``name``, as armcore/fmi.py declares them."""
+    """(FMI name, armcore Param) of every parameter of the FMU ``name``, as the FMU specs (controller_fmu) declare them."""
     from armcore.arm import NOMINAL_ARM_SPEC
-    from armcore.controllers import CONTROLLERS
+    from armcore.controllers.catalog import CONTROLLERS
     from armcore.plant import PLANT_SPEC
     from armcore.reference import REFERENCE_SPEC
     if name == "RobotArmPlant":
@@ -58,21 +56,23 @@ def strict_bounds(name):
 
 
 def python_model_description(name) -> str:
-    """The Python FMU's modelDescription.xml (the source of the native one): built with pythonfmu into a
-    temporary folder and read back. The one place to change when fmikit.modeldescription provides it."""
+    """The Python FMU's modelDescription.xml (the source of the native one), written from its spec by
+    fmikit.modeldescription as cosim/build.py does (its GUID is replaced by the native one)."""
     from cosim import build as py_build
-    with tempfile.TemporaryDirectory(prefix=f"native_src_{name}_") as tmp:
-        fmu = py_build.build_one(name, tmp)
-        with zipfile.ZipFile(fmu) as z:
-            return z.read("modelDescription.xml").decode("utf-8")
+    from fmikit.builder import load_spec
+    from fmikit.modeldescription import model_description
+    _module, spec = load_spec(py_build.SPECS[name])
+    return model_description(spec, generation_tool=py_build.GENERATION_TOOL).decode("utf-8")
 
 
 def source_files(name):
     """Every file whose change makes the native FMU ``name`` stale."""
     from cosim import build as py_build
+    from fmikit.builder import source_files as spec_sources
     files = [NATIVE_CORE / f for f in SOURCES[name]] + sorted(NATIVE_CORE.glob("*.h"))
-    files += sorted((LAYER / "cs").glob("*.[ch]")) + sorted(LAYER.rglob("*.py")) + [Path(__file__).resolve()]
-    return files + [f for f in py_build.source_files(name) if f.suffix == ".py"]
+    files += sorted((LAYER / "cs").glob("*.[ch]")) + [LAYER / "model_header.py", LAYER / "description.py"]
+    files += [Path(__file__).resolve(), Path(py_build.__file__).resolve()]
+    return files + [Path(f) for f in spec_sources(py_build.SPECS[name])]
 
 
 def is_stale(name, out_dir) -> bool:

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from armcore.arm import NOMINAL_ARM_SPEC
 from armcore.params import ParameterError
-from armcore.controllers import CONTROLLERS
+from armcore.controllers.catalog import CONTROLLERS
 from armcore.plant import PLANT_SPEC, ModelError, Plant
 from armcore.reference import REFERENCE_SPEC, Reference
 from native_support import LAW_INDEX, build_core_library, doubles
