@@ -1,6 +1,6 @@
 /* Common binding of the four controllers to the fmikit native layer (included by fmu_<law>.c, which
    defines LAW_T, LAW_INIT, LAW_TORQUE, N_GAINS, the GAIN_VRS list and the DIAG_VRS/STATE_VRS lists).
-   Every controller has the same ports (armcore/fmi.py ControllerSlave): inputs q1..ddqd2, outputs
+   Every controller has the same ports (controller_fmu/common.py): inputs q1..ddqd2, outputs
    tau1, tau2, the diagnostics, then the estimates. Direct feedthrough; the law is evaluated when an
    output is read (or at fmi2DoStep if stale); fmi2DoStep advances the estimates with its rates. */
 #include "controllers.h"

@@ -8,7 +8,7 @@
  * model failure every call but fmi2Reset/fmi2FreeInstance is refused with fmi2Error), complete FMU
  * state (get/set/serialize/deserialize) and fmi2Reset.
  *
- * The behaviour and messages follow the Python FMU adapters (armcore/fmi.py: ArmFmuSlave) so that the
+ * The behaviour and messages follow the Python FMUs' generic slave (fmikit/slave.py) so that the
  * Python and the native FMU of one model are interchangeable.
  *
  * The instance keeps everything it remembers in one contiguous block (`snapshot`: header, value
