@@ -24,6 +24,7 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
+from . import native_loop
 from . import parameters as P
 from .algorithm import ALGORITHMS, Layout
 from .binding import Instance, MessageSink, callbacks, log
@@ -68,6 +69,10 @@ class Simulation:
     release_gil: release Python's GIL during each FMI call of the step loop (default False: keep it,
         which is cheaper; set True for native FMUs whose long computations should let other Python
         threads run).
+    native_loop: step with the C loop of :mod:`fmikit.master.native_loop` (same calls, results and
+        errors; observers other than the recorder are called from Python between chunks): None (default)
+        uses it when no FMU needs an execution tool (needsExecutionTool="false") and it can be built,
+        True requires it, False uses the Python loop.
     debug_logging: loggingOn passed to fmi2Instantiate (default True: pythonfmu forwards no log message at
         all, not even warnings, when it is off). FMU messages go to logger "fmikit.master.fmu" with the
         instance name; fmi2OK messages at DEBUG level.
@@ -79,8 +84,9 @@ class Simulation:
                  ordering: str = "dependencies", record: Iterable[str] | None = None, record_every: int = 1,
                  step_hook: Callable[[int, float], None] | None = None, debug_logging: bool = True,
                  release_gil: bool = False, parameters: Mapping | None = None,
-                 observers: Iterable[Observer] = ()):
+                 observers: Iterable[Observer] = (), native_loop: bool | None = None):
         self.system = system
+        self.native_loop = native_loop
         step, stop_time, start_time = float(step), float(stop_time), float(start_time)
         if not (math.isfinite(step) and step > 0):
             raise ConfigurationError(f"step must be a positive finite number, got {step!r}")
@@ -166,6 +172,14 @@ class Simulation:
         self._tc, self._hc = c_double(self.t0), c_double(self.h)
         # noSetFMUStatePriorToCurrentPoint: true unless every FMU can restore states (snapshots)
         self._flag = c_int(0 if self.system.can_get_and_set_state else 1)
+        self._native_loop = None
+        if self.native_loop or (self.native_loop is None and native_loop.all_native(self.system)):
+            try:
+                self._native_loop = native_loop.attach(self, _gather)
+            except native_loop.NativeLoopUnavailable:
+                if self.native_loop:
+                    raise
+                log.info("native loop unavailable, using the Python loop", exc_info=True)
 
     # -- the step loop ---------------------------------------------------------------------------------------
 
@@ -177,7 +191,9 @@ class Simulation:
                 self._fail(st, inst, fname, t, n)
 
     def _steps(self, end: int):
-        """Macro steps from the current point to ``end``: the only step loop."""
+        """Macro steps from the current point to ``end``: the only step loop (or its C twin)."""
+        if self._native_loop is not None:
+            return native_loop.steps(self, end)
         n, t0, h, due = self.n, self.t0, self.h, self._due
         tc, hc, flag = self._tc, self._hc, self._flag
         dosteps, calls, observe = self._loop_dosteps, self._loop_calls, self._observe
@@ -429,6 +445,7 @@ class Simulation:
         for i in self._instances.values():
             i.free()
         self._initial_ops = self._step_ops = self._extra_ops = self._dosteps = ()
+        self._native_loop = None
 
     @property
     def closed(self) -> bool:

@@ -167,3 +167,47 @@ class NativeLoop:
         p.n, p.pos, p.rows = n, pos, rows
         st = self._run(ctypes.byref(self._loop), ctypes.byref(p), end)
         return st, p.n, p.pos, p.rows
+
+
+def all_native(system) -> bool:
+    """True when no FMU of the system needs an execution tool (needsExecutionTool="false": no Python in
+    the FMU), the case where the C loop is used without being asked."""
+    return all(getattr(md.coSimulation, "needsExecutionTool", True) in (False, "false")
+               for md in system.model_descriptions.values())
+
+
+def attach(sim, gather_fn):
+    """The NativeLoop of a bound Simulation."""
+    extra = sim._extra_ops if id(sim.recorder) in sim._extra_readers else ()
+    return NativeLoop(sim._dosteps, sim._step_ops, extra, sim.layout, sim.recorder, sim.t0, sim.h,
+                      sim._flag.value, keep_gil=not sim.release_gil, gather_fn=gather_fn)
+
+
+def _next_due(observers, n: int) -> int:
+    """The first point >= n at which one of ``observers`` is due."""
+    return min(((n + o.every - 1) // o.every) * o.every for o in observers)
+
+
+def steps(sim, end: int):
+    """Simulation._steps through the C loop: chunks that end where an observer other than the recorder
+    is due (it is called from Python there, the recorder too), or at ``end``."""
+    loop, others, rec = sim._native_loop, sim.observers[1:], sim.recorder
+    n, pos = sim.n, 0
+    try:
+        while n < end:
+            chunk_end = min(end, _next_due(others, n + 1)) if others else end
+            while True:
+                st, n, pos, rows = loop.run(n, pos, rec.rows, chunk_end)
+                rec.rows = rows
+                if not st:
+                    break
+                inst, fname = loop.positions[pos]
+                point = n if pos < loop.n_dosteps else n + 1
+                sim._fail(st, inst, fname, sim.t0 + point * sim.h, point)   # raises unless a warning
+                pos += 1
+            if n == _next_due(sim.observers, n):
+                sim._observe(n, sim.t0 + n * sim.h)
+            else:
+                sim._due = _next_due(sim.observers, n)
+    finally:
+        sim.n = n if pos < loop.n_dosteps else n + 1
