@@ -83,12 +83,16 @@ def is_stale(name, out_dir) -> bool:
     return any(f.stat().st_mtime > built for f in source_files(name))
 
 
+#: FMUs that also implement Model Exchange: their continuous states and the units of the derivatives
+CONTINUOUS_STATES = {"RobotArmPlant": [("q1", "rad/s"), ("q2", "rad/s"), ("dq1", "rad/s2"), ("dq2", "rad/s2")]}
+
+
 def build_one(name, out_dir, platforms=("linux64", "win64")) -> Path:
     from fmikit.native.cs.build import build_native_fmu
     xml = python_model_description(name)
     return build_native_fmu(xml, [NATIVE_CORE / f for f in SOURCES[name]], native_dir(out_dir) / f"{name}.fmu",
                             strict_bounds=strict_bounds(name), include_dirs=[NATIVE_CORE],
-                            platforms=platforms)
+                            platforms=platforms, continuous_states=CONTINUOUS_STATES.get(name))
 
 
 def build(names=None, out_dir=None, force=False, quiet=False, platforms=("linux64", "win64")):

@@ -28,7 +28,7 @@ from fmikit.native.model_header import read_variables, variable_table_header
 
 HERE = Path(__file__).resolve().parent
 LAYER_SOURCES = (HERE / "fmi2_cs.c", HERE / "fmikit_util.c")
-LAYER_HEADERS = (HERE / "fmikit_model.h",)
+LAYER_HEADERS = (HERE / "fmikit_model.h", HERE / "fmi2_me.c")   # fmi2_me.c: included by fmi2_cs.c
 MODEL_SYMBOL = "fmikit_model_object"
 
 #: platform folder -> (zig target, file suffix)
@@ -82,14 +82,21 @@ def _source_digest_inputs(model_sources, include_dirs) -> dict[str, bytes]:
 
 
 def build_native_fmu(model_description_xml: str, model_sources, out_path, strict_bounds=None,
-                     include_dirs=None, platforms=("linux64", "win64")) -> Path:
+                     include_dirs=None, platforms=("linux64", "win64"), continuous_states=None) -> Path:
     """Write the native FMU ``out_path`` (its model identifier is the source description's).
 
     model_sources: the model's C files (one of them defines the ``fmikit_model`` object named
     FMIKIT_MODEL_SYMBOL and includes "fmikit_variables.h"); include_dirs: folders of their headers
-    (default: the folders of the sources); strict_bounds: {parameter name: (lower_open, upper_open)}.
+    (default: the folders of the sources); strict_bounds: {parameter name: (lower_open, upper_open)};
+    continuous_states: [(state variable, unit of its derivative), ...] adds the Model Exchange interface
+    (``model_exchange.py``, ``fmi2_me.c``) over the model's continuous-state hooks.
     """
     model_sources = [Path(s).resolve() for s in model_sources]
+    defines = [f"FMIKIT_MODEL_SYMBOL={MODEL_SYMBOL}"]
+    if continuous_states:
+        from fmikit.native.cs.model_exchange import add_model_exchange
+        model_description_xml = add_model_exchange(model_description_xml, continuous_states)
+        defines.append("FMIKIT_MODEL_EXCHANGE")
     include_dirs = [Path(d).resolve() for d in (include_dirs or sorted({s.parent for s in model_sources}))]
     xml = native_model_description(model_description_xml, _source_digest_inputs(model_sources, include_dirs))
     model_identifier, _guid, _vars = read_variables(xml)
@@ -107,7 +114,7 @@ def build_native_fmu(model_description_xml: str, model_sources, out_path, strict
             suffix = PLATFORMS[platform][1]
             out = tmp / platform / (model_identifier + suffix)
             out.parent.mkdir()
-            compile_shared_library(platform, sources, incs, out, defines=[f"FMIKIT_MODEL_SYMBOL={MODEL_SYMBOL}"])
+            compile_shared_library(platform, sources, incs, out, defines=defines)
             return platform, out.read_bytes()
 
         with ThreadPoolExecutor(max_workers=2) as pool:

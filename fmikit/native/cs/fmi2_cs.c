@@ -71,6 +71,7 @@ typedef struct {
     void *data;
     fmikit_error err;
     char why[256];           /* reason a state is refused */
+    int model_exchange;      /* instantiated as fmi2ModelExchange (fmi2_me.c) */
 } instance;
 
 #define N_VARS (MODEL->n_variables)
@@ -251,11 +252,19 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         error(&tmp, "fmi2Instantiate", "the instance name must be a non-empty string");
         return NULL;
     }
+#ifdef FMIKIT_MODEL_EXCHANGE
+    if (fmuType != fmi2CoSimulation && !(fmuType == fmi2ModelExchange && MODEL->n_continuous_states > 0)) {
+        error(&tmp, "fmi2Instantiate", "%s implements FMI 2.0 Co-Simulation and Model Exchange only (fmuType "
+              "%d requested)", MODEL->model_identifier, (int)fmuType);
+        return NULL;
+    }
+#else
     if (fmuType != fmi2CoSimulation) {
         error(&tmp, "fmi2Instantiate", "%s implements FMI 2.0 Co-Simulation only (fmuType %d requested)",
               MODEL->model_identifier, (int)fmuType);
         return NULL;
     }
+#endif
     if (!fmuGUID || strcmp(fmuGUID, MODEL->guid) != 0) {
         error(&tmp, "fmi2Instantiate", "GUID %s does not match this binary's %s (modelDescription.xml of "
               "another build?)", fmuGUID ? fmuGUID : "(null)", MODEL->guid);
@@ -280,6 +289,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->logger = tmp.logger;
     c->env = tmp.env;
     c->logging_on = loggingOn ? 1 : 0;
+    c->model_exchange = fmuType == fmi2ModelExchange;
     bind(c);
     set_start_values(c);
     log_message(c, fmi2OK, "logAll", "%s: fmi2Instantiate: native %s instantiated", c->name,
@@ -351,6 +361,10 @@ fmi2Status fmi2Reset(fmi2Component component) {
         continue;                                                                                   \
     }
 
+#ifdef FMIKIT_MODEL_EXCHANGE
+static fmi2Status me_fill_requested_derivatives(instance *c, const fmi2ValueReference vr[], size_t nvr);
+#endif
+
 fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     size_t i;
     fmi2Status status = fmi2OK;
@@ -366,6 +380,12 @@ fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], s
         for (i = 0; i < nvr; i++) value[i] = NAN;
         return fmi2Error;
     }
+#ifdef FMIKIT_MODEL_EXCHANGE
+    if (me_fill_requested_derivatives(c, vr, nvr) != fmi2OK) {
+        for (i = 0; i < nvr; i++) value[i] = NAN;
+        return fmi2Error;
+    }
+#endif
     for (i = 0; i < nvr; i++) {
         CHECK_VR("fmi2GetReal", vr[i]);
         if (VAR(vr[i])->type != FMIKIT_REAL) {
@@ -602,6 +622,7 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     char rt[32], rh[32];
     ENTER("fmi2DoStep", MODE_STEP_COMPLETE);
     (void)noSetFMUStatePriorToCurrentPoint;
+    if (c->model_exchange) return error(c, "fmi2DoStep", "not allowed: the instance was instantiated for Model Exchange");
     if (refused(c, "fmi2DoStep")) return fmi2Error;
     if (!(h > 0.0 && isfinite(h) && isfinite(t)))
         return fail(c, "fmi2DoStep", "communication step %s s at t = %s s: the step must be finite and > 0 "
@@ -656,3 +677,7 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
     (void)s, (void)value;
     return no_status(c, "fmi2GetStringStatus");
 }
+
+#ifdef FMIKIT_MODEL_EXCHANGE
+#include "fmi2_me.c"
+#endif
