@@ -40,6 +40,11 @@ def test_model_description_is_the_python_one_but_guid_tool_and_capabilities(fmus
     for k, v in CAPABILITIES.items():
         assert re.search(rf'<CoSimulation\b[^>]*\s{k}="{v}"', nat), k
 
+    from cosim.native_build import CONTINUOUS_STATES
+    if model in CONTINUOUS_STATES:          # the native plant adds Model Exchange (tests/test_native_me.py)
+        from fmikit.native.cs.model_exchange import add_model_exchange
+        py = add_model_exchange(py, CONTINUOUS_STATES[model])
+
     def strip(x):
         x = re.sub(r'\s(guid|generationTool)="[^"]*"', "", x)
         for k in CAPABILITIES:
