@@ -9,6 +9,7 @@ import json
 
 import pytest
 
+from native_support import driver_messages_for_this_module, route_fmu_messages_to_the_driver  # noqa: F401
 from reliability_driver import ERROR, OK, library
 from test_reliability_inputs import *  # noqa: F401,F403
 from test_reliability_lifecycle import *  # noqa: F401,F403
@@ -18,34 +19,18 @@ del test_adaptive_estimates_and_time_are_in_the_state  # noqa: F821
 del test_state_of_another_model_or_garbage_is_refused_and_instance_unchanged  # noqa: F821
 
 
+pytestmark = pytest.mark.usefixtures("driver_messages_for_this_module")
+
+
 @pytest.fixture(scope="module")
 def fmus(native_fmus):
     return native_fmus
 
 
-_KEEP = []
-
-
-def _route_fmu_messages_to_the_driver():
-    """fmpy's C logger proxy sends every FMU message to the Python logger registered last (the master's,
-    once a master test ran in this process): register the driver's logger again."""
-    from ctypes import byref
-
-    import reliability_driver as rd
-    from fmpy import calloc, free
-    from fmpy.logging import addLoggerProxy
-    cb = rd.fmi2CallbackFunctions()
-    cb.logger = rd.fmi2CallbackLoggerTYPE(rd._log)
-    cb.allocateMemory = rd.fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = rd.fmi2CallbackFreeMemoryTYPE(free)
-    _KEEP.append(cb)
-    addLoggerProxy(byref(cb))
-
-
 def test_native_state_of_another_model_or_garbage_is_refused_and_instance_unchanged(fmus):
     plant, ctrl = library(fmus["RobotArmPlant"]), library(fmus["ProposedANFTSMC"])
     other = library(fmus["ANFTSMC16"])
-    _route_fmu_messages_to_the_driver()
+    route_fmu_messages_to_the_driver()
     p, c, o = plant.instantiate("nx_plant"), ctrl.instantiate("nx_ctrl"), other.instantiate("nx_other")
     try:
         assert p.initialize() == OK and c.initialize() == OK and o.initialize() == OK

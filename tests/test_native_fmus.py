@@ -12,10 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from native_support import driver_messages_for_this_module  # noqa: F401
 from reliability_driver import ERROR, OK, bounded_parameters, invalid_values, library
 
 MODELS = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
 HERE = Path(__file__).resolve().parent
+pytestmark = pytest.mark.usefixtures("driver_messages_for_this_module")
 
 
 def _xml(fmu):
