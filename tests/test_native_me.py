@@ -78,10 +78,13 @@ def _status(f, *args):
         return e.status
 
 
-def test_refusals_are_errors_with_a_reason(native_fmus, extract_dir, capfd):
+def test_refusals_are_errors_with_a_reason(native_fmus, extract_dir):
     from fmpy import read_model_description
+    from fmikit.master.binding import MessageSink, callbacks
+    sink = MessageSink()
+    cb = callbacks(sink)
     md, fmu = _model(native_fmus, extract_dir)
-    fmu.instantiate(loggingOn=False)
+    fmu.instantiate(callbacks=cb, loggingOn=False)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
@@ -89,29 +92,27 @@ def test_refusals_are_errors_with_a_reason(native_fmus, extract_dir, capfd):
     assert fmu.fmi2GetContinuousStates(fmu.component, before, 4) == 0
     bad = (ctypes.c_double * 4)(0.1, math.inf, 0.0, 0.0)
     assert _status(fmu.fmi2SetContinuousStates, fmu.component, bad, 4) == 3        # non-finite state: fmi2Error
+    assert sink.last["plant"] == "plant: fmi2SetContinuousStates: continuous state 1 = inf is not finite"
     assert _status(fmu.fmi2SetContinuousStates, fmu.component, bad, 3) == 3        # wrong count
     assert _status(fmu.fmi2GetEventIndicators, fmu.component, bad, 1) == 3         # there are none
     do_step = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)(
         ("fmi2DoStep", fmu.dll))
     assert do_step(fmu.component, 0.0, 1e-3, 0) == 3                                # a CS call on an ME instance
+    assert sink.last["plant"] == "plant: fmi2DoStep: not allowed: the instance was instantiated for Model Exchange"
     after = (ctypes.c_double * 4)()
     assert fmu.fmi2GetContinuousStates(fmu.component, after, 4) == 0      # still usable, states kept
     assert list(after) == list(before) and all(map(math.isfinite, after))
-    said = capfd.readouterr().out
-    assert "plant: fmi2SetContinuousStates: continuous state 1 = inf is not finite" in said
-    assert "fmi2DoStep: not allowed: the instance was instantiated for Model Exchange" in said
     fmu.terminate()
     fmu.freeInstance()
     # a controller has no Model Exchange: fmi2Instantiate(fmi2ModelExchange) returns NULL with a reason
-    from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2ModelExchange
+    from fmpy.fmi2 import FMU2Slave, fmi2ModelExchange
     path = native_fmus["ProposedANFTSMC"]
     cmd = read_model_description(str(path))
     ctl = FMU2Slave(guid=cmd.guid, unzipDirectory=extract_dir(path), modelIdentifier="ProposedANFTSMC",
                     instanceName="c")
-    component = ctl.fmi2Instantiate(b"c", fmi2ModelExchange, cmd.guid.encode(), b"", ctypes.byref(defaultCallbacks),
-                                    0, 0)
+    component = ctl.fmi2Instantiate(b"c", fmi2ModelExchange, cmd.guid.encode(), b"", ctypes.byref(cb), 0, 0)
     assert component is None
-    assert "ProposedANFTSMC implements FMI 2.0 Co-Simulation only" in capfd.readouterr().out
+    assert sink.last["c"].startswith("c: fmi2Instantiate: ProposedANFTSMC implements FMI 2.0 Co-Simulation only")
     ctl.freeLibrary()
 
 
