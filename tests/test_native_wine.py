@@ -1,0 +1,177 @@
+"""The win64 native FMUs, really run: a Windows build of the C host (tests/c_host/fmi2_loop_host.c) under
+Wine against the linux64 build of the same host and FMUs.
+
+Measured (docs/NATIVE_SPEED.md, "Windows"): the three controllers' and the law's DefaultExperiments are
+bit-identical; the plant, the reference and the paper loop are not, because the win64 binaries call
+MinGW-w64's libm (zig's Windows C runtime) where linux64 calls glibc's: on the arguments of the paper
+loop, sin differs from glibc in 2.2 % of the calls, cos 5.1 %, exp 9.8 %, pow 0.07 %, always by 1 ulp.
+The tests below assert the identity where it holds, the measured bounds where it does not, and keep
+the bit-identity claim as strict xfails (a libm equal to glibc's in both builds would turn them into
+failures, to be promoted to plain tests).
+"""
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.interop
+
+HERE = Path(__file__).resolve().parent
+HOST = HERE / "c_host" / "fmi2_loop_host.c"
+MODELS = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
+CONTROLLERS = MODELS[2:]
+#: the paper loop's connections, feedthrough-free outputs first (the master's dependency ordering)
+LOOP = ([f"plant.{v}=controller.{v}" for v in ("q1", "q2", "dq1", "dq2")]
+        + [f"reference.{v}=controller.{v}" for v in ("qd1", "qd2", "dqd1", "dqd2", "ddqd1", "ddqd2")]
+        + ["controller.tau1=plant.tau1", "controller.tau2=plant.tau2"])
+LIBM_REASON = ("win64 calls MinGW-w64's sin/cos/exp/pow, which differ from glibc's by 1 ulp on some "
+               "arguments (docs/NATIVE_SPEED.md)")
+
+
+def _wine():
+    for cand in (os.environ.get("WINE"), shutil.which("wine64"), "/usr/lib/wine/wine64", shutil.which("wine")):
+        if cand and Path(cand).exists():
+            return cand
+    return None
+
+
+@pytest.fixture(scope="module")
+def wine():
+    w = _wine()
+    if w is None:
+        pytest.skip("Wine is not installed (apt-get install wine64; .ci/run installs it): the win64 builds "
+                    "cannot be run on this machine")
+    return w
+
+
+@pytest.fixture(scope="module")
+def hosts(tmp_path_factory):
+    """{"linux64": path, "win64": path} of the host built with zig for both targets."""
+    from fmikit.native.cs.build import fmi_headers, zig_cc
+    d = tmp_path_factory.mktemp("loop_host")
+    out = {}
+    for platform, target, name in (("linux64", "x86_64-linux-gnu", "host"), ("win64", "x86_64-windows-gnu", "host.exe")):
+        exe = d / name
+        cmd = zig_cc() + ["-target", target, "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter",
+                          f"-I{fmi_headers()}", "-o", str(exe), str(HOST), "-lm"]
+        if platform == "linux64":
+            cmd.append("-ldl")
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        out[platform] = exe
+    return out
+
+
+@pytest.fixture(scope="module")
+def dirs(native_fmus, tmp_path_factory):
+    import zipfile
+    root = tmp_path_factory.mktemp("native_fmus")
+    out = {}
+    for name in MODELS:
+        d = root / name
+        with zipfile.ZipFile(native_fmus[name]) as z:
+            z.extractall(d)
+        out[name] = d
+    return out
+
+
+_RUNS = {}
+
+
+def _run(hosts, wine, platform, instances, args=(), trace=False):
+    """(summary line, rows or None); each distinct run once per session (the results are deterministic)."""
+    key = (str(hosts[platform]), platform, tuple((n, str(d)) for n, d in instances), tuple(args), trace)
+    if key not in _RUNS:
+        _RUNS[key] = _run_host(hosts, wine, platform, instances, args, trace)
+    return _RUNS[key]
+
+
+def _run_host(hosts, wine, platform, instances, args, trace):
+    exe = hosts[platform]
+    prefix = "Z:" if platform == "win64" else ""
+    cmd = ([wine] if platform == "win64" else []) + [str(exe)] + (["-trace"] if trace else [])
+    cmd += [f"{name}={prefix}{d}" for name, d in instances] + list(args)
+    env = dict(os.environ, WINEDEBUG="-all")
+    if platform == "linux64":
+        env = {"PATH": "/usr/bin:/bin"}          # no Python, nothing but libc/libm
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, f"{platform}: exit {r.returncode}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
+    lines = r.stdout.splitlines()
+    summary = [ln for ln in lines if ln.startswith("outputs ")][0]
+    rows = None
+    if trace:
+        bits = [ln.split()[1:] for ln in lines if ln[:1].isdigit()]
+        rows = np.array([[int(x, 16) for x in row] for row in bits], dtype=np.uint64).view(np.float64)
+    return summary, rows
+
+
+def _both(hosts, wine, instances, args=(), trace=False):
+    return (_run(hosts, wine, "linux64", instances, args, trace), _run(hosts, wine, "win64", instances, args, trace))
+
+
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_controller_default_experiment_is_bit_identical_under_wine(hosts, wine, dirs, name):
+    """100 000 steps of 1e-4 s, inputs at their start values: the same FNV-1a of every output bit."""
+    (lin, _), (win, _) = _both(hosts, wine, [("fmu", dirs[name])])
+    assert lin.startswith("outputs ") and " steps 100000 " in lin
+    assert lin == win
+
+
+@pytest.mark.parametrize("name, bound", [("RobotArmPlant", 5e-14), ("ReferenceTrajectory", 1e-14)])
+def test_plant_and_reference_default_experiment_within_the_libm_bound(hosts, wine, dirs, name, bound):
+    """Every output at every one of the 100 001 points within `bound` (absolute) of linux64; measured
+    3.6e-15 (plant, 10 s) and 8.9e-16 (reference)."""
+    (_, a), (_, b) = _both(hosts, wine, [("fmu", dirs[name])], trace=True)
+    assert a.shape == b.shape and a.shape[0] == 100001
+    assert np.isfinite(b).all()
+    assert float(np.max(np.abs(a - b))) <= bound
+
+
+@pytest.mark.xfail(strict=True, reason=LIBM_REASON)
+@pytest.mark.parametrize("name", ["RobotArmPlant", "ReferenceTrajectory"])
+def test_plant_and_reference_default_experiment_bit_identical_under_wine(hosts, wine, dirs, name):
+    (lin, _), (win, _) = _both(hosts, wine, [("fmu", dirs[name])], trace=True)
+    assert lin == win
+
+
+def _loop_instances(dirs, key="ProposedANFTSMC"):
+    return [("plant", dirs["RobotArmPlant"]), ("reference", dirs["ReferenceTrajectory"]), ("controller", dirs[key])]
+
+
+def test_linux64_host_loop_equals_the_master_bit_for_bit(hosts, wine, dirs, native_fmus):
+    """The host's paper loop (1 s at 5e-5 s) records exactly what fmikit.master records on the same FMUs."""
+    from cosim import study
+    from fmikit.master import Simulation
+    _, rows = _run(hosts, wine, "linux64", _loop_instances(dirs), LOOP + ["1.0", "5e-5"], trace=True)
+    system = study.make_system(study.fmu_paths("proposed", native_fmus["RobotArmPlant"].parent))
+    res = Simulation(system, 5e-5, 1.0, record=system.real_outputs()).run()
+    assert rows.shape == res.data.shape == (20001, 18)
+    assert rows.tobytes() == np.ascontiguousarray(res.data).tobytes()
+
+
+def _loop_bounds(a, b):
+    angles = float(np.max(np.abs(a[:, :2] - b[:, :2])))
+    rms = [float(np.sqrt(np.mean((x[:, 4 + j] - x[:, j]) ** 2))) for x in (a, b) for j in (0, 1)]
+    return angles, rms
+
+
+@pytest.mark.parametrize("stop", [1.0, pytest.param(10.0, marks=pytest.mark.slow)])
+def test_paper_loop_under_wine_within_the_libm_bound(hosts, wine, dirs, stop):
+    """The proposed controller's paper loop at 5e-5 s: joint angles within 1e-4 rad of linux64 (measured
+    over 10 s: 6.1e-6 rad; the torque, a switching law, differs by up to 3.4 N.m in single samples), and
+    the RMS tracking errors (the study's metric) within 1e-6 relative (measured: equal to 6 digits)."""
+    (_, a), (_, b) = _both(hosts, wine, _loop_instances(dirs), LOOP + [repr(stop), "5e-5"], trace=True)
+    assert a.shape == b.shape == (round(stop / 5e-5) + 1, 18)
+    assert np.isfinite(b).all()
+    angles, (e1a, e2a, e1b, e2b) = _loop_bounds(a, b)
+    assert angles <= 1e-4
+    assert abs(e1a - e1b) <= 1e-6 * e1a and abs(e2a - e2b) <= 1e-6 * e2a
+
+
+@pytest.mark.xfail(strict=True, reason=LIBM_REASON)
+def test_paper_loop_bit_identical_under_wine(hosts, wine, dirs):
+    (lin, _), (win, _) = _both(hosts, wine, _loop_instances(dirs), LOOP + ["1.0", "5e-5"], trace=True)
+    assert lin == win
