@@ -15,6 +15,15 @@ Measures, in one run on this machine, the paper loop (plant, reference, proposed
   (d) the end-to-end wall time of `python cosim/run.py` (default study);
   (e) with --baseline-master FILE: another master module with the same API (e.g. an earlier version) in
       the same rotation, its rows checked equal to the master's;
+and the native (C) FMUs side by side (docs/NATIVE_SPEED.md):
+  (n1) master on native FMUs: its C step loop (fmikit.master.native_loop, used automatically);
+  (n2) master on native FMUs with its Python step loop (native_loop=False);
+  (n3) master on the Python FMUs with the C step loop (native_loop=True);
+       n1-n3 join the rotation above; their rows are checked equal (bit for bit) to the master's (a);
+  (n4) the C host tests/c_host/fmi2_loop_host.c running the paper loop on the native FMUs (no Python):
+       ns per FMU-step (loop time / (steps x 3)), without and with recording every output every step;
+  (n5) the step study `python cosim/run.py --steps 1e-3,1e-4,1e-5 --no-figures` wall time, Python FMUs
+       vs --native (unless --no-study).
 plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
 model time inside it. Prints a table; the last line is one JSON object.
 Each loop figure is the median of --repeat runs, after one unmeasured warm-up run of each path.
@@ -51,9 +60,9 @@ def paper_system(fmus):
 RECORD = [f"plant.{v}" for v in STATE] + ["reference.qd1", "reference.qd2", "controller.tau1", "controller.tau2"]
 
 
-def master_runner(fmus, step, stop):
+def master_runner(fmus, step, stop, native_loop=None):
     """(advance(n) -> None, close, sim) for the paper loop through fmikit.master."""
-    sim = Simulation(paper_system(fmus), step, stop, record=RECORD, record_every=10)
+    sim = Simulation(paper_system(fmus), step, stop, record=RECORD, record_every=10, native_loop=native_loop)
     sim.initialize()
     return sim.advance, sim.close, sim
 
@@ -211,16 +220,25 @@ def baseline_runner(path, fmus, step, stop):
     return sim.advance, sim.close, sim
 
 
-def bench_loops(fmus, step, stop, chunks=20, baseline=None):
-    """Steps per second of master, generated, floor, direct (and a baseline master), run in turn in
-    chunks (rotating which goes first) so that the drifts of this machine's speed (seconds-scale) hit all
-    of them alike."""
+def bench_loops(fmus, step, stop, chunks=20, baseline=None, native=None):
+    """Steps per second of master, generated, floor, direct (a baseline master), and with ``native`` (the
+    native FMUs' paths) n1, n2, n3, run in turn in chunks (rotating which goes first) so that the drifts
+    of this machine's speed (seconds-scale) hit all of them alike. Returns (m, g, f, d, b, n1, n2, n3),
+    None for what was not run."""
     n_steps = round(stop / step)
     per = n_steps // chunks
     runners = [master_runner(fmus, step, stop), generated_runner(fmus, step, stop), floor_runner(fmus, step, stop),
                direct_runner(step, stop)]
+    names = ["m", "g", "f", "d"]
     if baseline:
         runners.append(baseline_runner(baseline, fmus, step, stop))
+        names.append("b")
+    if native:
+        runners += [master_runner(native, step, stop), master_runner(native, step, stop, native_loop=False),
+                    master_runner(fmus, step, stop, native_loop=True)]
+        names += ["n1", "n2", "n3"]
+        if runners[-3][2]._native_loop is None or runners[-1][2]._native_loop is None:
+            raise SystemExit("the master's C loop is not in use where it should be")
     k = len(runners)
     wall = [0.0] * k
     try:
@@ -230,14 +248,67 @@ def bench_loops(fmus, step, stop, chunks=20, baseline=None):
                 runners[j][0](per)
                 wall[j] += time.perf_counter() - t0
         a = runners[0][2].result
-        for j, what in ((1, "generated loop"), (4, "baseline master")):
-            b = runners[j][2].result if j < k else a
-            if not (len(a) == len(b) and np.array_equal(a.data, b.data)):
+        for key, what in (("g", "generated loop"), ("b", "baseline master"), ("n1", "native FMUs' C loop"),
+                          ("n2", "native FMUs' Python loop"), ("n3", "Python FMUs' C loop")):
+            if key not in names:
+                continue
+            b = runners[names.index(key)][2].result
+            if not (len(a) == len(b) and a.data.tobytes() == b.data.tobytes()):
                 raise SystemExit(f"the {what}'s rows differ from the master's")
     finally:
         for _, close, _ in runners:
             close()
-    return tuple(per * chunks / w for w in wall)
+    rates = dict(zip(names, (per * chunks / w for w in wall)))
+    return tuple(rates.get(x) for x in ("m", "g", "f", "d", "b", "n1", "n2", "n3"))
+
+
+def native_fmu_paths():
+    from cosim import native_build
+    return {p.stem: p for p in native_build.build(quiet=True)}
+
+
+def bench_c_host(native, step, stop, repeat=5):
+    """ns per FMU-step of tests/c_host/fmi2_loop_host.c (zig-built, linux64) on the native paper loop, best
+    of ``repeat`` runs inside each process: (without recording, recording every output every step)."""
+    import zipfile
+    from fmikit.native.cs.build import fmi_headers, zig_cc
+    with tempfile.TemporaryDirectory(prefix="bench_host_") as tmp:
+        tmp = Path(tmp)
+        exe = tmp / "host"
+        subprocess.run(zig_cc() + ["-target", "x86_64-linux-gnu", "-O2", "-std=c99", f"-I{fmi_headers()}", "-o",
+                                   str(exe), str(ROOT / "tests" / "c_host" / "fmi2_loop_host.c"), "-lm", "-ldl"],
+                       check=True, capture_output=True)
+        args = []
+        for inst, name in (("plant", "RobotArmPlant"), ("reference", "ReferenceTrajectory"),
+                           ("controller", "ProposedANFTSMC")):
+            with zipfile.ZipFile(native[name]) as z:
+                z.extractall(tmp / name)
+            args.append(f"{inst}={tmp / name}")
+        args += [f"plant.{v}=controller.{v}" for v in STATE] + [f"reference.{v}=controller.{v}" for v in REF]
+        args += ["controller.tau1=plant.tau1", "controller.tau2=plant.tau2", repr(stop), repr(step)]
+        out = []
+        for flags in (["-norecord"], []):
+            r = subprocess.run(["env", "-i", "PATH=/usr/bin:/bin", str(exe), "-repeat", str(repeat), *flags, *args],
+                               capture_output=True, text=True, check=True)
+            out.append(float(r.stdout.split("ns_per_fmu_step")[1].split()[0]))
+        return tuple(out)
+
+
+def bench_step_study(runs=1):
+    """Wall time [s] of `python cosim/run.py --steps 1e-3,1e-4,1e-5 --no-figures`: (Python FMUs, native),
+    median of ``runs``, the two alternating."""
+    walls = {False: [], True: []}
+    for _ in range(runs):
+        for native in (True, False):
+            with tempfile.TemporaryDirectory(prefix="bench_steps_") as out:
+                cmd = [sys.executable, str(ROOT / "cosim" / "run.py"), "--steps", "1e-3,1e-4,1e-5", "--no-figures",
+                       "--out", out] + (["--native"] if native else [])
+                t0 = time.perf_counter()
+                r = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT))
+                walls[native].append(time.perf_counter() - t0)
+                if r.returncode != 0:
+                    raise SystemExit(f"{' '.join(cmd)} failed:\n{r.stdout}\n{r.stderr}")
+    return statistics.median(walls[False]), statistics.median(walls[True])
 
 
 _CALL_COSTS = r"""
@@ -326,23 +397,28 @@ def main(argv=None):
     ap.add_argument("--no-study", action="store_true", help="skip the end-to-end study timing")
     ap.add_argument("--fmu-dir", default=None, help="use the FMUs in this folder as they are (default: fmus/, "
                                                      "rebuilt when stale)")
+    ap.add_argument("--no-native", action="store_true", help="skip the native FMUs' figures (n1-n5)")
     ap.add_argument("--baseline-master", default=None, metavar="FILE",
                     help="also run another master module with the same API in the rotation (e.g. the one "
                          "before a change: git show REV:fmikit/master.py > FILE)")
     args = ap.parse_args(argv)
 
     fmus = fmu_paths(args.fmu_dir)
+    native = None if args.no_native else native_fmu_paths()
+    load_before = os.getloadavg()
     # warm-up (not measured): the first seconds of a run are markedly slower on this machine (clock
     # ramp-up, caches), which would penalise whichever path runs first
     warm = min(args.stop_time, 0.3)
-    bench_loops(fmus, args.step, warm, chunks=5, baseline=args.baseline_master)
+    bench_loops(fmus, args.step, warm, chunks=5, baseline=args.baseline_master, native=native)
     figures = []
     for _ in range(args.repeat):
-        figures.append(bench_loops(fmus, args.step, args.stop_time, baseline=args.baseline_master))
-    m, g, f, d, *b = (statistics.median(x) for x in zip(*figures))
-    b = b[0] if b else None
+        figures.append(bench_loops(fmus, args.step, args.stop_time, baseline=args.baseline_master, native=native))
+    m, g, f, d, b, n1, n2, n3 = (None if x[0] is None else statistics.median(x) for x in zip(*figures))
     costs = bench_call_costs(args.fmu_dir)
+    host = None if native is None else bench_c_host(native, args.step, args.stop_time)
     study = None if args.no_study else bench_study(args.study_runs)
+    steps_study = None if args.no_study or native is None else bench_step_study(args.study_runs)
+    load_after = os.getloadavg()
 
     n = round(args.stop_time / args.step)
     print(f"paper loop (plant + reference + proposed), h = {args.step:g} s, {n} steps, median of {args.repeat}")
@@ -365,6 +441,20 @@ def main(argv=None):
             print(f"{path:<18}{ptr:<16}" + "".join(f"{vals[c]:>23.2f}" for c in cols))
     if study is not None:
         print(f"python cosim/run.py (default study): {study:.1f} s wall   (target <= 90 s)")
+    if native is not None:
+        print("native (C) FMUs, same loop and rotation (rows bit-identical to (a)):")
+        for label, v in (("(n1) master, native FMUs, C loop", n1), ("(n2) master, native FMUs, Py loop", n2),
+                         ("(n3) master, Python FMUs, C loop", n3)):
+            print(f"{label:<34}{v:>12.0f}{1e6 / v:>10.2f}")
+        print(f"n1 / a = {n1 / m:.1f}x   (master on native vs on Python FMUs; target >= 10)")
+        print(f"n2 / a = {n2 / m:.1f}x   (Python loop on native FMUs), n3 / a = {n3 / m:.2f}x (C loop on Python FMUs)")
+        print(f"(n4) C host, native paper loop: {host[0]:.0f} ns per FMU-step without recording, {host[1]:.0f} ns "
+              f"recording every output every step   (target <= 1000)")
+        if steps_study is not None:
+            print(f"(n5) cosim/run.py --steps 1e-3,1e-4,1e-5 --no-figures: Python FMUs {steps_study[0]:.1f} s, "
+                  f"native {steps_study[1]:.1f} s wall: {steps_study[0] / steps_study[1]:.1f}x   (target >= 5)")
+    print(f"load average (1, 5, 15 min) before {tuple(round(x, 2) for x in load_before)}, after "
+          f"{tuple(round(x, 2) for x in load_after)} on {os.cpu_count()} cores")
     print(json.dumps({"master_steps_per_s": round(m, 1), "generated_steps_per_s": round(g, 1),
                       "master_vs_generated": round(m / g, 4), "direct_steps_per_s": round(d, 1),
                       "floor_steps_per_s": round(f, 1), "master_vs_floor": round(m / f, 4),
@@ -372,7 +462,16 @@ def main(argv=None):
                       "generated_vs_direct": round(g / d, 4),
                       "baseline_steps_per_s": None if b is None else round(b, 1),
                       "master_vs_baseline": None if b is None else round(m / b, 4),
-                      "study_wall_s": None if study is None else round(study, 2)}))
+                      "study_wall_s": None if study is None else round(study, 2),
+                      "native_master_c_loop_steps_per_s": None if n1 is None else round(n1, 1),
+                      "native_master_py_loop_steps_per_s": None if n2 is None else round(n2, 1),
+                      "python_fmus_c_loop_steps_per_s": None if n3 is None else round(n3, 1),
+                      "native_vs_python_master": None if n1 is None else round(n1 / m, 2),
+                      "c_host_ns_per_fmu_step": None if host is None else round(host[0], 1),
+                      "c_host_recording_ns_per_fmu_step": None if host is None else round(host[1], 1),
+                      "step_study_python_s": None if steps_study is None else round(steps_study[0], 2),
+                      "step_study_native_s": None if steps_study is None else round(steps_study[1], 2),
+                      "load_before": load_before, "load_after": load_after}))
 
 
 if __name__ == "__main__":
