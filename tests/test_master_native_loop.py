@@ -126,3 +126,15 @@ def test_used_automatically_only_when_no_fmu_needs_python(fmus, native_fmus):
     with Simulation(nat, 5e-5, 1e-3, native_loop=False) as sim:
         sim.initialize()
         assert sim._native_loop is None
+
+
+def test_chunks_shorter_than_the_run_change_nothing(native_fmus, monkeypatch):
+    """The C loop returns to Python every MAX_CHUNK steps (for Ctrl-C): chunk ends that are not
+    observer points, with a decimation that does not divide the chunk, record the same rows."""
+    from fmikit.master import native_loop
+    system = _system(native_fmus["RobotArmPlant"].parent)
+    py, _ = _run(system, False, "jacobi", 0.5, record_every=7)
+    monkeypatch.setattr(native_loop, "MAX_CHUNK", 1000)
+    c, n = _run(system, True, "jacobi", 0.5, record_every=7)
+    assert n == 10000
+    _assert_same(py, c)

@@ -29,6 +29,9 @@ SOURCE = Path(__file__).resolve().parent / "native_loop.c"
 
 OP_REAL, OP_GATHER = 0, 1
 
+#: steps per call of the C loop at most: Python sees signals (Ctrl-C) between calls
+MAX_CHUNK = 1 << 16
+
 
 class NativeLoopUnavailable(RuntimeError):
     """The C loop cannot be built or used here (no compiler for this platform, unsupported layout)."""
@@ -195,7 +198,7 @@ def steps(sim, end: int):
     n, pos = sim.n, 0
     try:
         while n < end:
-            chunk_end = min(end, _next_due(others, n + 1)) if others else end
+            chunk_end = min(end, n + MAX_CHUNK, _next_due(others, n + 1) if others else end)
             while True:
                 st, n, pos, rows = loop.run(n, pos, rec.rows, chunk_end)
                 rec.rows = rows
