@@ -244,3 +244,29 @@ def test_study_on_native_fmus_gives_the_same_metrics(fmus, native_fmus, tmp_path
             m.pop("run_time_s")
         out[kind] = (metrics, [(d / f"{k}.csv").read_bytes() for k in ("proposed", "anftsmc16")])
     assert out["python"] == out["native"]
+
+
+@pytest.mark.interop
+def test_failure_reset_and_state_paths_are_clean_under_valgrind(native_fmus, extract_dir, tmp_path):
+    """tests/native/state_driver.c through the error, reset and FMU-state paths of two native FMUs:
+    no invalid access, no leak (valgrind --leak-check=full), every refusal logged."""
+    import fmpy
+    cc, valgrind = shutil.which("cc") or shutil.which("gcc"), shutil.which("valgrind")
+    if cc is None or valgrind is None:
+        pytest.skip("needs a C compiler and valgrind")
+    exe = tmp_path / "state_driver"
+    subprocess.run([cc, "-O1", "-g", f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(exe),
+                    str(HERE / "native" / "state_driver.c"), "-ldl"], check=True, capture_output=True)
+    args = []
+    for name in ("RobotArmPlant", "ProposedANFTSMC"):
+        d = Path(extract_dir(native_fmus[name]))
+        guid = re.search(r'guid="([^"]*)"', (d / "modelDescription.xml").read_text()).group(1)
+        args += [str(d / "binaries" / "linux64" / f"{name}.so"), guid]
+    p = subprocess.run([valgrind, "-q", "--error-exitcode=9", "--leak-check=full", str(exe), *args],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.splitlines() == ["foreign set -> 3", "done"], p.stdout
+    for text in ("does not match this binary's", "l2 = -1.0 m is outside the allowed range (0.0, +inf)",
+                 "fmi2DoStep: refused: the instance stopped after an error",
+                 "the serialized state has ", "the state belongs to 'ProposedANFTSMC'"):
+        assert text in p.stderr, (text, p.stderr)

@@ -140,6 +140,7 @@ static const char *mode_name(int mode) {
 /* FMI 2.0 state machine: the call is allowed in `modes` */
 static int wrong_mode(instance *c, const char *call, int modes) {
     if (c->s->mode & modes) return 0;
+    if (refused(c, call)) return 1;   /* a failure left the mode where it happened: say why instead */
     error(c, call, "not allowed in state %s (FMI 2.0 co-simulation state machine)", mode_name(c->s->mode));
     return 1;
 }
