@@ -4,7 +4,7 @@ Random parameters (valid ones, mostly near the paper's values, some anywhere in 
 inputs, times and steps (hypothesis, derandomized). Every compared float must have the same bits
 (struct.pack), and where Python raises (OverflowError in x ** y, ZeroDivisionError, a ModelError) the
 C twin must report the same exception (its message starts with the exception's name; ModelError
-messages must be identical). 13 500 cases in all.
+messages must be identical). 14 000 cases in all (12 500 of the models, 1 500 of the float repr).
 """
 import ctypes
 import math
@@ -78,7 +78,7 @@ def _draw(p, rnd):
 
 def params(spec, override=None):
     """Parameter dicts of a spec, from one hypothesis-drawn seed (derandomized, reproducible; one draw
-    per case keeps the 13 500 cases fast)."""
+    per case keeps the cases fast)."""
     override = override or {}
 
     def make(seed):
