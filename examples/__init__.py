@@ -1,0 +1,1 @@
+"""Example models built with fmikit (each a plain-Python core and one FmuSpec)."""
