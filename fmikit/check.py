@@ -10,9 +10,10 @@ For each FMU, three sources of checks:
      or its declared type) that is defined in UnitDefinitions; no non-Real variable carries a unit
      (FMI 2.0 allows units on Real only);
    * ``parameter-bounds``: start values of parameters lie inside [min, max] (and min <= max);
-   * ``dependencies``: through the FMU (fmpy, initialised at the defaults, then every input set to a generic
-     operating point with non-zero, distinct values around its start value), each input is perturbed
-     alone; an output declared independent of it must not change, one declared dependent must change;
+   * ``dependencies``: through the FMU (fmpy, initialised at the defaults, then every input set to generic
+     operating points with non-zero, distinct offsets from its start value, at three scales), each input is
+     perturbed alone; an output declared independent of it must change at none of the points, one declared
+     dependent must change at one of them at least;
    * ``default-experiment``: the DefaultExperiment runs from the start values (fmikit's master, step from
      the DefaultExperiment, inputs at their start values) without an error status and without a
      non-finite output;
@@ -200,7 +201,14 @@ def operating_point(md):
     return op
 
 
+#: operating points of the dependency check: start + offset * scale (a saturating output may hide a
+#: dependency at the largest offsets)
+DEPENDENCY_SCALES = (1.0, 0.1, 0.01)
+
+
 def dependencies(md, inst, op):
+    """Perturb each input alone at each operating point: a declared dependency must show at one of them, an
+    undeclared one at none."""
     inputs = [v for v in md.modelVariables if v.causality == "input"]
     outputs = [v for v in md.modelVariables if v.causality == "output"]
     if not inputs:
@@ -209,25 +217,38 @@ def dependencies(md, inst, op):
     for u in md.outputs:
         declared[u.variable.name] = ({v.name for v in inputs} if u.dependencies is None
                                      else {d.name for d in u.dependencies})
-    y0 = inst.outputs()
-    problems = []
+    in_vrs = [v.valueReference for v in inputs]
+    starts = [float(v.start) if v.start is not None else 0.0 for v in inputs]
+    y_op = inst.outputs()
+    seen, hidden = set(), []
+    for scale in DEPENDENCY_SCALES:
+        point = [s + (x - s) * scale for s, x in zip(starts, op)]
+        inst.slave.setReal(in_vrs, point)
+        y0 = inst.outputs()
+        for j, vin in enumerate(inputs):
+            delta = 1e-3 * max(1.0, abs(point[j]))
+            inst.slave.setReal([vin.valueReference], [point[j] + delta])
+            y1 = inst.outputs()
+            inst.slave.setReal([vin.valueReference], [point[j]])
+            for k, vout in enumerate(outputs):
+                if abs(y1[k] - y0[k]) <= 1e-12 * (1.0 + abs(y0[k])):
+                    continue
+                if vin.name in declared.get(vout.name, {x.name for x in inputs}):
+                    seen.add((vout.name, vin.name))
+                elif (vout.name, vin.name) not in {h[:2] for h in hidden}:
+                    hidden.append((vout.name, vin.name, f"{y0[k]!r} -> {y1[k]!r}"))
+    inst.slave.setReal(in_vrs, list(op))
+    problems = [f"{o} declared independent of {i} but changes ({change})" for o, i, change in hidden]
     n_dep = 0
-    for j, vin in enumerate(inputs):
-        delta = 1e-3 * max(1.0, abs(op[j]))
-        inst.slave.setReal([vin.valueReference], [op[j] + delta])
-        y1 = inst.outputs()
-        inst.slave.setReal([vin.valueReference], [op[j]])
-        for k, vout in enumerate(outputs):
-            changed = abs(y1[k] - y0[k]) > 1e-12 * (1.0 + abs(y0[k]))
-            dep = vin.name in declared.get(vout.name, {x.name for x in inputs})
-            n_dep += dep
-            if dep and not changed:
-                problems.append(f"{vout.name} declared dependent on {vin.name} but does not change")
-            elif changed and not dep:
-                problems.append(f"{vout.name} declared independent of {vin.name} but changes "
-                                f"({y0[k]!r} -> {y1[k]!r})")
+    for vout in outputs:
+        for vin in inputs:
+            if vin.name in declared.get(vout.name, {x.name for x in inputs}):
+                n_dep += 1
+                if (vout.name, vin.name) not in seen:
+                    problems.append(f"{vout.name} declared dependent on {vin.name} but does not change "
+                                    f"at any of {len(DEPENDENCY_SCALES)} operating points")
     back = inst.outputs()
-    if any(a != b for a, b in zip(back, y0)):
+    if any(a != b for a, b in zip(back, y_op)):
         problems.append("outputs differ after restoring the operating point")
     return not problems, "; ".join(problems) if problems else \
         f"{len(inputs)} inputs x {len(outputs)} outputs: {n_dep} declared dependencies visible, none hidden"
