@@ -94,6 +94,10 @@ class Failure(AssertionError):
     """A conformance property does not hold (the message says which, with the values)."""
 
 
+class Skip(Exception):
+    """A check that cannot run here (the reason says why)."""
+
+
 def expect(condition, message):
     if not condition:
         raise Failure(message)
@@ -107,11 +111,12 @@ def _status(st):
 # raw FMI 2.0 calls: every call returns the int status, nothing raises
 # ------------------------------------------------------------------------------------------------------
 
-#: (instance name, status, message) of every message logged in this process. fmpy's C logger proxy keeps
-#: one Python logger per process (the last registered), so every library shares one callbacks struct.
+#: (instance name, status, message) of every message logged in this process. fmpy's C logger proxy (which
+#: formats the variadic message) forwards to ONE Python logger per process, the last registered: so every
+#: instantiation registers this module's logger again (another host in the process, e.g. fmikit.master,
+#: may have registered its own since), with a callbacks struct that lives as long as its instance.
 MESSAGES: list = []
-_CALLBACKS = None
-_KEEP = []
+_LOGGER = None
 
 
 def _log(env, instance_name, status, category, message):
@@ -120,20 +125,19 @@ def _log(env, instance_name, status, category, message):
 
 
 def _callbacks():
-    global _CALLBACKS
-    if _CALLBACKS is None:
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(_log)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        _KEEP.append((cb.logger, cb.allocateMemory, cb.freeMemory))
-        addLoggerProxy(byref(cb))
-        _CALLBACKS = cb
-    return _CALLBACKS
+    """A new callbacks struct whose logger (through fmpy's proxy) appends to MESSAGES."""
+    global _LOGGER
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+    if _LOGGER is None:   # the thunk the proxy calls: it must outlive every instance, so it is never freed
+        _LOGGER = (fmi2CallbackLoggerTYPE(_log), fmi2CallbackAllocateMemoryTYPE(calloc),
+                   fmi2CallbackFreeMemoryTYPE(free))
+    cb = fmi2CallbackFunctions()
+    cb.logger, cb.allocateMemory, cb.freeMemory = _LOGGER
+    addLoggerProxy(byref(cb))
+    return cb
 
 
 class Library:
@@ -165,17 +169,17 @@ class Library:
         self._loader = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir, modelIdentifier=self.model,
                                  instanceName="conformance")
         self.f = self._loader._functions
-        self.callbacks = _callbacks()
         self._count = 0
 
     def instantiate(self, name=None, logging_on=True):
         """A new instance (unique name, so its messages can be told apart), or None if NULL was returned."""
         self._count += 1
         name = f"{name or 'inst'}_{self._count}"
+        callbacks = _callbacks()
         c = self.f["fmi2Instantiate"](name.encode(), 1, self.md.guid.encode(),
                                       Path(self.unzipdir, "resources").as_uri().encode(),
-                                      byref(self.callbacks), 0, 1 if logging_on else 0)
-        return Instance(self, c, name) if c else None
+                                      byref(callbacks), 0, 1 if logging_on else 0)
+        return Instance(self, c, name, callbacks) if c else None
 
     def start(self, name):
         return self.var[name].start
@@ -208,8 +212,9 @@ class Library:
 class Instance:
     """One instance: thin wrappers returning the int status."""
 
-    def __init__(self, lib, component, name):
+    def __init__(self, lib, component, name, callbacks):
         self.lib, self.c, self.name, self.f = lib, component, name, lib.f
+        self.callbacks = callbacks          # the FMU keeps a pointer to it until fmi2FreeInstance
         self.freed = False
 
     def setup(self, t0=0.0):
@@ -779,10 +784,6 @@ def check_random(lib, options):
 
     prop()
     return f"{count[0]} random examples (parameters, inputs, steps): statuses and outputs as required"
-
-
-class Skip(Exception):
-    """A check that cannot run here (the reason says why)."""
 
 
 _FUNCTIONS = {
