@@ -6,6 +6,8 @@ import sys
 import zipfile
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 CHECK = ROOT / "cosim" / "check.py"
 
@@ -34,6 +36,7 @@ def _failed(report, name):
     return [c for c in report["checks"] if not c["ok"] and c["name"].startswith(name)]
 
 
+@pytest.mark.slow
 def test_check_passes_on_built_fmus(fmus, tmp_path):
     p, reports = _run([fmus[k] for k in sorted(fmus)], tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
@@ -45,6 +48,7 @@ def test_check_passes_on_built_fmus(fmus, tmp_path):
         assert expected in names
 
 
+@pytest.mark.slow
 def test_check_fails_on_broken_copies(fmus, tmp_path):
     plant, ctrl = fmus["RobotArmPlant"], fmus["ProposedANFTSMC"]
 
