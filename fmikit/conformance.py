@@ -24,6 +24,10 @@ Checks (``CHECKS``):
     calls in the wrong state give fmi2Error, not a crash: fmi2DoStep before initialization and in
     initialization mode, setting a fixed parameter after initialization, setting an output, value
     references that do not exist (get and set).
+``state-machine``
+    FMI 2.0's co-simulation state machine: fmi2ExitInitializationMode without fmi2EnterInitializationMode,
+    fmi2EnterInitializationMode twice, fmi2SetupExperiment after initialization and fmi2DoStep after
+    fmi2Terminate are fmi2Error.
 ``fmu-state``
     fmi2GetFMUstate/SetFMUstate (when declared): step on, restore, step again: bit-identical outputs;
     restorable twice; the saved state is not changed by later steps; serialized and deserialized into a
@@ -77,7 +81,7 @@ OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
 STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal")
 
 CHECKS = ("parameter-bounds", "non-finite-inputs", "extreme-inputs", "step-sizes", "wrong-state-calls",
-          "fmu-state", "foreign-state", "reset", "lifecycles", "random")
+          "state-machine", "fmu-state", "foreign-state", "reset", "lifecycles", "random")
 #: checks that get a worker process of their own
 ISOLATED = frozenset({"reset", "lifecycles", "random"})
 
@@ -528,6 +532,30 @@ def check_wrong_state_calls(lib, options):
     return "fmi2Error for: " + "; ".join(done)
 
 
+def check_state_machine(lib, options):
+    """FMI 2.0's co-simulation state machine: a call the current state does not allow is fmi2Error."""
+    accepted = []
+
+    def expect_refused(what, prepare, call):
+        inst = lib.instantiate("fsm")
+        try:
+            expect(prepare(inst) == OK, f"{what}: the calls before it failed: {inst.messages()}")
+            st = call(inst)
+            if st != ERROR:
+                accepted.append(f"{what} ({_status(st)})")
+        finally:
+            inst.free()
+
+    expect_refused("fmi2ExitInitializationMode without fmi2EnterInitializationMode",
+                   lambda i: i.setup(), lambda i: i.exit())
+    expect_refused("fmi2EnterInitializationMode twice", lambda i: max(i.setup(), i.enter()), lambda i: i.enter())
+    expect_refused("fmi2SetupExperiment after initialization", lambda i: i.initialize(), lambda i: i.setup())
+    expect_refused("fmi2DoStep after fmi2Terminate", lambda i: max(i.initialize(), i.terminate()),
+                   lambda i: i.step(0.0, H))
+    expect(not accepted, "calls the state does not allow were accepted: " + "; ".join(accepted))
+    return "exit without enter, enter twice, setup after initialization, step after terminate: fmi2Error"
+
+
 def check_fmu_state(lib, options):
     cs = lib.md.coSimulation
     if not cs.canGetAndSetFMUstate:
@@ -792,6 +820,7 @@ _FUNCTIONS = {
     "extreme-inputs": check_extreme_inputs,
     "step-sizes": check_step_sizes,
     "wrong-state-calls": check_wrong_state_calls,
+    "state-machine": check_state_machine,
     "fmu-state": check_fmu_state,
     "foreign-state": check_foreign_state,
     "reset": check_reset,

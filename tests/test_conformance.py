@@ -16,6 +16,9 @@ SLOW = {"lifecycles", "random"}
 #: the interim FMU binary (pythonfmu's export library) prepends the FMU's resources folder to sys.path
 #: at every instantiation; the toolkit's own binary does not
 INTERIM_BINARY = "binaries/linux64/pythonfmu-export.so"
+#: FMI 2.0's state machine is enforced neither by fmikit.slave nor by the interim binary (calls in a state
+#: that does not allow them return fmi2OK); the check stays in the suite so that enforcing it shows here
+STATE_MACHINE_GAP = "fmikit.slave does not enforce FMI 2.0's co-simulation state machine yet"
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +51,8 @@ def test_conformance(paths, name, check):
     if (r.status == "fail" and check == "lifecycles" and "sys.path" in r.message
             and _uses_interim_binary(paths[name])):
         pytest.xfail("the interim FMU binary (pythonfmu-export) adds to sys.path per instance: " + r.message)
+    if r.status == "fail" and check == "state-machine":
+        pytest.xfail(f"{STATE_MACHINE_GAP}: {r.message}")
     assert r.status == "pass", r.message
 
 
