@@ -1,5 +1,5 @@
 """The plant: the true arm of Eq. 48 driven by tau + tau_d (Eq. 49), integrated
-by fixed-step RK4.
+by fixed-step RK4 (docs/PAPER_READING.md, R2-R4).
 
 A macro step of length h under a constant input torque is covered by
 n = ceil(h / max_step) equal substeps; the disturbance is evaluated at every
@@ -18,6 +18,7 @@ class ModelError(ArithmeticError):
     """The model cannot go on (non-finite input or state)."""
 
 
+#: Section 4: q(0) = [1, 1.5] rad, q'(0) = 0 (docs/PAPER_READING.md, R4)
 INITIAL_STATE_SPEC = (
     free("q1_start", 1.0, "rad", "Initial position of joint 1, q1(0)"),
     free("q2_start", 1.5, "rad", "Initial position of joint 2, q2(0)"),
@@ -39,18 +40,14 @@ _DIST_NAMES = tuple(p.name for p in DISTURBANCE_SPEC)
 class Plant:
     """State (q1, q2, dq1, dq2) of the true arm and its RK4 integrator."""
 
-    __slots__ = ("arm", "disturbance", "max_step", "start", "q1", "q2", "dq1", "dq2")
+    __slots__ = ("arm", "disturbance", "max_step", "q1", "q2", "dq1", "dq2")
 
     def __init__(self, owner="", **values):
         v = validated(PLANT_SPEC, values, owner)
         self.arm = Arm(TRUE_ARM_SPEC, owner, **{k: v[k] for k in _ARM_NAMES})
         self.disturbance = Disturbance(owner, **{k: v[k] for k in _DIST_NAMES})
         self.max_step = v["max_step"]
-        self.start = (v["q1_start"], v["q2_start"], v["dq1_start"], v["dq2_start"])
-        self.q1, self.q2, self.dq1, self.dq2 = self.start
-
-    def reset(self):
-        self.q1, self.q2, self.dq1, self.dq2 = self.start
+        self.q1, self.q2, self.dq1, self.dq2 = v["q1_start"], v["q2_start"], v["dq1_start"], v["dq2_start"]
 
     def get_state(self):
         return [self.q1, self.q2, self.dq1, self.dq2]

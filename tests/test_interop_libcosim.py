@@ -21,6 +21,8 @@ pytest.importorskip("libcosimpy")
 from fmikit.master import simulate  # noqa: E402
 from cosim.ssp import REFERENCE, STATE, TORQUE, libcosim_run, paper_connections, paper_fmus  # noqa: E402
 
+pytestmark = pytest.mark.interop
+
 STEP_NS = 1953125            # 1/512 s, exact in binary and in nanoseconds
 H = STEP_NS * 1e-9
 SOURCES = ([f"plant.{n}" for n in STATE] + [f"reference.{n}" for n in REFERENCE]
@@ -51,7 +53,7 @@ def test_libcosim_equals_our_jacobi_master(runs):
     _, lc, ours = runs
     worst = {k: float(np.max(np.abs(lc[k] - ours[k]))) for k in SOURCES}
     assert max(worst.values()) <= 1e-9, worst
-    assert max(worst.values()) == 0.0, worst          # measured: bit for bit
+    assert max(worst.values()) == 0.0, worst          # identical inputs to every step on this grid: bit for bit
 
 
 def test_initialization_and_first_step_agree(runs):
