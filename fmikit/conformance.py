@@ -691,7 +691,8 @@ def check_reset(lib, options):
     finally:
         a.free()
         fresh.free()
-    return f"fmi2Reset with {len(params)} non-default parameters, then the start values: equal to a fresh instance" + cleared
+    return (f"fmi2Reset with {len(params)} non-default parameters, then the start values: equal to a fresh "
+            f"instance{cleared}")
 
 
 def _rss_mb():
@@ -908,7 +909,10 @@ def _run_worker(fmu, checks, options, timeout):
                 results.append(Result(fmu, "host-exit", "fail", f"the worker exited with code {code} after "
                                        f"completing {', '.join(checks)}: {err.strip()[-400:]}"))
             break
-        how = "timed out" if code is None else (f"was killed by signal {-code}" if code < 0 else f"exited with code {code}")
+        if code is None:
+            how = "timed out"
+        else:
+            how = f"was killed by signal {-code}" if code < 0 else f"exited with code {code}"
         if started is None:
             results += [Result(fmu, c, "fail", f"the worker {how} before the check started: {err.strip()[-800:]}")
                         for c in pending]
