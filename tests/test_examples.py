@@ -76,7 +76,7 @@ def _analytic_motor(n_points, voltage, load):
 @pytest.mark.parametrize("voltage, load", [(12.0, 0.0), (6.0, 0.2)])
 def test_motor_open_loop_step_response_is_the_analytic_solution(fmus, voltage, load):
     r = simulate({"motor": fmus["DCMotor"]}, [], step=H, stop_time=3.0, allow_unconnected=True,
-                 parameters={"motor.voltage": voltage, "motor.load_torque": load})
+                 parameters={"motor": {"voltage": voltage, "load_torque": load}})
     exact = _analytic_motor(len(r), voltage, load)
     # RK4 substeps of 1 ms on time constants of 0.1 s and 0.5 s: global error ~1e-11 of the response
     scale = np.abs(exact).max(axis=0)
@@ -84,10 +84,10 @@ def test_motor_open_loop_step_response_is_the_analytic_solution(fmus, voltage, l
     np.testing.assert_allclose(r["motor.current"], exact[:, 1], rtol=0, atol=1e-9 * scale[1])
 
 
-def _closed_loop(fmus, speed_ref, load, stop, parameters=None):
+def _closed_loop(fmus, speed_ref, load, stop):
     system = System({"motor": fmus["DCMotor"], "pi": fmus["PISpeedController"]},
                     [("motor.speed", "pi.speed"), ("pi.voltage", "motor.voltage")],
-                    parameters={"pi.speed_ref": speed_ref, "motor.load_torque": load, **(parameters or {})},
+                    parameters={"pi": {"speed_ref": speed_ref}, "motor": {"load_torque": load}},
                     allow_unconnected=["pi.speed_ref", "motor.load_torque"])
     return Simulation(system, H, stop).run()
 
@@ -108,7 +108,7 @@ def test_closed_loop_reaches_the_reference_with_the_derived_voltage(fmus, speed_
 def test_both_orderings_agree_at_steady_state(fmus):
     system = System({"motor": fmus["DCMotor"], "pi": fmus["PISpeedController"]},
                     [("motor.speed", "pi.speed"), ("pi.voltage", "motor.voltage")],
-                    parameters={"pi.speed_ref": 1.0, "motor.load_torque": 0.0},
+                    parameters={"pi": {"speed_ref": 1.0}, "motor": {"load_torque": 0.0}},
                     allow_unconnected=["pi.speed_ref", "motor.load_torque"])
     dep = Simulation(system, H, 8.0).run()
     jac = Simulation(system, H, 8.0, ordering="jacobi").run()
@@ -162,3 +162,17 @@ def test_anti_windup_holds_the_integral_while_saturated(fmus):
     e = 10.0 - 10.05
     assert v[100] == kp * e                               # -5 V: the integral is still 0
     assert v[101] == kp * e + ki * e * H
+
+
+def test_master_refuses_a_parameter_outside_the_declared_bounds_before_running(fmus):
+    from fmikit.master import ConfigurationError
+    with pytest.raises(ConfigurationError, match=r"motor\.R = -1\.0 is outside \[0\.0, "):
+        System({"motor": fmus["DCMotor"]}, [], parameters={"motor": {"R": -1.0}}, allow_unconnected=True)
+
+
+def test_a_strict_bound_is_refused_by_the_fmu_at_initialization(fmus):
+    """R = 0 is inside the XML's inclusive [0, inf) but not allowed (R > 0): the model says so."""
+    from fmikit.master import SimulationError
+    with pytest.raises(SimulationError, match=r"R = 0\.0 is outside the allowed range \(0\.0, \+inf\)"):
+        simulate({"motor": fmus["DCMotor"]}, [], step=H, stop_time=0.01, allow_unconnected=True,
+                 parameters={"motor": {"R": 0.0}})
