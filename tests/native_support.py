@@ -5,8 +5,6 @@ from __future__ import annotations
 import ctypes
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parent.parent
 NATIVE_CORE = ROOT / "armcore" / "native"
 CORE_SOURCES = ["arm.c", "disturbance.c", "plant.c", "reference.c", "controller_base.c", "proposed.c",
@@ -35,34 +33,3 @@ def doubles(values):
     values = [float(v) for v in values]
     return (ctypes.c_double * max(1, len(values)))(*values)
 
-
-_KEEP = []
-
-
-def route_fmu_messages_to_the_driver():
-    """fmpy's C logger proxy sends every FMU message to the Python logger registered last (the master's,
-    once a master ran in this process): register the reliability driver's logger again, on a new struct
-    (registering the same struct twice does not work)."""
-    from ctypes import byref
-
-    import reliability_driver as rd
-    from fmpy import calloc, free
-    from fmpy.logging import addLoggerProxy
-    cb = rd.fmi2CallbackFunctions()
-    cb.logger = rd.fmi2CallbackLoggerTYPE(rd._log)
-    cb.allocateMemory = rd.fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = rd.fmi2CallbackFreeMemoryTYPE(free)
-    _KEEP.append(cb)
-    addLoggerProxy(byref(cb))
-
-
-@pytest.fixture(scope="module")
-def driver_messages_for_this_module():
-    """Route FMU messages to the reliability driver for a module, and afterwards leave the driver as if
-    unused (no cached callbacks or libraries), so that a later module's first library registers its
-    logger last again, as it does when it runs alone."""
-    import reliability_driver as rd
-    route_fmu_messages_to_the_driver()
-    yield
-    rd._CALLBACKS = None
-    rd._LIBS.clear()

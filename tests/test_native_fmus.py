@@ -12,12 +12,36 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from native_support import driver_messages_for_this_module  # noqa: F401
-from reliability_driver import ERROR, OK, bounded_parameters, invalid_values, library
+from fmikit.conformance import ERROR, OK, Library
+from test_reliability_arm import param_table
 
 MODELS = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
 HERE = Path(__file__).resolve().parent
-pytestmark = pytest.mark.usefixtures("driver_messages_for_this_module")
+
+
+_LIBS = {}
+
+
+def library(fmu):
+    """fmikit.conformance's raw-call Library of ``fmu`` (extracted once per process)."""
+    if str(fmu) not in _LIBS:
+        _LIBS[str(fmu)] = Library(fmu)
+    return _LIBS[str(fmu)]
+
+
+def invalid_values(p):
+    """Values outside armcore Param p's range: the bound itself when open, bound -/+ 1, a far value."""
+    vals = []
+    if p.lower is not None:
+        vals += ([float(p.lower)] if p.lower_open else []) + [float(p.lower) - 1.0, float(p.lower) - 1e6]
+    if p.upper is not None:
+        vals += ([float(p.upper)] if p.upper_open else []) + [float(p.upper) + 1.0, float(p.upper) + 1e6]
+    return vals
+
+
+def _plain(message, inst):
+    """The message with the instance's unique name (Library numbers them) written INST."""
+    return message.replace(inst.name, "INST")
 
 
 def _xml(fmu):
@@ -75,9 +99,9 @@ def _exit_message(lib, name, value, instance):
         assert inst.setup() == OK
         assert inst.set(**{name: value}) == OK
         assert inst.enter() == OK
-        mark = len(lib.messages)
+        mark = inst.mark()
         st = inst.exit()
-        msgs = [m for s, m in inst.messages(mark) if s == ERROR]
+        msgs = [_plain(m, inst) for m in inst.messages(mark, ERROR)]
         refused = inst.step(0.0, 1e-3)
         return st, msgs, refused
     finally:
@@ -90,18 +114,17 @@ def test_bad_parameter_gives_the_python_fmus_message(fmus, native_fmus, model):
     message of the Python FMU, character for character; later calls refused."""
     py, nat = library(fmus[model]), library(native_fmus[model])
     checked = 0
-    for name, p in bounded_parameters(nat):
+    for name, p in [(n, p) for n, p in param_table(model) if p.lower is not None or p.upper is not None]:
         for bad in invalid_values(p) + [math.nan, math.inf]:
             st_p, msg_p, ref_p = _exit_message(py, name, bad, "badpar")
             st_n, msg_n, ref_n = _exit_message(nat, name, bad, "badpar")
             assert st_n == st_p == ERROR and ref_n == ref_p == ERROR, (name, bad)
             assert msg_n[:1] == msg_p[:1] and msg_n, (name, bad, msg_n, msg_p)
             checked += 1
-    if model != "ReferenceTrajectory" or bounded_parameters(nat):
-        assert checked > 0
+    assert checked > 0
     if model == "ProposedANFTSMC":
         st, msgs, _ = _exit_message(nat, "r2", 2.5, "inst")
-        assert msgs[0] == "inst: fmi2ExitInitializationMode: r2 = 2.5 is outside the allowed range (1.0, 2.0)"
+        assert msgs[0] == "INST: fmi2ExitInitializationMode: r2 = 2.5 is outside the allowed range (1.0, 2.0)"
 
 
 @pytest.mark.parametrize("model", ["RobotArmPlant", "ProposedANFTSMC"])
@@ -112,11 +135,11 @@ def test_non_finite_input_gives_the_python_fmus_message_and_keeps_the_value(fmus
         inst = lib.instantiate("nonfinite")
         try:
             assert inst.initialize() == OK
-            name = lib.names("input")[0]
+            name = lib.inputs[0]
             assert inst.set(**{name: 0.25}) == OK
-            mark = len(lib.messages)
+            mark = inst.mark()
             st = inst.set(**{name: bad})
-            msgs = [m for s, m in inst.messages(mark) if s == ERROR]
+            msgs = [_plain(m, inst) for m in inst.messages(mark, ERROR)]
             kept = inst.get(name)
             step = inst.step(0.0, 1e-3)
             results.append((st, msgs, kept, step))
@@ -131,11 +154,11 @@ def test_state_machine_refuses_calls_out_of_order(native_fmus):
     lib = library(native_fmus["ProposedANFTSMC"])
     inst = lib.instantiate("order")
     try:
-        mark = len(lib.messages)
+        mark = inst.mark()
         assert inst.get("tau1")[0] == ERROR                   # no fmi2GetReal before initialization mode
         assert inst.step(0.0, 1e-3) == ERROR                   # no step before initialization
         assert inst.exit() == ERROR                            # not in initialization mode
-        msgs = [m for s, m in inst.messages(mark) if s == ERROR]
+        msgs = inst.messages(mark, ERROR)
         assert len(msgs) == 3 and all("not allowed in state instantiated" in m for m in msgs), msgs
         assert inst.initialize() == OK                         # the instance is still usable
         assert inst.step(0.0, 1e-3) == OK
