@@ -3,19 +3,17 @@
 Each FMU class maps FMI variables onto the core objects (``Plant``,
 ``Reference``, a ``Controller``) and computes nothing itself.
 
-Error channel. pythonfmu 0.7.0 turns a Python exception into fmi2Fatal and
-releases the instance, so these adapters never let one escape: a failed call
-logs a message with status fmi2Error and returns normally, and the FMU's
-binary (armcore/native/fmi2_status_shim.c) returns the worst status logged
-during the call. Without that shim (pythonfmu's own binary) the messages are
-still logged but the call returns fmi2OK.
+Error channel. A failed call logs a message with status fmi2Error and returns
+normally; the FMU's binary (fmikit/native/fmi2_python.c) returns the worst
+status logged during the call. With pythonfmu's own binary (which turns an
+exception into fmi2Fatal and releases the instance) the messages are still
+logged but the call returns fmi2OK, so the adapters never let one escape.
 
 Variables. All values live in one list indexed by value reference; the model
 description (units, bounds, dependencies) is generated from the same tables
 by ``to_xml`` so that the XML cannot drift from the code.
 """
 
-import ctypes
 import hashlib
 import math
 import os
@@ -59,24 +57,6 @@ TORQUES = (
 )
 
 
-def _register_with_shim(model):
-    """Hand the model object to the FMU binary's fast path (armcore/native/fmi2_status_shim.c).
-
-    Returns True when the binary took it; False at build time, with another binary, or on a platform
-    without the fast path (FMI calls then go through pythonfmu's bridge, with the same results)."""
-    if (not sys.platform.startswith("linux") or not getattr(model, "resources", None)
-            or os.environ.get("ARMCORE_FMU_FAST_PATH", "1") == "0"):
-        return False
-    try:
-        lib = os.path.join(os.path.dirname(os.path.normpath(model.resources)), "binaries", "linux64",
-                           type(model).__name__ + ".so")
-        if not os.path.exists(lib):
-            return False
-        return bool(ctypes.PyDLL(lib).armcore_shim_register(ctypes.py_object(model)))
-    except (OSError, AttributeError):
-        return False
-
-
 def _forget_repeated_path(resources):
     """pythonfmu 0.7.0 prepends the resources folder to sys.path at every fmi2Instantiate: keep one entry
     (sys.path otherwise grows by one per instance, slowing every later import: measured)."""
@@ -110,6 +90,11 @@ class _Var:
 class ArmFmuSlave(Fmi2Slave):
     """Common machinery; subclasses declare their variables and the core calls."""
 
+    #: the FMU binary (fmikit/native/fmi2_python.c) reads up-to-date Reals and writes finite inputs in C
+    #: on _fmi_values (by value reference), as get_real/set_real below would; _fmi_is_input marks the
+    #: inputs, _fmi_stale says the outputs need a refresh, _fmi_failure (a message) stops the instance
+    _fmi_value_table = True
+
     author = "fmi-arm-cosim"
     license = "MIT"
     version = "1.0.0"
@@ -128,15 +113,15 @@ class ArmFmuSlave(Fmi2Slave):
         super().__init__(**kwargs)
         _forget_repeated_path(kwargs.get("resources"))
         self._meta = []
-        self._values = []
+        self._fmi_values = []
         self._param_index = []     # (vr, Param) of every parameter
         self._input_vrs = []
         self._output_vrs = []
-        self._dirty = True         # inputs changed since the last evaluation
+        self._fmi_stale = True         # inputs changed since the last evaluation
         self._params_changed = True
         self._core = None
         self._initialized = False  # exitInitializationMode done
-        self._failure = None       # message of the error that stopped this instance
+        self._fmi_failure = None       # message of the error that stopped this instance
         self._time = 0.0
         for fmi_name, p in self.PARAMETERS:
             kind = "bool" if p.kind == "bool" else "real"
@@ -148,17 +133,16 @@ class ArmFmuSlave(Fmi2Slave):
             self._input_vrs.append(self._add(_Var(name, "real", "input", unit, desc, float(start))))
         for name, unit, desc, depends in self.OUTPUTS:
             self._output_vrs.append(self._add(_Var(name, "real", "output", unit, desc, None, depends=depends)))
-        self._first_output_vr = self._output_vrs[0] if self._output_vrs else len(self._values)
+        self._first_output_vr = self._output_vrs[0] if self._output_vrs else len(self._fmi_values)
         self._n_outputs = len(self._output_vrs)
-        self._is_input = [m.causality == "input" for m in self._meta]
-        self._fast_path = _register_with_shim(self)
+        self._fmi_is_input = [m.causality == "input" for m in self._meta]
 
     # --- variable registration ------------------------------------------------
     def _add(self, var):
-        vr = len(self._values)
+        vr = len(self._fmi_values)
         self._meta.append(var)
-        self._values.append(var.start if var.start is not None else 0.0)
-        getter = (lambda i=vr: self._values[i])
+        self._fmi_values.append(var.start if var.start is not None else 0.0)
+        getter = (lambda i=vr: self._fmi_values[i])
         if var.causality == "parameter":
             cls = Boolean if var.kind == "bool" else Real
             sv = cls(var.name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
@@ -175,29 +159,29 @@ class ArmFmuSlave(Fmi2Slave):
 
     # --- error channel ----------------------------------------------------------
     def _error(self, call, message, fatal_for_instance=False):
-        """Log an fmi2Error (the shim turns it into the call's status)."""
+        """Log an fmi2Error (the FMU binary turns it into the call's status)."""
         text = f"{self.instance_name}: {call}: {message}"
-        if fatal_for_instance and self._failure is None:
-            self._failure = text
+        if fatal_for_instance and self._fmi_failure is None:
+            self._fmi_failure = text
         self.log(text, Fmi2Status.error)
 
     def _refuse_if_failed(self, call):
-        if self._failure is not None:
+        if self._fmi_failure is not None:
             self.log(f"{self.instance_name}: {call} refused: the instance stopped after an error "
-                     f"({self._failure}); call fmi2Reset or fmi2FreeInstance", Fmi2Status.error)
+                     f"({self._fmi_failure}); call fmi2Reset or fmi2FreeInstance", Fmi2Status.error)
             return True
         return False
 
     # --- core lifecycle -----------------------------------------------------------
     def _parameter_values(self):
-        vals = self._values
+        vals = self._fmi_values
         return {name: vals[vr] for vr, name, _p in self._param_index}
 
     def _ensure_core(self):
         if self._params_changed or self._core is None:
             self._core = self._make_core(self._parameter_values())
             self._params_changed = False
-            self._dirty = True
+            self._fmi_stale = True
 
     def _make_core(self, values):
         raise NotImplementedError
@@ -213,14 +197,14 @@ class ArmFmuSlave(Fmi2Slave):
         if self._params_changed:
             self._ensure_core()
         self._evaluate()
-        self._dirty = False
+        self._fmi_stale = False
         o = self._first_output_vr
-        for x in self._values[o:o + self._n_outputs]:
+        for x in self._fmi_values[o:o + self._n_outputs]:
             if x - x != 0.0:   # inf or nan
                 self._raise_non_finite_output()
 
     def _raise_non_finite_output(self):
-        vals = self._values
+        vals = self._fmi_values
         for vr in self._output_vrs:
             if not _isfinite(vals[vr]):
                 raise ModelError(f"output {self._meta[vr].name} = {vals[vr]!r} is not finite")
@@ -228,7 +212,7 @@ class ArmFmuSlave(Fmi2Slave):
     # --- FMI calls ------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._time = float(start_time)
-        self._dirty = True
+        self._fmi_stale = True
 
     def exit_initialization_mode(self):
         try:
@@ -240,7 +224,7 @@ class ArmFmuSlave(Fmi2Slave):
             self._error("fmi2ExitInitializationMode", f"internal error {e!r}", fatal_for_instance=True)
 
     def do_step(self, current_time, step_size):
-        if self._failure is not None:
+        if self._fmi_failure is not None:
             self._refuse_if_failed("fmi2DoStep")
             return True
         try:
@@ -249,14 +233,14 @@ class ArmFmuSlave(Fmi2Slave):
             if not (0.0 < step_size < _INF and current_time - current_time == 0.0):
                 raise ModelError(f"communication step {step_size!r} s at t = {current_time!r} s: "
                                  "the step must be finite and > 0")
-            if self._dirty:
+            if self._fmi_stale:
                 self._refresh()
             self._advance(current_time, step_size)
             self._time = current_time + step_size
             if self.EAGER_OUTPUTS:
                 self._refresh()
             else:
-                self._dirty = True
+                self._fmi_stale = True
         except (ParameterError, ModelError, ArithmeticError, ValueError) as e:
             self._error("fmi2DoStep", f"{e} (step from t = {current_time!r} s)", fatal_for_instance=True)
         except Exception as e:
@@ -264,13 +248,13 @@ class ArmFmuSlave(Fmi2Slave):
         return True
 
     def get_real(self, vrs):
-        if self._failure is not None and self._refuse_if_failed("fmi2GetReal"):
+        if self._fmi_failure is not None and self._refuse_if_failed("fmi2GetReal"):
             # the values as they were at the failure, for diagnostics only: the status is fmi2Error
-            return [float(self._values[vr]) for vr in vrs]
+            return [float(self._fmi_values[vr]) for vr in vrs]
         try:
-            if self._dirty:
+            if self._fmi_stale:
                 self._refresh()
-            vals = self._values
+            vals = self._fmi_values
             return [vals[vr] for vr in vrs]
         except (ParameterError, ModelError, ArithmeticError, ValueError) as e:
             self._error("fmi2GetReal", str(e), fatal_for_instance=True)
@@ -279,10 +263,10 @@ class ArmFmuSlave(Fmi2Slave):
         return [_NAN] * len(vrs)
 
     def set_real(self, vrs, values):
-        if self._failure is not None:
+        if self._fmi_failure is not None:
             self._refuse_if_failed("fmi2SetReal")
             return
-        is_input, vals = self._is_input, self._values
+        is_input, vals = self._fmi_is_input, self._fmi_values
         try:
             for vr, x in zip(vrs, values):
                 if is_input[vr] and x - x == 0.0:   # the hot path: a finite input
@@ -290,7 +274,7 @@ class ArmFmuSlave(Fmi2Slave):
                 else:
                     self._set_real_checked(vr, x)
             if self.FEEDTHROUGH:
-                self._dirty = True
+                self._fmi_stale = True
         except Exception as e:
             self._error("fmi2SetReal", f"internal error {e!r}")
 
@@ -299,21 +283,21 @@ class ArmFmuSlave(Fmi2Slave):
         m = self._meta[vr]
         if m.causality == "input":
             self._error("fmi2SetReal", f"input {m.name} = {x!r} rejected: it must be finite "
-                        f"(allowed range (-inf, +inf)); the previous value {self._values[vr]!r} is kept")
+                        f"(allowed range (-inf, +inf)); the previous value {self._fmi_values[vr]!r} is kept")
         elif m.causality == "parameter" and m.kind == "real":
             if self._initialized:
                 self._error("fmi2SetReal", f"parameter {m.name} is fixed: it cannot change after "
                             f"initialization (value {x!r} rejected)")
             else:
-                self._values[vr] = x
+                self._fmi_values[vr] = x
                 self._params_changed = True
-                self._dirty = True      # every output may depend on a parameter
+                self._fmi_stale = True      # every output may depend on a parameter
         else:
             self._error("fmi2SetReal", f"variable {m.name} (causality {m.causality}) cannot be set")
 
     def get_boolean(self, vrs):
         try:
-            return [bool(self._values[vr]) for vr in vrs]
+            return [bool(self._fmi_values[vr]) for vr in vrs]
         except Exception as e:
             self._error("fmi2GetBoolean", f"internal error {e!r}")
             return [False] * len(vrs)
@@ -329,9 +313,9 @@ class ArmFmuSlave(Fmi2Slave):
                 elif self._initialized:
                     self._error("fmi2SetBoolean", f"parameter {m.name} is fixed: it cannot change after initialization")
                 else:
-                    self._values[vr] = bool(x)
+                    self._fmi_values[vr] = bool(x)
                     self._params_changed = True
-                    self._dirty = True
+                    self._fmi_stale = True
         except Exception as e:
             self._error("fmi2SetBoolean", f"internal error {e!r}")
 
@@ -361,11 +345,11 @@ class ArmFmuSlave(Fmi2Slave):
     def _get_fmu_state(self):
         try:
             return {
-                "values": list(self._values),
+                "values": list(self._fmi_values),
                 "core": self._core_state(),
                 "time": self._time,
                 "initialized": self._initialized,
-                "failure": self._failure,
+                "failure": self._fmi_failure,
                 "model": type(self).__name__,
             }
         except Exception as e:
@@ -386,22 +370,22 @@ class ArmFmuSlave(Fmi2Slave):
                 self._error("fmi2SetFMUstate", why + "; the instance is unchanged")
                 return
             values = list(state["values"])
-            if len(values) != len(self._values) or not all(isinstance(x, (int, float)) for x in values):
-                raise ValueError(f"{len(values)} values, expected {len(self._values)} numbers")
-            saved = (self._values, self._core, self._params_changed, self._time, self._initialized,
-                     self._failure, self._dirty)
+            if len(values) != len(self._fmi_values) or not all(isinstance(x, (int, float)) for x in values):
+                raise ValueError(f"{len(values)} values, expected {len(self._fmi_values)} numbers")
+            saved = (self._fmi_values, self._core, self._params_changed, self._time, self._initialized,
+                     self._fmi_failure, self._fmi_stale)
             try:
-                self._values = values
+                self._fmi_values = values
                 self._params_changed = True
                 self._core = None
                 self._set_core_state(state["core"])
                 self._time = float(state["time"])
                 self._initialized = bool(state["initialized"])
-                self._failure = state["failure"]
-                self._dirty = True
+                self._fmi_failure = state["failure"]
+                self._fmi_stale = True
             except Exception:
-                (self._values, self._core, self._params_changed, self._time, self._initialized,
-                 self._failure, self._dirty) = saved
+                (self._fmi_values, self._core, self._params_changed, self._time, self._initialized,
+                 self._fmi_failure, self._fmi_stale) = saved
                 raise
         except Exception as e:
             self._error("fmi2SetFMUstate", f"the state could not be restored ({e!r}); the instance is unchanged")
@@ -492,11 +476,11 @@ class PlantSlave(ArmFmuSlave):
         return Plant(**values)
 
     def _evaluate(self):
-        c, v, o = self._core, self._values, self._first_output_vr
+        c, v, o = self._core, self._fmi_values, self._first_output_vr
         v[o], v[o + 1], v[o + 2], v[o + 3] = c.q1, c.q2, c.dq1, c.dq2
 
     def _advance(self, t, h):
-        v, i = self._values, self._input_vrs[0]
+        v, i = self._fmi_values, self._input_vrs[0]
         self._core.step(t, h, v[i], v[i + 1])
 
 
@@ -513,7 +497,7 @@ class ReferenceSlave(ArmFmuSlave):
 
     def _evaluate(self):
         o = self._first_output_vr
-        self._values[o:o + 6] = self._core.evaluate(self._time)
+        self._fmi_values[o:o + 6] = self._core.evaluate(self._time)
 
     def _advance(self, t, h):
         pass  # a function of time only: _time is advanced by do_step
@@ -565,7 +549,7 @@ class ControllerSlave(ArmFmuSlave):
         return self.LAW(nominal=nominal, **gains)
 
     def _evaluate(self):
-        v, i, o = self._values, self._input_vrs[0], self._first_output_vr
+        v, i, o = self._fmi_values, self._input_vrs[0], self._first_output_vr
         c = self._core
         v[o], v[o + 1] = c.torque(v[i], v[i + 1], v[i + 2], v[i + 3], v[i + 4],
                                   v[i + 5], v[i + 6], v[i + 7], v[i + 8], v[i + 9])

@@ -3,13 +3,12 @@
 For each FMU: stage its entry script with a copy of the model core, run
 pythonfmu's builder (which calls the slave's ``to_xml``: units, bounds,
 ModelStructure and a content GUID come from armcore's tables), then repack the
-archive reproducibly (sorted entries, fixed timestamps) with the FMI status
-shim (armcore/native/fmi2_status_shim.c) as the FMU binary and pythonfmu's
-export library beside it.
+archive reproducibly (sorted entries, fixed timestamps) with fmikit's FMU
+binary (fmikit/native/fmi2_python.c, which runs the pythonfmu slave itself and
+replaces pythonfmu's export library) and the resources that binary reads.
 
-Binaries: linux64 always (needs a C compiler, `cc`); win64 when the MinGW-w64
-cross compiler `x86_64-w64-mingw32-gcc` is installed. Without it the FMUs carry
-no win64 binary rather than one without the status shim.
+Binaries: linux64 and win64 always, aarch64-linux and darwin64 where zig builds
+them, all cross-compiled with the `ziglang` package (fmikit/native/runtime.py).
 """
 
 import argparse
@@ -25,7 +24,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "fmus"
 CORE = ROOT / "armcore"
-SHIM_SOURCE = CORE / "native" / "fmi2_status_shim.c"
+if __package__ in (None, ""):                         # python cosim/build.py
+    sys.path.insert(0, str(ROOT))
+
+from fmikit.native import runtime as fmu_runtime  # noqa: E402
 
 #: model identifier -> entry script
 SOURCES = {
@@ -44,14 +46,9 @@ class BuildError(RuntimeError):
     pass
 
 
-def _fmi_headers():
-    import fmpy
-    return Path(fmpy.__file__).parent / "c-code"
-
-
 def source_files(name):
     """Every file whose change makes the FMU ``name`` stale."""
-    files = [SOURCES[name], SHIM_SOURCE, Path(__file__).resolve()]
+    files = [SOURCES[name], fmu_runtime.SOURCE, Path(fmu_runtime.__file__).resolve(), Path(__file__).resolve()]
     files += sorted(p for p in CORE.rglob("*.py") if "__pycache__" not in p.parts)
     return files
 
@@ -64,31 +61,12 @@ def is_stale(name, out_dir=FMU_DIR):
     return any(f.stat().st_mtime > built for f in source_files(name))
 
 
-def _compile_shim(workdir):
-    """Compile the status shim for every platform a compiler is available for."""
-    headers = _fmi_headers()
-    out = {}
-    cc = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
-    if cc is None:
-        raise BuildError("no C compiler found (cc/gcc): it is needed to build the FMU binary")
-    linux = Path(workdir) / "shim_linux64.so"
-    cmd = [cc, "-O2", "-shared", "-fPIC", "-fvisibility=default", f"-I{headers}", "-o", str(linux),
-           str(SHIM_SOURCE), "-ldl", "-s", "-Wl,--build-id=none"]
-    _run(cmd)
-    out["linux64"] = linux.read_bytes()
-    mingw = shutil.which("x86_64-w64-mingw32-gcc")
-    if mingw:
-        win = Path(workdir) / "shim_win64.dll"
-        _run([mingw, "-O2", "-shared", f"-I{headers}", "-o", str(win), str(SHIM_SOURCE),
-              "-static-libgcc", "-s", "-Wl,--no-insert-timestamp"])
-        out["win64"] = win.read_bytes()
-    return out
-
-
-def _run(cmd):
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise BuildError(f"command failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout}{r.stderr}")
+def _compile_binaries(workdir):
+    """The FMU binary for every platform zig builds here ({FMI platform folder: bytes})."""
+    try:
+        return fmu_runtime.compile_runtime(workdir)
+    except fmu_runtime.RuntimeBuildError as e:
+        raise BuildError(f"the FMU binary could not be compiled: {e}") from e
 
 
 _BUILD_ONE = r"""
@@ -100,14 +78,14 @@ FmuBuilder.build_FMU(script, dest=dest, project_files=[core],
 """
 
 
-def build_one(name, out_dir=FMU_DIR, shims=None):
+def build_one(name, out_dir=FMU_DIR, binaries=None):
     """Build ``<out_dir>/<name>.fmu``; returns its path."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"build_{name}_") as tmp:
         tmp = Path(tmp)
-        if shims is None:
-            shims = _compile_shim(tmp)
+        if binaries is None:
+            binaries = _compile_binaries(tmp)
         stage = tmp / "stage"
         stage.mkdir()
         script = stage / SOURCES[name].name
@@ -121,25 +99,22 @@ def build_one(name, out_dir=FMU_DIR, shims=None):
             raise BuildError(f"pythonfmu could not build {name}:\n{r.stdout}{r.stderr}")
         built = raw / f"{name}.fmu"
         target = out_dir / f"{name}.fmu"
-        _repack(built, target, name, shims)
+        _repack(built, target, name, binaries)
     return target
 
 
-def _repack(src, dst, name, shims):
-    """Rewrite the archive reproducibly with the shim as the FMU binary."""
+def _repack(src, dst, name, binaries):
+    """Rewrite the archive reproducibly with fmikit's binaries in place of pythonfmu's."""
     entries = {}
     with zipfile.ZipFile(src) as z:
         for info in z.infolist():
-            if info.is_dir() or "__pycache__" in info.filename:
+            if info.is_dir() or "__pycache__" in info.filename or info.filename.startswith("binaries/"):
                 continue
             entries[info.filename] = z.read(info.filename)
-    export_linux = entries.pop(f"binaries/linux64/{name}.so")
-    export_win = entries.pop(f"binaries/win64/{name}.dll", None)
-    entries[f"binaries/linux64/{name}.so"] = shims["linux64"]
-    entries["binaries/linux64/pythonfmu-export.so"] = export_linux
-    if "win64" in shims and export_win is not None:
-        entries[f"binaries/win64/{name}.dll"] = shims["win64"]
-        entries["binaries/win64/pythonfmu-export.dll"] = export_win
+    for platform_folder, data in binaries.items():
+        entries[f"binaries/{platform_folder}/{fmu_runtime.binary_name(platform_folder, name)}"] = data
+    for path, data in fmu_runtime.runtime_resources(name).items():
+        entries[f"resources/{path}"] = data
     tmp = dst.with_suffix(".fmu.part")
     with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as z:
         for fname in sorted(entries):
@@ -158,10 +133,10 @@ def build(names=None, out_dir=FMU_DIR, force=False, quiet=False):
         raise BuildError(f"unknown FMU {', '.join(unknown)}; known: {', '.join(SOURCES)}")
     todo = [n for n in names if force or is_stale(n, out_dir)]
     if todo:
-        with tempfile.TemporaryDirectory(prefix="build_shim_") as tmp:
-            shims = _compile_shim(tmp)
+        with tempfile.TemporaryDirectory(prefix="build_fmu_binary_") as tmp:
+            binaries = _compile_binaries(tmp)
             with ThreadPoolExecutor(max_workers=min(len(todo), os.cpu_count() or 2)) as pool:
-                for path in pool.map(lambda n: build_one(n, out_dir, shims), todo):
+                for path in pool.map(lambda n: build_one(n, out_dir, binaries), todo):
                     if not quiet:
                         print(f"built {path}")
     return [Path(out_dir) / f"{n}.fmu" for n in names]

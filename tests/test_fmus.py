@@ -203,12 +203,12 @@ def test_an_exception_escaping_the_model_on_the_fast_path_is_an_error_not_a_cras
         s.exitInitializationMode()
         model = [o for o in gc.get_objects()
                  if type(o).__name__ == "ReferenceTrajectory" and getattr(o, "instance_name", "") == "broken"]
-        assert len(model) == 1 and model[0]._fast_path
+        assert len(model) == 1 and model[0]._fmi_value_table
 
         def boom(*args):
             raise RuntimeError("deliberate failure")
         model[0].do_step = boom
-        model[0]._dirty = True            # force get_real off the C shortcut, into Python
+        model[0]._fmi_stale = True        # force get_real off the C shortcut, into Python
         model[0].get_real = boom
         do = s._functions["fmi2DoStep"]
         get = s._functions["fmi2GetReal"]
