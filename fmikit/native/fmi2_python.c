@@ -76,6 +76,7 @@ typedef struct {
     PyObj *(*Float_FromDouble)(double);
     double (*Float_AsDouble)(PyObj *);
     PyObj *(*Bool_FromLong)(long);
+    PyObj *(*Tuple_GetItem)(PyObj *, py_ssize);
     PyObj *(*Unicode_FromString)(const char *);
     PyObj *(*Unicode_InternFromString)(const char *);
     const char *(*Unicode_AsUTF8)(PyObj *);
@@ -98,7 +99,7 @@ typedef struct {
     PyObj *(*Dict_GetItemString)(PyObj *, const char *);
     PyObj *(*Run_StringFlags)(const char *, int, PyObj *, PyObj *, void *);
     PyObj *True_, *False_, *None_;
-    PyObj *load_slave, *describe;   /* helper functions of RUNTIME_MODULE (owned) */
+    PyObj *create, *describe;   /* helper functions of RUNTIME_MODULE (owned) */
 } PyApi;
 
 static PyApi py;
@@ -135,7 +136,8 @@ static const char RUNTIME_CODE[] =
     "    except BaseException:\n"
     "        sys.modules.pop('pythonfmu', None)\n"
     "        raise\n"
-    "def load_slave(resources, module, model_identifier, guid):\n"
+    "def create(resources, module, model_identifier, guid, instance_name, visible):\n"
+    "    resources = os.fsdecode(resources)\n"
     "    name = '_fmikit_%s_%s' % (model_identifier, hashlib.sha256(guid.encode('utf-8')).hexdigest()[:16])\n"
     "    mod = sys.modules.get(name)\n"
     "    if mod is None:\n"
@@ -152,7 +154,7 @@ static const char RUNTIME_CODE[] =
     "    cls = getattr(mod, model_identifier, None)\n"
     "    if not isinstance(cls, type):\n"
     "        raise LookupError('%s defines no class %s (the model identifier)' % (mod.__file__, model_identifier))\n"
-    "    return cls\n"
+    "    return cls, cls(instance_name=instance_name, resources=resources, visible=bool(visible))\n"
     "def describe(exc):\n"
     "    return ''.join(traceback.format_exception_only(type(exc), exc)).strip()\n";
 
@@ -428,6 +430,7 @@ static int bind_api(void *lib, char *why, size_t why_size) {
     B(List_GetItem, "PyList_GetItem") B(List_Size, "PyList_Size") B(List_SetSlice, "PyList_SetSlice")
     B(Long_FromSize_t, "PyLong_FromSize_t") B(Long_FromLong, "PyLong_FromLong") B(Long_AsLong, "PyLong_AsLong")
     B(Float_FromDouble, "PyFloat_FromDouble") B(Float_AsDouble, "PyFloat_AsDouble") B(Bool_FromLong, "PyBool_FromLong")
+    B(Tuple_GetItem, "PyTuple_GetItem")
     B(Unicode_FromString, "PyUnicode_FromString") B(Unicode_InternFromString, "PyUnicode_InternFromString")
     B(Unicode_AsUTF8, "PyUnicode_AsUTF8") B(Bytes_FromStringAndSize, "PyBytes_FromStringAndSize")
     B(Bytes_AsStringAndSize, "PyBytes_AsStringAndSize") B(Object_CallMethodObjArgs, "PyObject_CallMethodObjArgs")
@@ -451,15 +454,15 @@ static int bind_helpers(char *why, size_t why_size) {
     int ok = 0;
     PyObj *mod = py.Import_AddModule(RUNTIME_MODULE);   /* borrowed */
     PyObj *d = mod ? py.Module_GetDict(mod) : NULL;    /* borrowed */
-    if (d && !py.Dict_GetItemString(d, "load_slave")) {
+    if (d && !py.Dict_GetItemString(d, "create")) {
         PyObj *r = py.Run_StringFlags(RUNTIME_CODE, 257 /* Py_file_input */, d, d, NULL);
         if (r) py.DecRef(r);
     }
-    PyObj *load = d ? py.Dict_GetItemString(d, "load_slave") : NULL;
+    PyObj *load = d ? py.Dict_GetItemString(d, "create") : NULL;
     PyObj *desc = d ? py.Dict_GetItemString(d, "describe") : NULL;
     if (load && desc) {
         py.IncRef(load); py.IncRef(desc);
-        py.load_slave = load; py.describe = desc;
+        py.create = load; py.describe = desc;
         ok = 1;
     } else {
         snprintf(why, why_size, "the runtime helper could not be set up in the Python interpreter");
@@ -533,6 +536,11 @@ static int runtime_of_executable(const char *exe, char *lib, size_t lib_size, ch
                                  char *why, size_t why_size) {
     char dir[PATH_MAX_LEN], cfg_path[PATH_MAX_LEN];
     if (!is_file(exe)) { snprintf(why, why_size, "no such file"); return 0; }
+    const char *b = basename_of(exe);
+    if (!(tolower((unsigned char)b[0]) == 'p' && strncmp(b + 1, "ython", 5) == 0)) {
+        snprintf(why, why_size, "neither a python executable (python*) nor a libpython");
+        return 0;
+    }
     snprintf(dir, sizeof dir, "%s", exe);
     dirname_of(dir);
     char base_bin[PATH_MAX_LEN] = "";
@@ -645,6 +653,7 @@ static int start_runtime(const char *lib, const char *home, const char *exe, cha
         int bad = !cfg;
         if (!bad) {
             bad = ic_set_int(cfg, "isolated", 1) || ic_set_int(cfg, "use_environment", 0) ||
+                  ic_set_int(cfg, "utf8_mode", 1) ||
                   ic_set_int(cfg, "site_import", 0) || ic_set_int(cfg, "write_bytecode", 0) ||
                   ic_set_int(cfg, "install_signal_handlers", 0) || ic_set_str(cfg, "home", home) ||
                   (exe && exe[0] && ic_set_str(cfg, "executable", exe)) || ic_init(cfg);
@@ -662,7 +671,7 @@ static int start_runtime(const char *lib, const char *home, const char *exe, cha
         if (!decode) { snprintf(why, why_size, "%s lacks Py_DecodeLocale", lib); close_library(h); return 0; }
         /* the legacy configuration (3.8-3.13): global flags read by Py_InitializeEx */
         static const char *flags[] = {"Py_IsolatedFlag", "Py_IgnoreEnvironmentFlag", "Py_NoSiteFlag",
-                                      "Py_NoUserSiteDirectory", "Py_DontWriteBytecodeFlag", NULL};
+                                      "Py_NoUserSiteDirectory", "Py_DontWriteBytecodeFlag", "Py_UTF8Mode", NULL};
         for (int i = 0; flags[i]; i++) {
             int *flag = (int *)lib_sym(h, flags[i]);
             if (flag) *flag = 1;
@@ -833,8 +842,15 @@ static const char *state_name(State s) {
 
 typedef struct {
     unsigned magic;
-    PyObj *state;
+    PyObj *state;                 /* what the slave's _get_fmu_state returned */
+    int has_machine;              /* the FMI state below is known (not so for foreign serialized bytes) */
+    int machine;                  /* State at fmi2GetFMUstate */
+    double last_successful_time;
 } SavedState;
+
+/* The serialized form is exactly the slave's _fmu_state_to_bytes (its own format, readable by other
+ * tools); the FMI state is not in it: a deserialized state is restored as one of an initialized
+ * instance (see fmi2SetFMUstate). */
 
 typedef struct {
     fmi2CallbackFunctions cb;
@@ -956,61 +972,42 @@ static void release_slave(Instance *s) {
 
 /* Create the slave object (GIL held). Returns 1 when it exists and logged no error. */
 static int create_slave(Instance *s) {
-    PyObj *res = py.Unicode_FromString(s->resources);
+    PyObj *res = py.Bytes_FromStringAndSize(s->resources, (py_ssize)strlen(s->resources));   /* os.fsdecode'd */
     PyObj *mod = py.Unicode_FromString(s->module);
     PyObj *mid = py.Unicode_FromString(s->model_id);
     PyObj *guid = py.Unicode_FromString(s->guid);
-    PyObj *cls = (res && mod && mid && guid) ? py.Object_CallFunctionObjArgs(py.load_slave, res, mod, mid, guid, NULL) : NULL;
-    if (!cls) {
-        report_exception(s, "fmi2Instantiate: loading the model");
+    PyObj *name = py.Unicode_FromString(s->name);
+    PyObj *vis = py.Bool_FromLong(s->visible ? 1 : 0);
+    PyObj *pair = (res && mod && mid && guid && name && vis)
+                      ? py.Object_CallFunctionObjArgs(py.create, res, mod, mid, guid, name, vis, NULL) : NULL;
+    PyObj *cls = pair ? py.Tuple_GetItem(pair, 0) : NULL;   /* borrowed */
+    PyObj *obj = pair ? py.Tuple_GetItem(pair, 1) : NULL;
+    if (!cls || !obj) {
+        report_exception(s, "fmi2Instantiate: creating the model");
     } else {
-        /* cls(instance_name=..., resources=..., visible=...) through a tiny keyword call */
-        PyObj *mdict = NULL;
-        PyObj *m = py.Import_AddModule(RUNTIME_MODULE);
-        mdict = m ? py.Module_GetDict(m) : NULL;
-        PyObj *maker = mdict ? py.Dict_GetItemString(mdict, "_make_slave") : NULL;
-        if (mdict && !maker) {
-            PyObj *r = py.Run_StringFlags(
-                "def _make_slave(cls, instance_name, resources, visible):\n"
-                "    return cls(instance_name=instance_name, resources=resources, visible=bool(visible))\n",
-                257, mdict, mdict, NULL);
-            if (r) py.DecRef(r);
-            maker = py.Dict_GetItemString(mdict, "_make_slave");
-        }
-        PyObj *name = py.Unicode_FromString(s->name);
-        PyObj *vis = py.Bool_FromLong(s->visible ? 1 : 0);
-        PyObj *obj = (maker && name && vis) ? py.Object_CallFunctionObjArgs(maker, cls, name, res, vis, NULL) : NULL;
-        if (name) py.DecRef(name);
-        if (vis) py.DecRef(vis);
-        if (!obj) {
-            report_exception(s, "fmi2Instantiate: creating the slave");
-            py.DecRef(cls);
-        } else {
-            s->cls = cls;
-            s->slave = obj;
-            s->log_queue = py.Object_GetAttrString(obj, "log_queue");
-            if (!s->log_queue) py.Err_Clear();
-            PyObj *table = py.Object_GetAttrString(cls, "_fmi_value_table");
-            s->fast = table ? py.Object_IsTrue(table) == 1 : 0;
-            if (table) py.DecRef(table);
-            PyObj *ft = py.Object_GetAttrString(cls, "FEEDTHROUGH");
-            s->feedthrough = ft ? py.Object_IsTrue(ft) != 0 : 1;
-            if (ft) py.DecRef(ft);
-            if (py.Err_Occurred()) py.Err_Clear();
-            s->m_get = py.Unicode_InternFromString("get_real");
-            s->m_set = py.Unicode_InternFromString("set_real");
-            s->m_step = py.Unicode_InternFromString("do_step");
-            s->a_values = py.Unicode_InternFromString("_fmi_values");
-            s->a_is_input = py.Unicode_InternFromString("_fmi_is_input");
-            s->a_stale = py.Unicode_InternFromString("_fmi_stale");
-            s->a_failure = py.Unicode_InternFromString("_fmi_failure");
-            drain_log(s);
-        }
+        py.IncRef(cls); py.IncRef(obj);
+        s->cls = cls;
+        s->slave = obj;
+        s->log_queue = py.Object_GetAttrString(obj, "log_queue");
+        if (!s->log_queue) py.Err_Clear();
+        PyObj *table = py.Object_GetAttrString(cls, "_fmi_value_table");
+        s->fast = table ? py.Object_IsTrue(table) == 1 : 0;
+        if (table) py.DecRef(table);
+        PyObj *ft = py.Object_GetAttrString(cls, "FEEDTHROUGH");
+        s->feedthrough = ft ? py.Object_IsTrue(ft) != 0 : 1;
+        if (ft) py.DecRef(ft);
+        if (py.Err_Occurred()) py.Err_Clear();
+        s->m_get = py.Unicode_InternFromString("get_real");
+        s->m_set = py.Unicode_InternFromString("set_real");
+        s->m_step = py.Unicode_InternFromString("do_step");
+        s->a_values = py.Unicode_InternFromString("_fmi_values");
+        s->a_is_input = py.Unicode_InternFromString("_fmi_is_input");
+        s->a_stale = py.Unicode_InternFromString("_fmi_stale");
+        s->a_failure = py.Unicode_InternFromString("_fmi_failure");
+        drain_log(s);
     }
-    if (res) py.DecRef(res);
-    if (mod) py.DecRef(mod);
-    if (mid) py.DecRef(mid);
-    if (guid) py.DecRef(guid);
+    PyObj *tmp[] = {pair, res, mod, mid, guid, name, vis};
+    for (size_t i = 0; i < sizeof tmp / sizeof tmp[0]; i++) if (tmp[i]) py.DecRef(tmp[i]);
     if (py.Err_Occurred()) py.Err_Clear();
     return s->slave != NULL && s->worst < fmi2Error;
 }
@@ -1556,6 +1553,23 @@ static SavedState *wrap_state(PyObj *obj) {
     return x;
 }
 
+/* Stores a new state object (and its FMI state) into *FMUstate, reusing an existing one (FMI 2.0). */
+static int store_state(fmi2FMUstate *FMUstate, PyObj *obj, int has_machine, int machine, double t) {
+    SavedState *x = (SavedState *)*FMUstate;
+    if (x && x->magic == STATE_MAGIC && x->state) {
+        py.DecRef(x->state);
+        x->state = obj;
+    } else {
+        x = wrap_state(obj);
+        if (!x) return 0;
+        *FMUstate = (fmi2FMUstate)x;
+    }
+    x->has_machine = has_machine;
+    x->machine = machine;
+    x->last_successful_time = t;
+    return 1;
+}
+
 FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     ENTER("fmi2GetFMUstate", M_ANY_ALIVE)
     if (!FMUstate) { say(s, fmi2Error, "fmi2GetFMUstate: FMUstate is NULL"); return fmi2Error; }
@@ -1565,14 +1579,10 @@ FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) 
     drain_log(s);
     fmi2Status st = finish(s, fmi2OK);
     if (r && st < fmi2Error) {
-        SavedState *old = (SavedState *)*FMUstate;
-        if (old && old->magic == STATE_MAGIC && old->state) {   /* FMI 2.0: an existing state is overwritten */
-            py.DecRef(old->state);
-            old->state = r;
-        } else {
-            SavedState *x = wrap_state(r);
-            if (!x) { py.DecRef(r); say(s, fmi2Error, "fmi2GetFMUstate: out of memory"); st = finish(s, fmi2Error); }
-            else *FMUstate = (fmi2FMUstate)x;
+        if (!store_state(FMUstate, r, 1, (int)s->state, s->last_successful_time)) {
+            py.DecRef(r);
+            say(s, fmi2Error, "fmi2GetFMUstate: out of memory");
+            st = finish(s, fmi2Error);
         }
     } else if (r) {
         py.DecRef(r);
@@ -1589,7 +1599,14 @@ FMI2_Export fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     int g = py.GILState_Ensure();
     fmi2Status st = simple_call(s, "fmi2SetFMUstate", "_set_fmu_state", x->state, NULL, NULL);
     py.GILState_Release(g);
-    if (st <= fmi2Warning && s->state == FS_STEP_FAILED) s->state = FS_STEP_COMPLETE;
+    if (st <= fmi2Warning) {
+        if (x->has_machine) {
+            s->state = (State)x->machine;
+            s->last_successful_time = x->last_successful_time;
+        } else if (s->state == FS_INSTANTIATED || s->state == FS_INIT_MODE || s->state == FS_STEP_FAILED) {
+            s->state = FS_STEP_COMPLETE;   /* serialized states are taken after initialization */
+        }
+    }
     return st;
 }
 
@@ -1654,8 +1671,8 @@ FMI2_Export fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUst
     if (b) {
         if (py.Bytes_AsStringAndSize(b, &data, &n) != 0) report_exception(s, "fmi2SerializeFMUstate");
         else if ((size_t)n != size)
-            say(s, fmi2Error, "fmi2SerializeFMUstate: the buffer has %lu bytes, the state %ld (ask "
-                "fmi2SerializedFMUstateSize first)", (unsigned long)size, (long)n);
+            say(s, fmi2Error, "fmi2SerializeFMUstate: the buffer has %lu bytes, the state %lu (ask "
+                "fmi2SerializedFMUstateSize first)", (unsigned long)size, (unsigned long)n);
         else memcpy(serializedState, data, size);
         py.DecRef(b);
     }
@@ -1682,12 +1699,10 @@ FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte s
     drain_log(s);
     fmi2Status st = finish(s, fmi2OK);
     if (r && st < fmi2Error) {
-        SavedState *old = (SavedState *)*FMUstate;
-        if (old && old->magic == STATE_MAGIC && old->state) { py.DecRef(old->state); old->state = r; }
-        else {
-            SavedState *x = wrap_state(r);
-            if (!x) { py.DecRef(r); say(s, fmi2Error, "fmi2DeSerializeFMUstate: out of memory"); st = finish(s, fmi2Error); }
-            else *FMUstate = (fmi2FMUstate)x;
+        if (!store_state(FMUstate, r, 0, 0, 0.0)) {
+            py.DecRef(r);
+            say(s, fmi2Error, "fmi2DeSerializeFMUstate: out of memory");
+            st = finish(s, fmi2Error);
         }
     } else if (r) {
         py.DecRef(r);

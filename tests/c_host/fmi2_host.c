@@ -1,15 +1,20 @@
 /*
- * Minimal FMI 2.0 co-simulation importer (a non-Python host).
+ * Minimal FMI 2.0 co-simulation importer (a non-Python host), POSIX.
  *
- *   fmi2_host <extracted FMU dir> [stopTime [stepSize]]
+ *   fmi2_host <FMU dir> [stopTime [stepSize [resourceURI]]]
+ *       DefaultExperiment of one FMU (inputs at their start values); every Real output finite after each
+ *       step. resourceURI (default file://<abs dir>/resources) is passed to fmi2Instantiate as given.
+ *   fmi2_host --cycles N <FMU dir> stopTime stepSize
+ *       N times: dlopen, instantiate, run, free, dlclose.
+ *   fmi2_host --loop stopTime stepSize <FMU dir> [<FMU dir> ...] [--twice]
+ *       all FMUs in one process, stepped together; every input is fed, before each step, from the first
+ *       other FMU's output of the same name (none: its start value). --twice adds a second instance of
+ *       the first FMU, run the same way, whose outputs must equal the first's.
  *
- * Reads modelIdentifier, guid, DefaultExperiment and the output value references from
- * modelDescription.xml (crude string parsing), dlopens binaries/linux64/<id>.so, instantiates with a
- * logger callback (loggingOn), setupExperiment, enter/exit initialization, steps the DefaultExperiment
- * (inputs left at their start values), reads every Real output after each step and checks it is finite,
- * terminates and frees. Exit code 0 on success, 1 otherwise.
+ * Reads modelIdentifier, guid, DefaultExperiment and the Real inputs/outputs from modelDescription.xml
+ * (crude string parsing). Exit code 0 on success, 1 otherwise; a final line "<id>: ..." per FMU.
  *
- * Build: cc -I<fmpy>/c-code -o fmi2_host fmi2_host.c -ldl
+ * Build: cc -I<fmpy>/c-code -o fmi2_host fmi2_host.c -ldl -lm
  */
 #include <dlfcn.h>
 #include <math.h>
@@ -20,14 +25,15 @@
 
 #include "fmi2Functions.h"
 
-#define MAX_OUT 256
+#define MAX_VARS 256
+#define MAX_FMUS 16
 
 static int errors_logged = 0;
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
     (void)env;
-    char buf[4096];
+    char buf[16384];
     va_list ap;
     va_start(ap, message);
     vsnprintf(buf, sizeof buf, message ? message : "", ap);
@@ -43,7 +49,7 @@ static char *read_file(const char *path) {
     long n = ftell(f);
     fseek(f, 0, SEEK_SET);
     char *s = malloc((size_t)n + 1);
-    if (fread(s, 1, (size_t)n, f) != (size_t)n) { fclose(f); free(s); return NULL; }
+    if (!s || fread(s, 1, (size_t)n, f) != (size_t)n) { fclose(f); free(s); return NULL; }
     s[n] = 0;
     fclose(f);
     return s;
@@ -64,96 +70,254 @@ static int attr(const char *tag, const char *name, char *out, size_t size) {
     return 1;
 }
 
-#define LOAD(name)                                                                 \
-    name##TYPE *name = (name##TYPE *)dlsym(lib, #name);                            \
-    if (!name) { fprintf(stderr, "missing symbol %s\n", #name); return 1; }
+typedef struct {
+    char dir[4096], id[256], guid[256];
+    double start, stop, step;
+    size_t n_in, n_out;
+    fmi2ValueReference in_vr[MAX_VARS], out_vr[MAX_VARS];
+    char in_name[MAX_VARS][64], out_name[MAX_VARS][64];
+    double in_start[MAX_VARS];
+    void *lib;
+    fmi2InstantiateTYPE *Instantiate;
+    fmi2SetupExperimentTYPE *SetupExperiment;
+    fmi2EnterInitializationModeTYPE *EnterInitializationMode;
+    fmi2ExitInitializationModeTYPE *ExitInitializationMode;
+    fmi2DoStepTYPE *DoStep;
+    fmi2GetRealTYPE *GetReal;
+    fmi2SetRealTYPE *SetReal;
+    fmi2TerminateTYPE *Terminate;
+    fmi2FreeInstanceTYPE *FreeInstance;
+    fmi2GetVersionTYPE *GetVersion;
+} Fmu;
+
+static int describe(Fmu *m, const char *dir) {
+    char path[4200], buf[256];
+    snprintf(m->dir, sizeof m->dir, "%s", dir);
+    snprintf(path, sizeof path, "%s/modelDescription.xml", dir);
+    char *xml = read_file(path);
+    if (!xml) { fprintf(stderr, "cannot read %s\n", path); return 0; }
+    const char *root = strstr(xml, "<fmiModelDescription");
+    const char *cs = strstr(xml, "<CoSimulation");
+    if (!root || !cs || !attr(root, "guid", m->guid, sizeof m->guid) ||
+        !attr(cs, "modelIdentifier", m->id, sizeof m->id)) {
+        fprintf(stderr, "no guid / CoSimulation modelIdentifier in %s\n", path);
+        free(xml);
+        return 0;
+    }
+    m->start = 0.0; m->stop = 1.0; m->step = 1e-3;
+    const char *de = strstr(xml, "<DefaultExperiment");
+    if (de) {
+        if (attr(de, "startTime", buf, sizeof buf)) m->start = atof(buf);
+        if (attr(de, "stopTime", buf, sizeof buf)) m->stop = atof(buf);
+        if (attr(de, "stepSize", buf, sizeof buf)) m->step = atof(buf);
+    }
+    m->n_in = m->n_out = 0;
+    for (const char *sv = strstr(xml, "<ScalarVariable"); sv; sv = strstr(sv + 1, "<ScalarVariable")) {
+        char causality[64], name[64], vr[64];
+        if (!attr(sv, "causality", causality, sizeof causality) || !attr(sv, "name", name, sizeof name) ||
+            !attr(sv, "valueReference", vr, sizeof vr))
+            continue;
+        const char *typ = strchr(sv, '>');
+        while (typ && (*typ == '>' || *typ == ' ' || *typ == '\n' || *typ == '\t' || *typ == '\r')) typ++;
+        if (!typ || strncmp(typ, "<Real", 5) != 0) continue;
+        if (strcmp(causality, "output") == 0 && m->n_out < MAX_VARS) {
+            m->out_vr[m->n_out] = (fmi2ValueReference)strtoul(vr, NULL, 10);
+            snprintf(m->out_name[m->n_out++], 64, "%s", name);
+        } else if (strcmp(causality, "input") == 0 && m->n_in < MAX_VARS) {
+            m->in_vr[m->n_in] = (fmi2ValueReference)strtoul(vr, NULL, 10);
+            m->in_start[m->n_in] = attr(typ, "start", buf, sizeof buf) ? atof(buf) : 0.0;
+            snprintf(m->in_name[m->n_in++], 64, "%s", name);
+        }
+    }
+    free(xml);
+    return 1;
+}
+
+#define LOAD(field, name)                                                          \
+    m->field = (name##TYPE *)dlsym(m->lib, #name);                                 \
+    if (!m->field) { fprintf(stderr, "missing symbol %s\n", #name); return 0; }
+
+static int load(Fmu *m) {
+    char path[4600];
+    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", m->dir, m->id);
+    m->lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!m->lib) { fprintf(stderr, "dlopen %s: %s\n", path, dlerror()); return 0; }
+    LOAD(Instantiate, fmi2Instantiate) LOAD(SetupExperiment, fmi2SetupExperiment)
+    LOAD(EnterInitializationMode, fmi2EnterInitializationMode) LOAD(ExitInitializationMode, fmi2ExitInitializationMode)
+    LOAD(DoStep, fmi2DoStep) LOAD(GetReal, fmi2GetReal) LOAD(SetReal, fmi2SetReal) LOAD(Terminate, fmi2Terminate)
+    LOAD(FreeInstance, fmi2FreeInstance) LOAD(GetVersion, fmi2GetVersion)
+    if (strcmp(m->GetVersion(), "2.0") != 0) { fprintf(stderr, "fmi2GetVersion = %s\n", m->GetVersion()); return 0; }
+    return 1;
+}
+
+static fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+
+static fmi2Component instantiate(Fmu *m, const char *name, const char *uri) {
+    char resources[4300], absdir[4096];
+    if (!uri) {
+        if (!realpath(m->dir, absdir)) { fprintf(stderr, "realpath %s failed\n", m->dir); return NULL; }
+        snprintf(resources, sizeof resources, "file://%s/resources", absdir);   /* file:///abs/... */
+        uri = resources;
+    }
+    fmi2Component c = m->Instantiate(name, fmi2CoSimulation, m->guid, uri, &callbacks, fmi2False, fmi2True);
+    if (!c) fprintf(stderr, "fmi2Instantiate returned NULL\n");
+    return c;
+}
 
 #define CHECK(call)                                                                \
     do {                                                                           \
         fmi2Status st_ = (call);                                                   \
         if (st_ > fmi2Warning) {                                                   \
             fprintf(stderr, "%s returned status %d\n", #call, (int)st_);           \
-            return 1;                                                              \
+            return 0;                                                              \
         }                                                                          \
     } while (0)
 
+static int initialize(Fmu *m, fmi2Component c, double stop) {
+    CHECK(m->SetupExperiment(c, fmi2False, 0.0, m->start, fmi2True, stop));
+    CHECK(m->EnterInitializationMode(c));
+    CHECK(m->ExitInitializationMode(c));
+    return 1;
+}
+
+static int read_outputs(Fmu *m, fmi2Component c, double *y, double t) {
+    CHECK(m->GetReal(c, m->out_vr, m->n_out, y));
+    for (size_t k = 0; k < m->n_out; k++)
+        if (!isfinite(y[k])) {
+            fprintf(stderr, "%s: output %s not finite at t = %g\n", m->id, m->out_name[k], t);
+            return 0;
+        }
+    return 1;
+}
+
+/* One FMU alone: returns 1 on success and prints a summary line. */
+static int run_one(Fmu *m, double stop, double step, const char *uri) {
+    fmi2Component c = instantiate(m, "host", uri);
+    if (!c) return 0;
+    int ok = initialize(m, c, stop);
+    double y[MAX_VARS];
+    long n_steps = lround((stop - m->start) / step);
+    ok = ok && read_outputs(m, c, y, m->start);
+    for (long n = 0; ok && n < n_steps; n++) {
+        double t = m->start + n * step;
+        fmi2Status st = m->DoStep(c, t, step, fmi2True);
+        if (st > fmi2Warning) { fprintf(stderr, "fmi2DoStep returned %d at t = %g\n", (int)st, t); ok = 0; }
+        ok = ok && read_outputs(m, c, y, t + step);
+    }
+    if (ok) {
+        fmi2Status st = m->Terminate(c);
+        if (st > fmi2Warning) { fprintf(stderr, "fmi2Terminate returned %d\n", (int)st); ok = 0; }
+    }
+    m->FreeInstance(c);
+    if (ok) {
+        printf("%s (FMI %s): %ld steps of %g s to t = %g s, %zu outputs finite", m->id, m->GetVersion(), n_steps,
+               step, stop, m->n_out);
+        for (size_t k = 0; k < m->n_out && k < 4; k++) printf(" %s=%.17g", m->out_name[k], y[k]);
+        printf("\n");
+    }
+    return ok;
+}
+
+static int cycles(int n, const char *dir, double stop, double step) {
+    Fmu *m = calloc(1, sizeof(Fmu));
+    if (!m || !describe(m, dir)) return 1;
+    for (int i = 0; i < n; i++) {
+        if (!load(m)) { fprintf(stderr, "cycle %d: load failed\n", i); return 1; }
+        if (!run_one(m, stop, step, NULL)) { fprintf(stderr, "cycle %d failed\n", i); return 1; }
+        if (dlclose(m->lib) != 0) { fprintf(stderr, "cycle %d: dlclose: %s\n", i, dlerror()); return 1; }
+        m->lib = NULL;
+    }
+    printf("%d cycles of dlopen/instantiate/run/free/dlclose of %s\n", n, m->id);
+    free(m);
+    return errors_logged ? 1 : 0;
+}
+
+/* Several FMUs stepped together, inputs fed by name from the others' outputs. */
+static int loop(int argc, char **argv) {
+    double stop = atof(argv[2]), step = atof(argv[3]);
+    int twice = 0, n = 0;
+    static Fmu fmus[MAX_FMUS];
+    fmi2Component comp[MAX_FMUS + 1];
+    for (int i = 4; i < argc; i++) {
+        if (strcmp(argv[i], "--twice") == 0) { twice = 1; continue; }
+        if (n >= MAX_FMUS || !describe(&fmus[n], argv[i]) || !load(&fmus[n])) return 1;
+        n++;
+    }
+    if (n == 0) return 2;
+    static double y[MAX_FMUS + 1][MAX_VARS];
+    /* source of each input: (fmu, output index) or -1 */
+    static int src_fmu[MAX_FMUS][MAX_VARS], src_out[MAX_FMUS][MAX_VARS];
+    for (int i = 0; i < n; i++)
+        for (size_t k = 0; k < fmus[i].n_in; k++) {
+            src_fmu[i][k] = -1;
+            for (int j = 0; j < n && src_fmu[i][k] < 0; j++) {
+                if (j == i) continue;
+                for (size_t o = 0; o < fmus[j].n_out; o++)
+                    if (strcmp(fmus[j].out_name[o], fmus[i].in_name[k]) == 0) { src_fmu[i][k] = j; src_out[i][k] = (int)o; break; }
+            }
+        }
+    int total = n + twice;
+    for (int i = 0; i < total; i++) {
+        Fmu *m = &fmus[i < n ? i : 0];
+        char name[64];
+        snprintf(name, sizeof name, "%s_%d", m->id, i);
+        comp[i] = instantiate(m, name, NULL);
+        if (!comp[i] || !initialize(m, comp[i], stop) || !read_outputs(m, comp[i], y[i], m->start)) return 1;
+    }
+    long n_steps = lround(stop / step);
+    double u[MAX_VARS];
+    for (long s = 0; s < n_steps; s++) {
+        double t = s * step;
+        for (int i = 0; i < total; i++) {
+            int fi = i < n ? i : 0;
+            Fmu *m = &fmus[fi];
+            if (m->n_in == 0) continue;
+            for (size_t k = 0; k < m->n_in; k++)
+                u[k] = src_fmu[fi][k] >= 0 ? y[src_fmu[fi][k]][src_out[fi][k]] : m->in_start[k];
+            if (m->SetReal(comp[i], m->in_vr, m->n_in, u) > fmi2Warning) { fprintf(stderr, "%s: fmi2SetReal failed\n", m->id); return 1; }
+        }
+        for (int i = 0; i < total; i++) {
+            Fmu *m = &fmus[i < n ? i : 0];
+            if (m->DoStep(comp[i], t, step, fmi2True) > fmi2Warning) { fprintf(stderr, "%s: fmi2DoStep failed at t = %g\n", m->id, t); return 1; }
+        }
+        for (int i = 0; i < total; i++) {
+            Fmu *m = &fmus[i < n ? i : 0];
+            if (!read_outputs(m, comp[i], y[i], t + step)) return 1;
+        }
+        if (twice)
+            for (size_t o = 0; o < fmus[0].n_out; o++)
+                if (y[n][o] != y[0][o]) { fprintf(stderr, "second instance differs at t = %g\n", t + step); return 1; }
+    }
+    for (int i = 0; i < total; i++) {
+        Fmu *m = &fmus[i < n ? i : 0];
+        if (m->Terminate(comp[i]) > fmi2Warning) { fprintf(stderr, "%s: fmi2Terminate failed\n", m->id); return 1; }
+        m->FreeInstance(comp[i]);
+    }
+    for (int i = 0; i < total; i++) {
+        Fmu *m = &fmus[i < n ? i : 0];
+        printf("%s (instance %d): %ld steps of %g s, %zu outputs finite", m->id, i, n_steps, step, m->n_out);
+        for (size_t k = 0; k < m->n_out && k < 4; k++) printf(" %s=%.17g", m->out_name[k], y[i][k]);
+        printf("\n");
+    }
+    for (int i = 0; i < n; i++) dlclose(fmus[i].lib);
+    return errors_logged ? 1 : 0;
+}
+
 int main(int argc, char **argv) {
-    if (argc < 2) {
-        fprintf(stderr, "usage: %s <extracted FMU dir> [stopTime [stepSize]]\n", argv[0]);
+    if (argc >= 6 && strcmp(argv[1], "--cycles") == 0)
+        return cycles(atoi(argv[2]), argv[3], atof(argv[4]), atof(argv[5]));
+    if (argc >= 5 && strcmp(argv[1], "--loop") == 0) return loop(argc, argv);
+    if (argc < 2 || argv[1][0] == '-') {
+        fprintf(stderr, "usage: %s <FMU dir> [stopTime [stepSize [resourceURI]]]\n"
+                        "       %s --cycles N <FMU dir> stopTime stepSize\n"
+                        "       %s --loop stopTime stepSize <FMU dir>... [--twice]\n", argv[0], argv[0], argv[0]);
         return 2;
     }
-    const char *dir = argv[1];
-    char path[4096], id[256], guid[256], buf[256];
-    snprintf(path, sizeof path, "%s/modelDescription.xml", dir);
-    char *xml = read_file(path);
-    if (!xml) { fprintf(stderr, "cannot read %s\n", path); return 1; }
-
-    const char *root = strstr(xml, "<fmiModelDescription");
-    const char *cs = strstr(xml, "<CoSimulation");
-    if (!root || !cs || !attr(root, "guid", guid, sizeof guid) || !attr(cs, "modelIdentifier", id, sizeof id)) {
-        fprintf(stderr, "no guid / CoSimulation modelIdentifier in modelDescription.xml\n");
-        return 1;
-    }
-    double start = 0.0, stop = 1.0, step = 1e-3;
-    const char *de = strstr(xml, "<DefaultExperiment");
-    if (de) {
-        if (attr(de, "startTime", buf, sizeof buf)) start = atof(buf);
-        if (attr(de, "stopTime", buf, sizeof buf)) stop = atof(buf);
-        if (attr(de, "stepSize", buf, sizeof buf)) step = atof(buf);
-    }
-    if (argc > 2) stop = atof(argv[2]);
-    if (argc > 3) step = atof(argv[3]);
-
-    fmi2ValueReference out_vr[MAX_OUT];
-    size_t n_out = 0;
-    for (const char *sv = strstr(xml, "<ScalarVariable"); sv; sv = strstr(sv + 1, "<ScalarVariable")) {
-        if (attr(sv, "causality", buf, sizeof buf) && strcmp(buf, "output") == 0) {
-            const char *typ = strchr(sv, '>');
-            while (typ && (*typ == '>' || *typ == ' ' || *typ == '\n' || *typ == '\t' || *typ == '\r')) typ++;
-            if (typ && strncmp(typ, "<Real", 5) == 0 && attr(sv, "valueReference", buf, sizeof buf) && n_out < MAX_OUT)
-                out_vr[n_out++] = (fmi2ValueReference)strtoul(buf, NULL, 10);
-        }
-    }
-
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) { fprintf(stderr, "dlopen %s: %s\n", path, dlerror()); return 1; }
-    LOAD(fmi2Instantiate) LOAD(fmi2SetupExperiment) LOAD(fmi2EnterInitializationMode)
-    LOAD(fmi2ExitInitializationMode) LOAD(fmi2DoStep) LOAD(fmi2GetReal) LOAD(fmi2Terminate)
-    LOAD(fmi2FreeInstance) LOAD(fmi2GetVersion)
-
-    char resources[4200];
-    char absdir[4096];
-    if (!realpath(dir, absdir)) { fprintf(stderr, "realpath %s failed\n", dir); return 1; }
-    snprintf(resources, sizeof resources, "file://%s/resources", absdir);   /* file:///abs/... */
-
-    fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = fmi2Instantiate("host", fmi2CoSimulation, guid, resources, &cb, fmi2False, fmi2True);
-    if (!c) { fprintf(stderr, "fmi2Instantiate returned NULL\n"); return 1; }
-    CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, start, fmi2True, stop));
-    CHECK(fmi2EnterInitializationMode(c));
-    CHECK(fmi2ExitInitializationMode(c));
-
-    double y[MAX_OUT];
-    long n_steps = lround((stop - start) / step);
-    CHECK(fmi2GetReal(c, out_vr, n_out, y));
-    for (long n = 0; n < n_steps; n++) {
-        double t = start + n * step;
-        CHECK(fmi2DoStep(c, t, step, fmi2True));
-        CHECK(fmi2GetReal(c, out_vr, n_out, y));
-        for (size_t k = 0; k < n_out; k++)
-            if (!isfinite(y[k])) {
-                fprintf(stderr, "output vr %u not finite at t = %g\n", out_vr[k], t + step);
-                return 1;
-            }
-    }
-    CHECK(fmi2Terminate(c));
-    fmi2FreeInstance(c);
-    printf("%s (FMI %s): %ld steps of %g s to t = %g s, %zu Real outputs finite; last:", id, fmi2GetVersion(),
-           n_steps, step, start + n_steps * step, n_out);
-    for (size_t k = 0; k < n_out && k < 4; k++) printf(" %.17g", y[k]);
-    printf("\n");
-    free(xml);
-    if (errors_logged) { fprintf(stderr, "%d error message(s) logged\n", errors_logged); return 1; }
-    return 0;
+    static Fmu m;
+    if (!describe(&m, argv[1]) || !load(&m)) return 1;
+    double stop = argc > 2 ? atof(argv[2]) : m.stop;
+    double step = argc > 3 ? atof(argv[3]) : m.step;
+    const char *uri = argc > 4 ? argv[4] : NULL;
+    int ok = run_one(&m, stop, step, uri);
+    return ok && !errors_logged ? 0 : 1;
 }
