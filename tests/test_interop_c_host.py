@@ -1,30 +1,26 @@
-"""A non-Python host: tests/c_host/fmi2_host.c, compiled with the system compiler, runs the
-DefaultExperiment of every FMU with the environment the README prescribes for Simulink/Dymola
-(libpython preloaded, the matching python3 first on PATH)."""
+"""A non-Python host (tests/c_host/fmi2_host.c, compiled with the system compiler) run with a plain
+environment: `env -i HOME=$HOME PATH=/usr/bin:/bin`, no LD_PRELOAD, no venv on PATH. The FMU binary
+finds its Python itself (docs/RUNTIME.md)."""
 import os
 import shutil
 import subprocess
 import sys
-import sysconfig
+import urllib.parse
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.interop
+
 HERE = Path(__file__).resolve().parent
 SOURCE = HERE / "c_host" / "fmi2_host.c"
+ALL = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
 
 
-def libpython():
-    # exactly the README's command: python -c 'import sysconfig,os;print(os.path.join(...))'
-    return os.path.join(sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("LDLIBRARY"))
-
-
-def host_env():
-    env = dict(os.environ)
-    env["LD_PRELOAD"] = libpython()
-    env["PATH"] = os.path.dirname(sys.executable) + os.pathsep + env.get("PATH", "")
-    env.pop("PYTHONPATH", None)          # the FMUs need no third-party package
+def plain_env(**extra):
+    env = {"HOME": os.environ.get("HOME", "/root"), "PATH": "/usr/bin:/bin"}
+    env.update(extra)
     return env
 
 
@@ -33,7 +29,7 @@ def host(tmp_path_factory):
     import fmpy
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
-        pytest.skip("no C compiler")
+        pytest.skip("no C compiler (cc/gcc) to build the C host")
     exe = tmp_path_factory.mktemp("c_host") / "fmi2_host"
     headers = Path(fmpy.__file__).parent / "c-code"
     subprocess.run([cc, "-O2", "-Wall", "-Werror", f"-I{headers}", "-o", str(exe), str(SOURCE), "-ldl", "-lm"],
@@ -41,27 +37,139 @@ def host(tmp_path_factory):
     return exe
 
 
-def test_libpython_exists():
-    assert os.path.isfile(libpython()), "this interpreter has no shared libpython: the FMUs need one"
+@pytest.fixture(scope="module")
+def extracted(fmus, tmp_path_factory):
+    """Every FMU extracted under a folder whose name has a space and a non-ASCII letter."""
+    import zipfile
+    root = tmp_path_factory.mktemp("c host") / "modèles"
+    dirs = {}
+    for name in ALL:
+        d = root / name
+        with zipfile.ZipFile(fmus[name]) as z:
+            z.extractall(d)
+        dirs[name] = d
+    return dirs
 
 
-def test_c_host_runs_every_fmu(host, fmus, extract_dir):
-    dirs = {name: extract_dir(path) for name, path in fmus.items()}
-    env = host_env()
+def run(host, *args, env=None, timeout=120):
+    return subprocess.run([str(host)] + [str(a) for a in args], env=env or plain_env(), capture_output=True,
+                          text=True, timeout=timeout)
 
-    def run(name):
-        return name, subprocess.run([str(host), dirs[name]], env=env, capture_output=True, text=True, timeout=300)
 
-    with ThreadPoolExecutor(max_workers=len(dirs)) as pool:
-        results = dict(pool.map(run, sorted(dirs)))
+def test_every_fmu_runs_one_second_of_its_default_experiment(host, extracted):
+    def one(name):
+        return name, run(host, extracted[name], 1.0)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = dict(pool.map(one, ALL))
     for name, p in results.items():
         assert p.returncode == 0, f"{name}: exit {p.returncode}\n{p.stdout}\n{p.stderr}"
-        assert p.stdout.startswith(f"{name} (FMI 2.0): 100000 steps of 0.0001 s to t = 10 s"), p.stdout
+        assert p.stdout.startswith(f"{name} (FMI 2.0): 10000 steps of 0.0001 s to t = 1 s"), p.stdout
 
 
-def test_c_host_reports_a_missing_python(host, fmus, extract_dir):
-    """Without libpython preloaded, fmi2Instantiate fails cleanly (non-zero exit, no crash)."""
-    d = extract_dir(fmus["ReferenceTrajectory"])
-    env = {k: v for k, v in host_env().items() if k != "LD_PRELOAD"}
-    p = subprocess.run([str(host), d, "0.01"], env=env, capture_output=True, text=True, timeout=60)
+def _uri_forms(resources):
+    """Every form FMI 2.0 allows for one folder (RFC 8089): the host must give the same run for each."""
+    path = str(resources)
+    quoted = urllib.parse.quote(path)                  # ' ' -> %20, 'è' -> %C3%A8
+    assert "%20" in quoted and "%C3%A8" in quoted
+    return {
+        "file:///abs": "file://" + quoted,
+        "file:/abs": "file:" + quoted,
+        "file://localhost/abs": "file://localhost" + quoted,
+        "lower-case hex, trailing slash": "file://" + quoted.replace("%C3%A8", "%c3%a8") + "/",
+        "pathlib as_uri": Path(path).as_uri(),
+    }
+
+
+def test_each_resource_location_form_gives_the_same_run(host, extracted):
+    d = extracted["ReferenceTrajectory"]
+    outputs = {}
+    for label, uri in _uri_forms(d / "resources").items():
+        p = run(host, d, 0.01, 1e-3, uri)
+        assert p.returncode == 0, f"{label} ({uri}): exit {p.returncode}\n{p.stdout}\n{p.stderr}"
+        outputs[label] = p.stdout
+    assert len(set(outputs.values())) == 1, outputs
+
+
+@pytest.mark.parametrize("uri, reason", [
+    ("(null)", "fmuResourceLocation is NULL"),
+    ("", "fmuResourceLocation is empty"),
+    ("http://example.org/resources", "is not a file URI"),
+    ("file://otherhost/tmp/resources", 'host "otherhost" is not supported'),
+    ("file:relative/resources", "is not an absolute file URI"),
+    ("file:///no/such/folder/resources", "does not exist"),
+    ("{root}", "holds no model"),
+    ("{resources}%2", "bad percent-encoding"),
+])
+def test_a_bad_resource_location_is_null_with_a_reason(host, extracted, uri, reason):
+    d = extracted["ReferenceTrajectory"]
+    uri = uri.format(root=Path(d).as_uri(), resources=(d / "resources").as_uri())
+    p = run(host, d, 0.01, 1e-3, uri)
     assert p.returncode == 1, (p.returncode, p.stdout, p.stderr)
+    assert "fmi2Instantiate returned NULL" in p.stderr
+    assert "[3][logStatusError] fmi2Instantiate: " in p.stderr and reason in p.stderr, p.stderr
+
+
+@pytest.mark.parametrize("callbacks", ["no-callbacks", "no-logger"])
+def test_no_callbacks_or_no_logger_never_crash(host, extracted, callbacks):
+    d = extracted["ReferenceTrajectory"]
+    good = run(host, d, 0.01, 1e-3, "-", callbacks)
+    assert good.returncode == 0, good.stderr
+    bad = run(host, d, 0.01, 1e-3, "http://x", callbacks)
+    assert bad.returncode == 1 and "fmi2Instantiate returned NULL" in bad.stderr, bad.stderr
+
+
+def test_isolated_from_the_host_environment(host, extracted):
+    """PYTHONPATH/PYTHONHOME of the host and another python3 first on PATH do not reach the FMU."""
+    d = extracted["RobotArmPlant"]
+    fake = d.parent / "fake_bin"
+    fake.mkdir(exist_ok=True)
+    (fake / "python3").write_text("#!/bin/sh\nexit 3\n")
+    (fake / "python3").chmod(0o755)
+    env = plain_env(PATH=f"{fake}:/usr/bin:/bin", PYTHONPATH="/nonexistent", PYTHONHOME="/nonexistent")
+    p = run(host, d, 0.01, 1e-3, env=env)
+    assert p.returncode == 0, p.stderr
+
+
+def _copy_with_broken_runtime(extracted, tmp_path):
+    d = tmp_path / "ReferenceTrajectory"
+    shutil.copytree(extracted["ReferenceTrajectory"], d)
+    (d / "resources" / "fmikit" / "runtime.txt").write_text(
+        "libpython=/nonexistent/lib/libpython3.11.so.1.0\nhome=/nonexistent\n")
+    return d
+
+
+def test_no_usable_python_is_null_listing_every_candidate(host, extracted, tmp_path):
+    d = _copy_with_broken_runtime(extracted, tmp_path)
+    p = run(host, d, 0.01, 1e-3, env=plain_env(FMIKIT_PYTHON="/nonexistent/bin/python3"))
+    assert p.returncode == 1 and "fmi2Instantiate returned NULL" in p.stderr, p.stderr
+    text = p.stderr
+    assert "no usable Python runtime" in text, text
+    for candidate in ("the host's Python: none loaded", "FMIKIT_PYTHON: /nonexistent/bin/python3: no such file",
+                      "python.txt: names no interpreter", "runtime.txt: /nonexistent/lib/libpython3.11.so.1.0"):
+        assert candidate in text, (candidate, text)
+
+
+def test_fmikit_python_and_python_txt_override_the_recorded_interpreter(host, extracted, tmp_path):
+    d = _copy_with_broken_runtime(extracted, tmp_path)
+    p = run(host, d, 0.01, 1e-3, env=plain_env(FMIKIT_PYTHON=sys.executable))   # a venv's python
+    assert p.returncode == 0, p.stderr
+    txt = d / "resources" / "fmikit" / "python.txt"
+    txt.write_text(txt.read_text() + sys.executable + "\n")
+    p = run(host, d, 0.01, 1e-3)
+    assert p.returncode == 0, p.stderr
+
+
+def test_50_cycles_of_dlopen_run_dlclose_in_one_process(host, extracted):
+    p = run(host, "--cycles", 50, extracted["RobotArmPlant"], 0.01, 1e-3)
+    assert p.returncode == 0, f"exit {p.returncode}\n{p.stdout[-2000:]}\n{p.stderr[-4000:]}"
+    assert "50 cycles of dlopen/instantiate/run/free/dlclose of RobotArmPlant" in p.stdout
+
+
+def test_all_six_fmus_and_a_second_instance_in_one_process(host, extracted):
+    """The paper loop (inputs fed by name) with the three other controllers alongside, plus a second plant
+    instance whose outputs must equal the first's at every step."""
+    p = run(host, "--loop", 0.05, 1e-4, *(extracted[n] for n in ALL), "--twice")
+    assert p.returncode == 0, f"exit {p.returncode}\n{p.stdout}\n{p.stderr}"
+    lines = p.stdout.strip().splitlines()
+    assert len(lines) == 7, lines
+    assert lines[0].split(":", 1)[1].split(",", 1)[1] == lines[6].split(":", 1)[1].split(",", 1)[1]

@@ -1,9 +1,10 @@
 /*
  * Minimal FMI 2.0 co-simulation importer (a non-Python host), POSIX.
  *
- *   fmi2_host <FMU dir> [stopTime [stepSize [resourceURI]]]
+ *   fmi2_host <FMU dir> [stopTime [stepSize [resourceURI [callbacks]]]]
  *       DefaultExperiment of one FMU (inputs at their start values); every Real output finite after each
- *       step. resourceURI (default file://<abs dir>/resources) is passed to fmi2Instantiate as given.
+ *       step. resourceURI (default, or "-": file://<abs dir>/resources) is passed to fmi2Instantiate as
+ *       given, "(null)" as NULL. callbacks: "no-callbacks" passes NULL, "no-logger" a NULL logger.
  *   fmi2_host --cycles N <FMU dir> stopTime stepSize
  *       N times: dlopen, instantiate, run, free, dlclose.
  *   fmi2_host --loop stopTime stepSize <FMU dir> [<FMU dir> ...] [--twice]
@@ -151,15 +152,18 @@ static int load(Fmu *m) {
 }
 
 static fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+static const fmi2CallbackFunctions *callbacks_passed = &callbacks;
 
 static fmi2Component instantiate(Fmu *m, const char *name, const char *uri) {
     char resources[4300], absdir[4096];
-    if (!uri) {
+    if (uri && strcmp(uri, "(null)") == 0) {
+        uri = NULL;
+    } else if (!uri || strcmp(uri, "-") == 0) {
         if (!realpath(m->dir, absdir)) { fprintf(stderr, "realpath %s failed\n", m->dir); return NULL; }
         snprintf(resources, sizeof resources, "file://%s/resources", absdir);   /* file:///abs/... */
         uri = resources;
     }
-    fmi2Component c = m->Instantiate(name, fmi2CoSimulation, m->guid, uri, &callbacks, fmi2False, fmi2True);
+    fmi2Component c = m->Instantiate(name, fmi2CoSimulation, m->guid, uri, callbacks_passed, fmi2False, fmi2True);
     if (!c) fprintf(stderr, "fmi2Instantiate returned NULL\n");
     return c;
 }
@@ -318,6 +322,10 @@ int main(int argc, char **argv) {
     double stop = argc > 2 ? atof(argv[2]) : m.stop;
     double step = argc > 3 ? atof(argv[3]) : m.step;
     const char *uri = argc > 4 ? argv[4] : NULL;
+    static fmi2CallbackFunctions no_logger = {NULL, calloc, free, NULL, NULL};
+    if (argc > 5 && strcmp(argv[5], "no-callbacks") == 0) callbacks_passed = NULL;
+    else if (argc > 5 && strcmp(argv[5], "no-logger") == 0) callbacks_passed = &no_logger;
+    else if (argc > 5) { fprintf(stderr, "unknown callbacks option %s\n", argv[5]); return 2; }
     int ok = run_one(&m, stop, step, uri);
     return ok && !errors_logged ? 0 : 1;
 }

@@ -1,0 +1,124 @@
+"""The FMU binaries of every platform built (fmikit/native/runtime.py): their exported fmi2* symbols
+(parsed with lief), their architecture, byte-reproducibility, and the win64 binary under Wine."""
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from fmikit.native import runtime
+
+HERE = Path(__file__).resolve().parent
+WINE = Path("/usr/lib/wine/wine64")
+
+#: every function of the FMI 2.0 co-simulation interface (FMI 2.0.x, section 2.1 and 4.2)
+FMI2_CS = {
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
+    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate",
+    "fmi2Reset", "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal",
+    "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate",
+    "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+}
+#: symbols the Mach-O linker itself exports from every dylib
+MACHO_LINKER_SYMBOLS = {"___dso_handle", "__mh_dylib_header"}
+
+
+def fmu_binaries(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        return {n.split("/")[1]: z.read(n) for n in z.namelist() if n.startswith("binaries/") and not n.endswith("/")}
+
+
+@pytest.fixture(scope="module")
+def binaries(fmus):
+    b = fmu_binaries(fmus["RobotArmPlant"])
+    assert set(runtime.REQUIRED) <= set(b), sorted(b)
+    return b
+
+
+def _parse(data, tmp_path, name):
+    lief = pytest.importorskip("lief", reason="lief (the test extra) parses the binaries")
+    p = tmp_path / name
+    p.write_bytes(data)
+    return lief, p
+
+
+@pytest.mark.parametrize("platform_folder", sorted(runtime.PLATFORMS))
+def test_exports_exactly_the_fmi2_cs_functions(binaries, tmp_path, platform_folder):
+    if platform_folder not in binaries:
+        pytest.skip(f"{platform_folder}: not built on this machine")
+    lief, path = _parse(binaries[platform_folder], tmp_path, "bin")
+    if platform_folder == "darwin64":
+        fat = lief.MachO.parse(str(path))
+        archs = {fat.at(i).header.cpu_type for i in range(fat.size)}
+        assert archs == {lief.MachO.Header.CPU_TYPE.X86_64, lief.MachO.Header.CPU_TYPE.ARM64}
+        for i in range(fat.size):
+            names = {f.name for f in fat.at(i).exported_functions}
+            assert names - MACHO_LINKER_SYMBOLS == {"_" + n for n in FMI2_CS}, names
+        return
+    binary = lief.parse(str(path))
+    names = {f.name for f in binary.exported_functions}
+    assert names == FMI2_CS, sorted(names ^ FMI2_CS)
+    if platform_folder == "win64":
+        assert binary.header.machine == lief.PE.Header.MACHINE_TYPES.AMD64
+    else:
+        expected = {"linux64": lief.ELF.ARCH.X86_64, "aarch64-linux": lief.ELF.ARCH.AARCH64}[platform_folder]
+        assert binary.header.machine_type == expected
+        # no dependency on libpython (it is found and loaded at run time)
+        assert not [lib for lib in binary.libraries if "python" in lib], binary.libraries
+
+
+def test_no_pythonfmu_export_library_in_the_fmus(fmus):
+    for fmu in fmus.values():
+        with zipfile.ZipFile(fmu) as z:
+            assert not [n for n in z.namelist() if "pythonfmu-export" in n], fmu
+
+
+@pytest.mark.slow
+def test_binaries_are_byte_reproducible_and_independent_of_the_build_folder(binaries, tmp_path):
+    """Compiled again in another folder, the bytes equal those inside the FMU built earlier."""
+    again = runtime.compile_runtime(tmp_path / "an other" / "folder")
+    assert set(again) == set(binaries)
+    for plat in again:
+        assert again[plat] == binaries[plat], plat
+
+
+@pytest.mark.interop
+@pytest.mark.slow
+def test_win64_binary_under_wine_answers_and_fails_instantiate_cleanly(fmus, tmp_path):
+    if not WINE.exists():
+        pytest.skip(f"Wine is not installed ({WINE} missing; `apt-get install wine64`)")
+    import fmpy
+    exe = tmp_path / "fmi2_probe_win.exe"
+    headers = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu", f"-I{headers}",
+                    "-o", str(exe), str(HERE / "c_host" / "fmi2_probe_win.c")], check=True, capture_output=True,
+                   text=True, cwd=str(tmp_path))
+    d = tmp_path / "fmu"
+    with zipfile.ZipFile(fmus["RobotArmPlant"]) as z:
+        z.extractall(d)
+    from fmpy import read_model_description
+    guid = read_model_description(str(fmus["RobotArmPlant"])).guid
+    dll = "Z:" + str(d / "binaries" / "win64" / "RobotArmPlant.dll").replace("/", "\\")
+    env = {"HOME": os.environ.get("HOME", "/root"), "PATH": "/usr/bin:/bin", "WINEDEBUG": "-all",
+           "WINEPREFIX": str(Path(os.environ.get("HOME", "/root")) / ".wine-fmikit-tests")}
+    results = {}
+    for label, uri in (("file:///Z:/", "file:///Z:" + str(d / "resources")),
+                       ("file:/Z:/", "file:/Z:" + str(d / "resources"))):
+        p = subprocess.run([str(WINE), str(exe), dll, guid, uri], env=env, capture_output=True, text=True,
+                           timeout=300)
+        assert p.returncode == 0, (label, p.returncode, p.stdout, p.stderr)
+        results[label] = p.stdout
+    for label, out in results.items():
+        assert "fmi2GetVersion=2.0" in out and "fmi2GetTypesPlatform=default" in out, out
+        assert "fmi2Instantiate=NULL" in out, out
+        # the URI was understood (the folder and the model were found): the failure is the missing Python
+        assert "no usable Python runtime" in out and "FMIKIT_PYTHON: not set" in out, (label, out)
+    p = subprocess.run([str(WINE), str(exe), dll, guid, "http://example.org/x"], env=env, capture_output=True,
+                       text=True, timeout=300)
+    assert "fmi2Instantiate=NULL" in p.stdout and "is not a file URI" in p.stdout, p.stdout

@@ -1,0 +1,135 @@
+"""The FMU binary (fmikit/native/fmi2_python.c) in a Python host: the FMI 2.0 state machine, the status
+channel whichever path ran (C value table or the model's methods), fmi2Reset, and what it leaves in the
+interpreter. Statuses are the raw ints of the ctypes calls."""
+import ctypes
+import gc
+import sys
+import weakref
+
+import pytest
+
+from reliability_driver import DISCARD, ERROR, FATAL, OK, library
+
+H = 1e-3
+
+
+def slave_of(name):
+    from pythonfmu import Fmi2Slave
+    objs = [o for o in gc.get_objects() if isinstance(o, Fmi2Slave) and o.instance_name == name]
+    assert len(objs) == 1, objs
+    return objs[0]
+
+
+def last_successful_time(lib, inst):
+    f = lib._slave.dll.fmi2GetRealStatus
+    f.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_double)]
+    f.restype = ctypes.c_int
+    t = ctypes.c_double(-1.0)
+    return f(inst.c, 2, ctypes.byref(t)), t.value     # 2 = fmi2LastSuccessfulTime
+
+
+@pytest.fixture
+def ref(fmus):
+    return library(fmus["ReferenceTrajectory"])
+
+
+def test_calls_in_a_wrong_state_are_errors_with_a_message(ref):
+    inst = ref.instantiate("wrong_state")
+    try:
+        mark = len(ref.messages)
+        assert inst.step(0.0, H) == ERROR
+        assert inst.get("qd1")[0] == ERROR
+        assert inst.terminate() == ERROR
+        msgs = [m for st, m in inst.messages(mark) if st == ERROR]
+        assert len(msgs) == 3 and all('is not allowed in state "instantiated"' in m for m in msgs), msgs
+        assert "fmi2DoStep" in msgs[0] and "fmi2GetReal" in msgs[1] and "fmi2Terminate" in msgs[2]
+        assert inst.initialize() == OK                       # refused calls change nothing
+        assert inst.setup() == ERROR                         # setup only before initialization
+        assert inst.step(0.0, H) == OK
+        assert last_successful_time(ref, inst) == (OK, H)
+    finally:
+        inst.free()
+
+
+def test_a_falsy_do_step_is_discard_and_the_step_is_not_counted(ref):
+    inst = ref.instantiate("discarding")
+    try:
+        assert inst.initialize() == OK and inst.step(0.0, H) == OK
+        slave_of("discarding").do_step = lambda t, h: False
+        mark = len(ref.messages)
+        assert inst.step(H, H) == DISCARD
+        assert any("did not complete the step" in m for _s, m in inst.messages(mark))
+        assert last_successful_time(ref, inst) == (OK, H)
+        assert inst.step(H, H) == ERROR                      # step failed: no further step
+        assert inst.get("qd1")[0] == OK                      # values can still be read
+        assert inst.terminate() == OK
+    finally:
+        inst.free()
+
+
+@pytest.mark.parametrize("path", ["do_step", "get_real"])
+def test_a_logged_fatal_stops_the_instance_whichever_path_ran(fmus, path):
+    from pythonfmu.enums import Fmi2Status
+    lib = library(fmus["RobotArmPlant"])
+    name = f"fatal_{path}"
+    inst = lib.instantiate(name)
+    try:
+        assert inst.initialize() == OK
+        model = slave_of(name)
+
+        def fatal(*args):
+            model.log("deliberate fatal", Fmi2Status.fatal)
+            return True if path == "do_step" else [0.0] * len(args[0])
+        setattr(model, path, fatal)
+        model._fmi_stale = True               # the C value table must not answer: get_real runs
+        status = inst.step(0.0, H) if path == "do_step" else inst.get("q1")[0]
+        assert status == FATAL
+        mark = len(lib.messages)
+        assert inst.get("q1")[0] == ERROR
+        assert inst.set(tau1=1.0) == ERROR    # also the C fast path refuses
+        assert inst.reset() == ERROR
+        msgs = [m for st, m in inst.messages(mark) if st == ERROR]
+        assert len(msgs) == 3 and all("failed fatally" in m for m in msgs), msgs
+    finally:
+        inst.free()
+
+
+def test_reset_creates_a_fresh_slave_and_frees_the_old_one(ref):
+    inst = ref.instantiate("resetting")
+    try:
+        assert inst.initialize() == OK
+        fresh = inst.get("qd1", "qd2")
+        for k in range(5):
+            assert inst.step(k * H, H) == OK
+        old = weakref.ref(slave_of("resetting"))
+        assert inst.reset() == OK
+        gc.collect()
+        assert old() is None
+        assert inst.initialize() == OK
+        assert inst.get("qd1", "qd2") == fresh
+    finally:
+        inst.free()
+
+
+def test_free_instance_releases_every_python_object_of_the_instance(ref):
+    inst = ref.instantiate("released")
+    assert inst.initialize() == OK and inst.step(0.0, H) == OK
+    st, s = inst.get_state()
+    assert st == OK
+    model = weakref.ref(slave_of("released"))
+    assert inst.free_state(s) == OK
+    inst.free()
+    gc.collect()
+    assert model() is None
+
+
+def test_the_model_is_a_module_of_its_own_and_sys_path_is_untouched(ref):
+    path_before = list(sys.path)
+    inst = ref.instantiate("module_check")
+    try:
+        model = slave_of("module_check")
+        module = type(model).__module__
+        assert module.startswith("_fmikit_ReferenceTrajectory_") and module in sys.modules
+        assert sys.path == path_before
+    finally:
+        inst.free()
