@@ -9,7 +9,7 @@ Measures, in one run on this machine, the paper loop (plant, reference, proposed
                built once, no master logic (the same 8 calls per step as the master makes);
                (a) and (c) run alternately in 20 chunks each, so the machine's drifts hit both alike;
   (d) the end-to-end wall time of `python cosim/run.py` (default study);
-plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
+plus a breakdown of the floor: the cost of one FMI call through the FMU binary and the Python
 model time inside it. Prints a table; the last line is one JSON object.
 Each loop figure is the median of --repeat runs, after one unmeasured warm-up run of each path.
 """
@@ -17,7 +17,6 @@ Each loop figure is the median of --repeat runs, after one unmeasured warm-up ru
 import argparse
 import ctypes
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -201,16 +200,13 @@ print(json.dumps(out))
 
 
 def bench_call_costs():
-    """Per-call cost [us] of FMI calls on our FMUs: fmpy's typed pointers vs untyped ones, with the
-    shim's fast path on (default) and off (pythonfmu's bridge). Each in a fresh process."""
-    res = {}
-    for label, env in (("fast path", "1"), ("pythonfmu bridge", "0")):
-        r = subprocess.run([sys.executable, "-c", _CALL_COSTS, str(Path(__file__).parent)], capture_output=True,
-                           text=True, env={**os.environ, "ARMCORE_FMU_FAST_PATH": env}, cwd=str(ROOT))
-        if r.returncode != 0:
-            raise SystemExit(f"call-cost measurement failed:\n{r.stderr}")
-        res[label] = json.loads(r.stdout.strip().splitlines()[-1])
-    return res
+    """Per-call cost [us] of FMI calls on our FMUs (fmikit's binary: the C value table for Reals, the
+    model's methods otherwise): fmpy's typed pointers vs untyped ones, in a fresh process."""
+    r = subprocess.run([sys.executable, "-c", _CALL_COSTS, str(Path(__file__).parent)], capture_output=True,
+                       text=True, cwd=str(ROOT))
+    if r.returncode != 0:
+        raise SystemExit(f"call-cost measurement failed:\n{r.stderr}")
+    return {"fmikit binary": json.loads(r.stdout.strip().splitlines()[-1])}
 
 
 def bench_study(runs):

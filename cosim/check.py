@@ -384,10 +384,4 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    code = main()
-    # pythonfmu 0.7.0 FMUs loaded and unloaded in this process occasionally corrupt the heap at interpreter
-    # teardown ("corrupted double-linked list", SIGABRT after a complete, correct report; seen 1 run in ~5):
-    # skip the teardown so that the exit code is the report's.
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(code)
+    sys.exit(main())

@@ -185,7 +185,7 @@ def test_outputs_follow_a_parameter_set_after_they_were_read_in_initialization_m
 
 
 def test_an_exception_escaping_the_model_on_the_fast_path_is_an_error_not_a_crash(fmus, extract_dir):
-    """The shim's fast path turns an exception out of get_real/set_real/do_step into fmi2Error, keeps
+    """The binary's fast path turns an exception out of get_real/set_real/do_step into fmi2Error, keeps
     the instance alive and logs the exception's text."""
     import ctypes
     import gc

@@ -786,7 +786,9 @@ static int ensure_python(const char *resources, char *tried, size_t tried_size) 
     }
     char file[PATH_MAX_LEN], entry[PATH_MAX_LEN];
     if (!ok) {
-        join(file, sizeof file, resources, "fmikit" "/" "python.txt");
+        char sub[PATH_MAX_LEN];
+        join(sub, sizeof sub, resources, "fmikit");
+        join(file, sizeof file, sub, "python.txt");
         char *text = read_text(file, 1 << 16);
         if (!text) appendf(tried, tried_size, "\n  %s: not readable", file);
         else if (!first_entry(text, entry, sizeof entry)) appendf(tried, tried_size, "\n  %s: names no interpreter", file);
@@ -794,7 +796,9 @@ static int ensure_python(const char *resources, char *tried, size_t tried_size) 
         free(text);
     }
     if (!ok) {
-        join(file, sizeof file, resources, "fmikit" "/" "runtime.txt");
+        char sub[PATH_MAX_LEN];
+        join(sub, sizeof sub, resources, "fmikit");
+        join(file, sizeof file, sub, "runtime.txt");
         char *text = read_text(file, 1 << 16);
         char lib[PATH_MAX_LEN] = "", home[PATH_MAX_LEN] = "", exe[PATH_MAX_LEN] = "";
         if (!text) {
