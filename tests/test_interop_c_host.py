@@ -173,3 +173,16 @@ def test_all_six_fmus_and_a_second_instance_in_one_process(host, extracted):
     lines = p.stdout.strip().splitlines()
     assert len(lines) == 7, lines
     assert lines[0].split(":", 1)[1].split(",", 1)[1] == lines[6].split(":", 1)[1].split(",", 1)[1]
+
+
+def test_a_python_host_that_finalizes_its_interpreter_gets_errors_not_a_crash(host, extracted):
+    """The host runs Python itself (the FMU uses that interpreter), then finalizes it: later FMI calls
+    return fmi2Error without touching Python, and fmi2FreeInstance is clean."""
+    import sysconfig
+    lib = os.path.join(sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME"))
+    if not os.path.isfile(lib):
+        pytest.skip("this Python has no shared libpython")
+    p = run(host, "--after-finalize", lib, extracted["ReferenceTrajectory"],
+            env=plain_env(PYTHONHOME=sys.base_prefix))
+    assert p.returncode == 0, f"exit {p.returncode}\n{p.stdout}\n{p.stderr}"
+    assert "after finalization: fmi2DoStep 3, fmi2GetReal 3, fmi2FreeInstance returned" in p.stdout

@@ -903,6 +903,7 @@ static void say(Instance *s, fmi2Status status, const char *fmt, ...) {
     if (status > s->worst) s->worst = status;
     if (status == fmi2OK && !s->logging_on) return;
     if (!s->has_cb) return;
+    if (py.ok && !py_alive()) return;   /* the interpreter is gone: the logger may have been Python code */
     va_list ap;
     va_start(ap, fmt);
     vlog(&s->cb, s->name, status, category_of(status), fmt, ap);

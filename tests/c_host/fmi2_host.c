@@ -11,6 +11,10 @@
  *       all FMUs in one process, stepped together; every input is fed, before each step, from the first
  *       other FMU's output of the same name (none: its start value). --twice adds a second instance of
  *       the first FMU, run the same way, whose outputs must equal the first's.
+ *   fmi2_host --after-finalize <libpython> <FMU dir>
+ *       a host that runs Python itself: starts libpython, runs the FMU (which uses that interpreter),
+ *       finalizes the interpreter, then calls fmi2DoStep, fmi2GetReal (both must return fmi2Error) and
+ *       fmi2FreeInstance.
  *
  * Reads modelIdentifier, guid, DefaultExperiment and the Real inputs/outputs from modelDescription.xml
  * (crude string parsing). Exit code 0 on success, 1 otherwise; a final line "<id>: ..." per FMU.
@@ -307,7 +311,30 @@ static int loop(int argc, char **argv) {
     return errors_logged ? 1 : 0;
 }
 
+static int after_finalize(const char *libpython, const char *dir) {
+    void *py = dlopen(libpython, RTLD_NOW | RTLD_GLOBAL);
+    if (!py) { fprintf(stderr, "dlopen %s: %s\n", libpython, dlerror()); return 1; }
+    void (*init)(int) = (void (*)(int))dlsym(py, "Py_InitializeEx");
+    int (*finalize)(void) = (int (*)(void))dlsym(py, "Py_FinalizeEx");
+    if (!init || !finalize) { fprintf(stderr, "%s is not a libpython\n", libpython); return 1; }
+    init(0);
+    static Fmu m;
+    if (!describe(&m, dir) || !load(&m)) return 1;
+    fmi2Component c = instantiate(&m, "host", NULL);
+    if (!c || !initialize(&m, c, 1.0)) return 1;
+    double y[MAX_VARS];
+    CHECK(m.DoStep(c, 0.0, 1e-3, fmi2True));
+    if (!read_outputs(&m, c, y, 1e-3)) return 1;
+    if (finalize() != 0) { fprintf(stderr, "Py_FinalizeEx failed\n"); return 1; }
+    fmi2Status st_step = m.DoStep(c, 1e-3, 1e-3, fmi2True);
+    fmi2Status st_get = m.GetReal(c, m.out_vr, m.n_out, y);
+    m.FreeInstance(c);
+    printf("after finalization: fmi2DoStep %d, fmi2GetReal %d, fmi2FreeInstance returned\n", (int)st_step, (int)st_get);
+    return st_step == fmi2Error && st_get == fmi2Error ? 0 : 1;
+}
+
 int main(int argc, char **argv) {
+    if (argc >= 4 && strcmp(argv[1], "--after-finalize") == 0) return after_finalize(argv[2], argv[3]);
     if (argc >= 6 && strcmp(argv[1], "--cycles") == 0)
         return cycles(atoi(argv[2]), argv[3], atof(argv[4]), atof(argv[5]));
     if (argc >= 5 && strcmp(argv[1], "--loop") == 0) return loop(argc, argv);
