@@ -28,20 +28,23 @@ def _log(env, instance_name, status, category, message):
 
 
 _CALLBACKS = None
+_PY_LOGGER = fmi2CallbackLoggerTYPE(_log)
 
 
 def callbacks():
+    """The shared callbacks, with _log made the proxy's Python logger again (another part of the process,
+    e.g. fmikit.master, may have registered its own since)."""
     global _CALLBACKS
+    from fmpy.logging import addLoggerProxy
     if _CALLBACKS is None:
         from fmpy import calloc, free
-        from fmpy.logging import addLoggerProxy
         cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(_log)
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        _keep.append((cb.logger, cb.allocateMemory, cb.freeMemory))
-        addLoggerProxy(byref(cb))
+        _keep.append((cb.allocateMemory, cb.freeMemory))
         _CALLBACKS = cb
+    _CALLBACKS.logger = _PY_LOGGER
+    addLoggerProxy(byref(_CALLBACKS))
     return _CALLBACKS
 
 
@@ -73,6 +76,7 @@ class Library:
         return [v.name for v in self.md.modelVariables if v.causality == causality and v.type == type_]
 
     def instantiate(self, name="inst", logging_on=True):
+        self.callbacks = callbacks()
         f = self.f["fmi2Instantiate"]
         c = f(name.encode(), 1, self.md.guid.encode(), ("file://" + str(self.unzipdir) + "/resources").encode(),
               byref(self.callbacks), 0, 1 if logging_on else 0)

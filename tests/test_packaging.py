@@ -25,7 +25,9 @@ def test_wheel_install_builds_the_six_fmus_anywhere_identical_to_the_checkout(fm
         assert package in names, package
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],
                    check=True, capture_output=True)
-    env = {"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+    env = {"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path),
+           # zig's cache of compiled C libraries (else rebuilt for the four targets under the fresh HOME)
+           "ZIG_GLOBAL_CACHE_DIR": str(Path.home() / ".cache" / "zig")}
     where = subprocess.run([sys.executable, "-c", "import cosim, fmikit; print(cosim.__file__, fmikit.__file__)"],
                            env=env, cwd=elsewhere, capture_output=True, text=True, check=True).stdout
     assert str(target) in where and str(ROOT) not in where, where
