@@ -2,15 +2,21 @@
 channel whichever path ran (C value table or the model's methods), fmi2Reset, and what it leaves in the
 interpreter. Statuses are the raw ints of the ctypes calls."""
 import ctypes
+import functools
 import gc
 import sys
 import weakref
 
 import pytest
 
-from reliability_driver import DISCARD, ERROR, FATAL, OK, library
+from fmikit.conformance import DISCARD, ERROR, FATAL, OK, Library
 
 H = 1e-3
+
+
+@functools.lru_cache(maxsize=None)
+def library(path):
+    return Library(path)
 
 
 def slave_of(name):
@@ -21,7 +27,7 @@ def slave_of(name):
 
 
 def last_successful_time(lib, inst):
-    f = lib._slave.dll.fmi2GetRealStatus
+    f = lib._loader.dll.fmi2GetRealStatus
     f.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_double)]
     f.restype = ctypes.c_int
     t = ctypes.c_double(-1.0)
@@ -36,11 +42,11 @@ def ref(fmus):
 def test_calls_in_a_wrong_state_are_errors_with_a_message(ref):
     inst = ref.instantiate("wrong_state")
     try:
-        mark = len(ref.messages)
+        mark = inst.mark()
         assert inst.step(0.0, H) == ERROR
         assert inst.get("qd1")[0] == ERROR
         assert inst.terminate() == ERROR
-        msgs = [m for st, m in inst.messages(mark) if st == ERROR]
+        msgs = inst.messages(mark, ERROR)
         assert len(msgs) == 3 and all('is not allowed in state "instantiated"' in m for m in msgs), msgs
         assert "fmi2DoStep" in msgs[0] and "fmi2GetReal" in msgs[1] and "fmi2Terminate" in msgs[2]
         assert inst.initialize() == OK                       # refused calls change nothing
@@ -55,10 +61,10 @@ def test_a_falsy_do_step_is_discard_and_the_step_is_not_counted(ref):
     inst = ref.instantiate("discarding")
     try:
         assert inst.initialize() == OK and inst.step(0.0, H) == OK
-        slave_of("discarding").do_step = lambda t, h: False
-        mark = len(ref.messages)
+        slave_of(inst.name).do_step = lambda t, h: False
+        mark = inst.mark()
         assert inst.step(H, H) == DISCARD
-        assert any("did not complete the step" in m for _s, m in inst.messages(mark))
+        assert any("did not complete the step" in m for m in inst.messages(mark))
         assert last_successful_time(ref, inst) == (OK, H)
         assert inst.step(H, H) == ERROR                      # step failed: no further step
         assert inst.get("qd1")[0] == OK                      # values can still be read
@@ -75,7 +81,7 @@ def test_a_logged_fatal_stops_the_instance_whichever_path_ran(fmus, path):
     inst = lib.instantiate(name)
     try:
         assert inst.initialize() == OK
-        model = slave_of(name)
+        model = slave_of(inst.name)
 
         def fatal(*args):
             model.log("deliberate fatal", Fmi2Status.fatal)
@@ -84,11 +90,11 @@ def test_a_logged_fatal_stops_the_instance_whichever_path_ran(fmus, path):
         model._fmi_stale = True               # the C value table must not answer: get_real runs
         status = inst.step(0.0, H) if path == "do_step" else inst.get("q1")[0]
         assert status == FATAL
-        mark = len(lib.messages)
+        mark = inst.mark()
         assert inst.get("q1")[0] == ERROR
         assert inst.set(tau1=1.0) == ERROR    # also the C fast path refuses
         assert inst.reset() == ERROR
-        msgs = [m for st, m in inst.messages(mark) if st == ERROR]
+        msgs = inst.messages(mark, ERROR)
         assert len(msgs) == 3 and all("failed fatally" in m for m in msgs), msgs
     finally:
         inst.free()
@@ -101,7 +107,7 @@ def test_reset_creates_a_fresh_slave_and_frees_the_old_one(ref):
         fresh = inst.get("qd1", "qd2")
         for k in range(5):
             assert inst.step(k * H, H) == OK
-        old = weakref.ref(slave_of("resetting"))
+        old = weakref.ref(slave_of(inst.name))
         assert inst.reset() == OK
         gc.collect()
         assert old() is None
@@ -116,7 +122,7 @@ def test_free_instance_releases_every_python_object_of_the_instance(ref):
     assert inst.initialize() == OK and inst.step(0.0, H) == OK
     st, s = inst.get_state()
     assert st == OK
-    model = weakref.ref(slave_of("released"))
+    model = weakref.ref(slave_of(inst.name))
     assert inst.free_state(s) == OK
     inst.free()
     gc.collect()
@@ -127,7 +133,7 @@ def test_the_model_is_a_module_of_its_own_and_sys_path_is_untouched(ref):
     path_before = list(sys.path)
     inst = ref.instantiate("module_check")
     try:
-        model = slave_of("module_check")
+        model = slave_of(inst.name)
         module = type(model).__module__
         assert module.startswith("_fmikit_ReferenceTrajectory_") and module in sys.modules
         assert sys.path == path_before
