@@ -122,7 +122,8 @@ def fmu_entries(spec_ref, runtime=None, requires=()):
     the spec. ``runtime(model_identifier) -> {archive name: bytes}`` gives the binaries and runtime files."""
     module, spec = load_spec(spec_ref)
     sources = bundled_sources(module, requires)
-    roots = {name.partition("/")[0] for name, _ in sources}
+    # top-level names the bundle loader redirects: packages ("armcore/...") and single modules ("mod.py")
+    roots = {name.partition("/")[0].removesuffix(".py") for name, _ in sources}
     entries = {f"resources/{name}": path.read_bytes() for name, path in sources}
     entries.update({f"resources/{name}": path.read_bytes() for name, path in _pythonfmu_sources()})
     entries[f"resources/{spec.model_identifier}.py"] = entry_script(spec, spec_ref, roots).encode()

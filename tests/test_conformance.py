@@ -1,7 +1,6 @@
 """The conformance suite (fmikit.conformance) over the six arm FMUs and the example FMUs, and its power to
 detect faulty FMUs (tests/conformance_faulty.py), including one that crashes its host."""
 import functools
-import zipfile
 
 import pytest
 
@@ -13,12 +12,6 @@ FMUS = ARM + example_fmus.NAMES
 #: the checks that share one worker per FMU; the others run in a worker each
 SHARED = tuple(c for c in conformance.CHECKS if c not in conformance.ISOLATED)
 SLOW = {"lifecycles", "random"}
-#: the interim FMU binary (pythonfmu's export library) prepends the FMU's resources folder to sys.path
-#: at every instantiation; the toolkit's own binary does not
-INTERIM_BINARY = "binaries/linux64/pythonfmu-export.so"
-#: FMI 2.0's state machine is enforced neither by fmikit.slave nor by the interim binary (calls in a state
-#: that does not allow them return fmi2OK); the check stays in the suite so that enforcing it shows here
-STATE_MACHINE_GAP = "fmikit.slave does not enforce FMI 2.0's co-simulation state machine yet"
 
 
 @pytest.fixture(scope="module")
@@ -37,30 +30,18 @@ def _result(paths, name, check):
     return _results(str(paths[name]), str(foreign), group)
 
 
-def _uses_interim_binary(path):
-    with zipfile.ZipFile(path) as z:
-        return INTERIM_BINARY in z.namelist()
-
-
 @pytest.mark.parametrize("check", [pytest.param(c, marks=pytest.mark.slow) if c in SLOW else c
                                    for c in conformance.CHECKS])
 @pytest.mark.parametrize("name", FMUS)
 def test_conformance(paths, name, check):
     r = _result(paths, name, check)[check]
     print(f"{name} {check}: {r.status} ({r.seconds:.2f} s): {r.message}")
-    if (r.status == "fail" and check == "lifecycles" and "sys.path" in r.message
-            and _uses_interim_binary(paths[name])):
-        pytest.xfail("the interim FMU binary (pythonfmu-export) adds to sys.path per instance: " + r.message)
-    if r.status == "fail" and check == "state-machine":
-        pytest.xfail(f"{STATE_MACHINE_GAP}: {r.message}")
     assert r.status == "pass", r.message
 
 
 @pytest.mark.parametrize("name", FMUS)
 def test_worker_exits_cleanly(paths, name):
     host = _result(paths, name, SHARED[0]).get("host-exit")
-    if host is not None and _uses_interim_binary(paths[name]):
-        pytest.xfail("the interim FMU binary's unload may crash the host at exit: " + host.message)
     assert host is None, host.message
 
 
