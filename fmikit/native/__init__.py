@@ -1,4 +1,9 @@
-"""The FMU binary of Python FMUs and its build.
+"""The FMU binaries of fmikit.
+
+This module: the FMU binary of Python FMUs and its build.
+``cs/``, ``model_header.py``, ``description.py``: native (C) FMUs, a model-agnostic FMI 2.0 Co-Simulation
+layer, the generator of a model's C variable table from its modelDescription and the native model
+description; the build is ``fmikit.native.cs.build.build_native_fmu`` (docs/NATIVE.md).
 
 ``python_runtime(model_identifier)`` returns the archive entries (binaries per platform, runtime files)
 that run a bundled slave; ``runtime_sources()`` lists the files they are built from (for staleness).
