@@ -24,7 +24,7 @@ and the native (C) FMUs side by side (docs/NATIVE_SPEED.md):
        ns per FMU-step (loop time / (steps x 3)), without and with recording every output every step;
   (n5) the step study `python cosim/run.py --steps 1e-3,1e-4,1e-5 --no-figures` wall time, Python FMUs
        vs --native (unless --no-study).
-plus a breakdown of the floor: the cost of one FMI call through pythonfmu's bridge and the Python
+plus a breakdown of the floor: the cost of one FMI call through the FMU binary and the Python
 model time inside it. Prints a table; the last line is one JSON object.
 Each loop figure is the median of --repeat runs, after one unmeasured warm-up run of each path.
 """
@@ -32,7 +32,6 @@ Each loop figure is the median of --repeat runs, after one unmeasured warm-up ru
 import argparse
 import ctypes
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -362,17 +361,13 @@ def fmu_paths(fmu_dir=None):
 
 
 def bench_call_costs(fmu_dir=None):
-    """Per-call cost [us] of FMI calls on our FMUs: fmpy's typed pointers vs untyped ones, with the
-    shim's fast path on (default) and off (pythonfmu's bridge). Each in a fresh process."""
-    res = {}
-    for label, env in (("fast path", "1"), ("pythonfmu bridge", "0")):
-        r = subprocess.run([sys.executable, "-c", _CALL_COSTS, str(Path(__file__).parent), fmu_dir or ""],
-                           capture_output=True,
-                           text=True, env={**os.environ, "ARMCORE_FMU_FAST_PATH": env}, cwd=str(ROOT))
-        if r.returncode != 0:
-            raise SystemExit(f"call-cost measurement failed:\n{r.stderr}")
-        res[label] = json.loads(r.stdout.strip().splitlines()[-1])
-    return res
+    """Per-call cost [us] of FMI calls on our FMUs (fmikit's binary: the C value table for Reals, the
+    model's methods otherwise): fmpy's typed pointers vs untyped ones, in a fresh process."""
+    r = subprocess.run([sys.executable, "-c", _CALL_COSTS, str(Path(__file__).parent), fmu_dir or ""],
+                       capture_output=True, text=True, cwd=str(ROOT))
+    if r.returncode != 0:
+        raise SystemExit(f"call-cost measurement failed:\n{r.stderr}")
+    return {"fmikit binary": json.loads(r.stdout.strip().splitlines()[-1])}
 
 
 def bench_study(runs):

@@ -7,54 +7,39 @@ description; the build is ``fmikit.native.cs.build.build_native_fmu`` (docs/NATI
 
 ``python_runtime(model_identifier)`` returns the archive entries (binaries per platform, runtime files)
 that run a bundled slave; ``runtime_sources()`` lists the files they are built from (for staleness).
+The binary is ``fmi2_python.c`` (docs/RUNTIME.md), cross-compiled with zig by :mod:`fmikit.native.runtime`.
 """
 
 import functools
 import hashlib
-import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 
+from . import runtime
+
 _HERE = Path(__file__).resolve().parent
-SHIM_SOURCE = _HERE / "fmi2_status_shim.c"
-
-
-class CompileError(RuntimeError):
-    pass
-
-
-def _fmi_headers():
-    import fmpy
-    return Path(fmpy.__file__).parent / "c-code"
-
-
-def _run(cmd):
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise CompileError(f"command failed ({r.returncode}): {' '.join(map(str, cmd))}\n{r.stdout}{r.stderr}")
 
 
 @functools.lru_cache(maxsize=None)
 def _compiled(source_digest):
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        raise CompileError("no C compiler found (cc/gcc): it is needed to build the FMU binary")
+    del source_digest   # the cache key: a changed source is compiled again
+    from ..builder import BuildError
     with tempfile.TemporaryDirectory(prefix="fmikit_cc_") as tmp:
-        out = Path(tmp) / "shim.so"
-        _run([cc, "-O2", "-shared", "-fPIC", f"-I{_fmi_headers()}", "-o", str(out), str(SHIM_SOURCE),
-              "-ldl", "-s", "-Wl,--build-id=none"])
-        return out.read_bytes()
+        try:
+            return runtime.compile_runtime(tmp)
+        except runtime.RuntimeBuildError as e:
+            raise BuildError(f"the FMU binary could not be compiled: {e}") from e
 
 
 def runtime_sources():
-    return [SHIM_SOURCE, Path(__file__).resolve()]
+    return [runtime.SOURCE, Path(runtime.__file__).resolve(), Path(__file__).resolve()]
 
 
 def python_runtime(model_identifier):
-    """Archive entries of the binary that runs a pythonfmu slave (linux64)."""
-    import pythonfmu
-    shim = _compiled(hashlib.sha256(SHIM_SOURCE.read_bytes()).hexdigest())
-    export = Path(pythonfmu.__file__).resolve().parent / "resources" / "binaries" / "linux64" / "libpythonfmu-export.so"
-    return {f"binaries/linux64/{model_identifier}.so": shim,
-            "binaries/linux64/pythonfmu-export.so": export.read_bytes()}
+    """Archive entries of the binary that runs a pythonfmu slave: one per platform zig builds here
+    (linux64 and win64 always), and the resources/fmikit/ files the binary reads."""
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in runtime_sources())).hexdigest()
+    entries = {f"binaries/{plat}/{runtime.binary_name(plat, model_identifier)}": data
+               for plat, data in _compiled(digest).items()}
+    entries.update({f"resources/{name}": data for name, data in runtime.runtime_resources(model_identifier).items()})
+    return entries
