@@ -32,6 +32,7 @@ Each loop figure is the median of --repeat runs, after one unmeasured warm-up ru
 import argparse
 import ctypes
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -40,7 +41,6 @@ import time
 from ctypes import c_double, c_uint
 from pathlib import Path
 
-import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))

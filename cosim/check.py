@@ -4,7 +4,6 @@ FMUs in fmus/).
 The checks are the toolkit's (:mod:`fmikit.check`, which checks any FMU); this is their run over the study's
 FMUs. Exit code 0 only when every FMU passes every check. ``--json FILE`` also writes the report as JSON.
 """
-import os
 import sys
 
 from cosim.build import FMU_DIR, SPECS

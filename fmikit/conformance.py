@@ -65,7 +65,6 @@ import argparse
 import atexit
 import json
 import math
-import os
 import random
 import re
 import shutil
@@ -74,7 +73,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
-from ctypes import byref, c_char, c_double, c_int, c_size_t, c_uint
+from ctypes import byref, c_char, c_double, c_size_t, c_uint
 from pathlib import Path
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
