@@ -430,6 +430,10 @@ class Simulation:
     debug_logging: loggingOn passed to fmi2Instantiate (default True: pythonfmu forwards no log message at
         all, not even warnings, when it is off). FMU messages go to logger "fmikit.master.fmu" with the
         instance name; fmi2OK messages at DEBUG level.
+    unzip_dirs: optional {instance: folder} of FMUs already extracted by the caller (used as they are and
+        not removed by close()); the other instances are extracted into temporary folders. A process that
+        runs many simulations of the same FMUs extracts once: every extraction folder is a new copy of the
+        FMU's shared library that stays mapped after fmi2FreeInstance.
 
     Use as a context manager or call close(); run() closes by default.
     """
@@ -437,8 +441,12 @@ class Simulation:
     def __init__(self, system: System, step: float, stop_time: float, start_time: float = 0.0,
                  ordering: str = "dependencies", record: Iterable[str] | None = None, record_every: int = 1,
                  step_hook: Callable[[int, float], None] | None = None, debug_logging: bool = True,
-                 release_gil: bool = False):
+                 release_gil: bool = False, unzip_dirs: Mapping[str, str | Path] | None = None):
         self.system = system
+        unknown = sorted(set(unzip_dirs or ()) - set(system.fmus))
+        if unknown:
+            raise ConfigurationError(f"unzip_dirs: unknown instance(s) {', '.join(unknown)}")
+        self._unzip_dirs = {inst: str(d) for inst, d in (unzip_dirs or {}).items()}
         step, stop_time, start_time = float(step), float(stop_time), float(start_time)
         if not (math.isfinite(step) and step > 0):
             raise ConfigurationError(f"step must be a positive finite number, got {step!r}")
@@ -809,9 +817,11 @@ class Simulation:
         sysm = self.system
         for inst, path in sysm.fmus.items():
             md = sysm.model_descriptions[inst]
-            d = tempfile.mkdtemp(prefix=f"cosim_{inst}_")
-            self._dirs.append(d)
-            extract(str(path), d)
+            d = self._unzip_dirs.get(inst)
+            if d is None:
+                d = tempfile.mkdtemp(prefix=f"cosim_{inst}_")
+                self._dirs.append(d)
+                extract(str(path), d)
             slave = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
                               instanceName=inst)
             self._slaves[inst] = slave

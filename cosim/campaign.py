@@ -1,0 +1,135 @@
+"""Robustness campaigns of the paper's loop: ``python cosim/campaign.py SCENARIO --out DIR [options]``.
+
+Runs a scenario file (TOML; schema in docs/CAMPAIGNS.md) on a local Dask cluster (worker processes =
+cores) or on an existing Dask scheduler (``--scheduler tcp://host:8786``), showing progress on stderr,
+and writes DIR/runs.parquet (one row per run: parameters, status, message, metrics), DIR/timings.parquet
+and, when asked for, DIR/trajectories.parquet. Interrupted (Ctrl-C, a lost client), the same command
+resumes: finished runs are skipped.
+
+This module also gives the study's names to the generic engine (fmikit.campaign): the system
+``name = "paper"`` (options ``controller`` = proposed | anftsmc16 | fntsmc17 | sfsmc21 and ``fmu_dir``)
+is the loop of cosim/study.py, and ``cosim.campaign:campaign_metrics`` its metrics per run (IAE, ISV,
+adjustment time, peak torque, chattering, max late error per joint, from cosim.study.study_metrics).
+
+``--report FILE.md`` writes the robustness report (cosim/robustness_report.py) of the table, figures in
+``<FILE's folder>/figures/``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+if __package__ in (None, ""):          # run as a script: make the repository importable
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from cosim import study  # noqa: E402
+from fmikit.campaign import CampaignError, OptionError, ScenarioError, SystemSpec, load, run_campaign  # noqa: E402
+
+#: the recorded variables the metrics need (plant state, reference position, torque)
+PAPER_RECORD = ("plant.q1", "plant.q2", "reference.qd1", "reference.qd2", "controller.tau1", "controller.tau2")
+PAPER_OPTIONS = ("controller", "fmu_dir")
+METRIC_NAMES = ("iae", "isv", "t_adj", "peak_torque", "chattering", "max_late_error")
+
+
+def paper_system(options, base_dir) -> SystemSpec:
+    """System provider of ``system.name = "paper"``: plant, reference and one controller, as cosim.study."""
+    for k in options:
+        if k not in PAPER_OPTIONS:
+            raise OptionError(k, f"unknown option of system \"paper\"; allowed: {', '.join(PAPER_OPTIONS)}")
+    key = options.get("controller", "proposed")
+    if key not in study.CONTROLLER_FMUS:
+        raise OptionError("controller", f"unknown controller {key!r}; known: {', '.join(study.CONTROLLER_FMUS)}")
+    fmu_dir = options.get("fmu_dir")
+    if fmu_dir is not None and not isinstance(fmu_dir, str):
+        raise OptionError("fmu_dir", f"expected a folder name, got {fmu_dir!r}")
+    d = (Path(base_dir) / fmu_dir).resolve() if fmu_dir else study.FMU_DIR
+    paths = study.fmu_paths(key, d)
+    for inst, p in paths.items():
+        if not p.is_file():
+            raise OptionError("fmu_dir" if fmu_dir else "controller",
+                              f"FMU {p} of instance {inst} does not exist (build it: python cosim/build.py)")
+    return SystemSpec({k: str(v) for k, v in paths.items()}, tuple(study.CONNECTIONS), PAPER_RECORD)
+
+
+SYSTEMS = {"paper": paper_system}
+
+
+def campaign_metrics(result, run):
+    """Metrics of one run, per joint: {"iae1", "iae2", "isv1", ..., "max_late_error2"} (cosim.study)."""
+    data = {"time": result.time, **{n.split(".", 1)[1]: result[n] for n in result.names}}
+    options = run.get("options") or {}
+    m = study.study_metrics(data, options.get("chattering_from", study.CHATTERING_FROM))
+    return {f"{name}{j + 1}": m[name][j] for name in METRIC_NAMES for j in range(2)}
+
+
+def _needs_build(sc):
+    return sc.system_name == "paper" and "fmu_dir" not in sc.system_options
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="campaign.py", description=__doc__.splitlines()[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="\n".join(__doc__.splitlines()[2:]))
+    ap.add_argument("scenario", help="scenario file (TOML)")
+    ap.add_argument("--out", required=True, help="output folder (runs.parquet, parts/, ...)")
+    ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="address of a running Dask scheduler (default: a local cluster)")
+    ap.add_argument("--workers", type=int, default=None,
+                    help="local worker processes (default: cores); with --scheduler: wait for this many workers")
+    ap.add_argument("--batch-size", type=int, default=None,
+                    help="runs per Dask task (default: guided, shrinking from 1/(4 x workers) of the runs left)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a scenario key, e.g. --set simulation.stop_time=0.5 --set campaign.samples=8")
+    ap.add_argument("--restart", action="store_true", help="discard the results in --out and start over")
+    ap.add_argument("--no-progress", action="store_true", help="no progress lines on stderr")
+    ap.add_argument("--report", default=None, metavar="FILE.md",
+                    help="write the robustness report (Markdown; figures in <folder of FILE>/figures/)")
+    ap.add_argument("--debug", action="store_true", help="show tracebacks")
+    args = ap.parse_args(argv)
+    if args.workers is not None and args.workers < 1:
+        ap.error(f"--workers must be >= 1, got {args.workers}")
+    if args.batch_size is not None and args.batch_size < 1:
+        ap.error(f"--batch-size must be >= 1, got {args.batch_size}")
+    return args
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        sc = load(args.scenario, SYSTEMS, args.set)
+        if _needs_build(sc):
+            from cosim import build
+            build.build(quiet=True)
+        summary = run_campaign(sc, args.out, SYSTEMS, scheduler=args.scheduler, workers=args.workers,
+                               batch_size=args.batch_size, restart=args.restart, progress=not args.no_progress)
+        print(f"campaign: {summary['runs']} runs ({summary['skipped']} finished before, {summary['ran']} run now"
+              + (f" on {summary['workers']} workers" if summary["workers"] else "")
+              + f", {summary['wall_s']:.1f} s), {summary['failed']} failed -> {summary['path']}")
+        if summary["missing"]:
+            print(f"campaign: error: runs missing from the table: {summary['missing'][:10]}", file=sys.stderr)
+            return 1
+        if args.report:
+            from cosim import robustness_report
+            robustness_report.write(args.out, args.report, sc)
+            print(f"campaign: report {args.report}")
+        return 0
+    except KeyboardInterrupt:
+        print(f"campaign.py: interrupted; finished runs are kept in {args.out}/parts: run the same command "
+              "again to resume", file=sys.stderr)
+        return 130
+    except (ScenarioError, CampaignError) as e:
+        if args.debug:
+            raise
+        print(f"campaign.py: error: {e}", file=sys.stderr)
+        return 1
+    except Exception as e:  # noqa: BLE001 - one line, no traceback (--debug shows it)
+        if args.debug:
+            raise
+        print(f"campaign.py: error: {type(e).__name__}: {' '.join(str(e).split())} (--debug shows the traceback)",
+              file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
