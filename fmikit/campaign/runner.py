@@ -8,6 +8,7 @@ Output folder ``DIR``:
 * ``runs.parquet``      the merged table, one row per run, sorted by run index; no timings, so the same
   scenario and seed give the same file bit for bit whatever the number of workers.
 * ``timings.parquet``   run, worker (host:pid), elapsed_s
+* ``sessions.json``     one entry per invocation: start, wall time, runs run and skipped, workers
 * ``trajectories.parquet``  (when the scenario asks for them) run, time and the decimated variables
 
 A run that fails (FMU error, divergence, metrics error) is a row with status "failed" and its message. A
@@ -51,7 +52,7 @@ def plan(sc: Scenario, systems):
     specs = {}
     runs = []
     for r in range(sc.n_runs):
-        g, s = sc.run_point(r)
+        g, sample, s = sc.run_point(r)
         if g not in specs:
             specs[g] = resolve_system(sc, g, systems)
         spec = specs[g]
@@ -76,28 +77,75 @@ def plan(sc: Scenario, systems):
                     params.setdefault(inst, {})[name] = eff
                     columns[f"param.{t}"] = eff
         record = spec.record if sc.record is None else sc.record
-        runs.append({"run": r, "grid": g, "sample": r % sc.samples, "fmus": dict(spec.fmus),
+        runs.append({"run": r, "grid": g, "sample": sample, "fmus": dict(spec.fmus),
                      "connections": tuple(spec.connections), "record": list(record) if record else None,
                      "parameters": params, "step": step, "columns": columns})
     return common, runs
 
 
 def batches(pending, n_workers, batch_size=None, factor=4, max_size=64):
-    """Guided batching: the longest runs first, batches shrinking towards the end (a short tail).
+    """Guided batching of all runs at once: the longest runs first, batches shrinking towards the end.
 
     Without ``batch_size``: each batch takes 1/(factor * n_workers) of what is left (1..max_size runs).
+    The runner uses :class:`Batcher` (the same rule, bounded by measured run times); this is its static form.
     """
-    order = sorted(pending, key=lambda r: -_cost(r))
-    out, i, n = [], 0, len(order)
-    while i < n:
-        size = batch_size or min(max_size, max(1, math.ceil((n - i) / (factor * max(1, n_workers)))))
-        out.append(order[i:i + size])
-        i += size
+    b = Batcher(pending, n_workers, batch_size, factor=factor, max_size=max_size)
+    out = []
+    while b.left:
+        out.append(b.next())
     return out
 
 
 def _cost(run):
+    """Relative cost of a run: its number of macro steps."""
     return 1.0 / run["step"]
+
+
+class Batcher:
+    """Hands out batches of pending runs in waves of samples, longest first within a wave.
+
+    Waves (a quarter of the samples each) make an interrupted campaign hold complete low samples (its
+    runs can be kept as a smaller campaign: ``campaign.samples`` lower); longest first keeps the tail short.
+
+    Size of the next batch: ``batch_size`` if given; else the runs left / (factor * workers) (so the tail
+    is short), at most ``max_size`` and at most what fits in ``target_s`` seconds at the run time measured
+    so far (seconds per macro step, from finished runs), at least 1. Before any measurement: 1 run.
+    """
+
+    def __init__(self, pending, n_workers, batch_size=None, factor=4, max_size=64, target_s=None):
+        wave = max(1, math.ceil((max((r["sample"] for r in pending), default=0) + 1) / 4))
+        self.order = sorted(pending, key=lambda r: (r["sample"] // wave, -_cost(r)))
+        self.i = 0
+        self.n_workers = max(1, n_workers)
+        self.batch_size, self.factor, self.max_size, self.target_s = batch_size, factor, max_size, target_s
+        self.seconds = self.cost = 0.0
+
+    @property
+    def left(self):
+        return len(self.order) - self.i
+
+    def measured(self, runs, results):
+        for run, res in zip(runs, results):
+            e = res.get("elapsed")
+            if e is not None and e == e:
+                self.seconds += e
+                self.cost += _cost(run)
+
+    def next(self):
+        if self.batch_size:
+            size = self.batch_size
+        else:
+            size = min(self.max_size, math.ceil(self.left / (self.factor * self.n_workers)))
+            if self.target_s is not None:
+                if self.cost > 0:
+                    per_run = self.seconds / self.cost * _cost(self.order[self.i])
+                    size = min(size, int(self.target_s / per_run) if per_run > 0 else size)
+                else:
+                    size = 1
+            size = max(1, size)
+        out = self.order[self.i:self.i + size]
+        self.i += len(out)
+        return out
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -108,18 +156,19 @@ class Store:
     def __init__(self, out_dir, sc: Scenario, n_runs, restart=False):
         self.dir = Path(out_dir)
         self.parts = self.dir / "parts"
+        self.n_runs = n_runs
         self.parts.mkdir(parents=True, exist_ok=True)
         manifest = self.dir / "campaign.json"
         meta = {"fingerprint": sc.fingerprint, "runs": n_runs, "scenario": sc.source}
         if manifest.exists() and not restart:
             old = json.loads(manifest.read_text())
-            if old.get("fingerprint") != sc.fingerprint or old.get("runs") != n_runs:
-                raise CampaignError(f"{self.dir} holds results of another campaign ({old.get('scenario')}, "
-                                    f"{old.get('runs')} runs); use another --out or --restart")
+            if old.get("fingerprint") != sc.fingerprint:
+                raise CampaignError(f"{self.dir} holds results of another campaign ({old.get('scenario')}); "
+                                    "use another --out or --restart")
         if restart:
             for p in self.parts.glob("*.parquet"):
                 p.unlink()
-            for name in ("runs.parquet", "timings.parquet", "trajectories.parquet"):
+            for name in ("runs.parquet", "timings.parquet", "trajectories.parquet", "sessions.json"):
                 (self.dir / name).unlink(missing_ok=True)
         _atomic_write_text(manifest, json.dumps(meta, indent=2) + "\n")
 
@@ -132,7 +181,7 @@ class Store:
         done = set()
         for p in self._run_parts():
             t = pq.read_table(p, columns=["run", "status"]).to_pydict()
-            done.update(r for r, s in zip(t["run"], t["status"]) if s != LOST)
+            done.update(r for r, s in zip(t["run"], t["status"]) if s != LOST and r < self.n_runs)
         return done
 
     def write_part(self, runs, results):
@@ -165,6 +214,13 @@ class Store:
         table = pa.table({k: [row.get(k) for row in rows] for k in names})
         _atomic_parquet(table, self.parts / f"runs-{uid}.parquet", pq)
 
+    def log_session(self, entry):
+        """Append one invocation (start, wall time, runs done) to sessions.json (timings stay out of the table)."""
+        path = self.dir / "sessions.json"
+        sessions = json.loads(path.read_text()) if path.exists() else []
+        sessions.append(entry)
+        _atomic_write_text(path, json.dumps(sessions, indent=1) + "\n")
+
     def merge(self, runs):
         """Write runs.parquet, timings.parquet (and trajectories.parquet); return the runs DataFrame."""
         import pandas as pd
@@ -177,6 +233,7 @@ class Store:
         if not frames:
             raise CampaignError(f"{self.parts} holds no finished run")
         df = pd.concat(frames, ignore_index=True, sort=False)
+        df = df[df["run"] < len(runs)]          # a campaign extended and then shrunk again keeps its first runs
         df["_lost"] = df["status"] == LOST
         df = df.sort_values(["run", "_lost"], kind="stable").drop_duplicates("run", keep="first")
         df = df.drop(columns="_lost").reset_index(drop=True)
@@ -240,7 +297,7 @@ class _Cluster:
         else:
             n = workers or os.cpu_count() or 1
             self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+                                        dashboard_address=":0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             self.client.wait_for_workers(n)
 
@@ -253,10 +310,12 @@ class _Cluster:
 
 
 def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, batch_size=None, restart=False,
-                 progress=True, client=None, stream=None):
+                 progress=True, client=None, stream=None, target_batch_s=5.0):
     """Run (or resume) the campaign; returns a summary dict.
 
     ``client``: an existing distributed.Client to use (then ``scheduler``/``workers`` are ignored).
+    ``target_batch_s``: batches are sized to take about this long (from measured run times), so that the
+    scheduling cost per batch (a few ms) is a small fraction and progress is reported often.
     """
     from distributed import as_completed
 
@@ -265,6 +324,7 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     done = store.finished()
     pending = [r for r in runs if r["run"] not in done]
     prog = Progress(len(runs), already=len(done), stream=stream, enabled=progress)
+    started = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
     t0 = time.perf_counter()
     n_workers = None
     if pending:
@@ -283,7 +343,9 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
                 futures[fut] = batch
                 return fut
 
-            ac = as_completed([submit(b) for b in batches(pending, n_workers, batch_size)])
+            batcher = Batcher(pending, n_workers, batch_size, target_s=target_batch_s)
+            # a few batches in flight per worker; later batches are sized from the run times measured
+            ac = as_completed([submit(batcher.next()) for _ in range(2 * n_workers) if batcher.left])
             for fut in ac:
                 batch = futures.pop(fut)
                 try:
@@ -297,6 +359,9 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
                     results = [{"run": batch[0]["run"], "status": LOST, "message": f"worker lost: {msg}",
                                 "metrics": {}, "elapsed": float("nan"), "worker": ""}]
                 store.write_part(batch, results)
+                batcher.measured(batch, results)
+                while batcher.left and len(futures) < 2 * n_workers:
+                    ac.add(submit(batcher.next()))
                 failed = sum(r["status"] != "ok" for r in results)
                 prog.update(ok=len(results) - failed, failed=failed)
         except KeyboardInterrupt:
@@ -309,6 +374,8 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     wall = time.perf_counter() - t0
     prog.close()
     table, missing = store.merge(runs)
+    store.log_session({"started": started, "wall_s": round(wall, 3), "ran": len(pending), "skipped": len(done),
+                       "workers": n_workers, "runs": len(runs)})
     return {"runs": len(runs), "skipped": len(done), "ran": len(pending), "wall_s": wall,
             "workers": n_workers, "failed": int((table["status"] != "ok").sum()), "missing": missing,
             "table": table, "path": str(Path(out_dir) / "runs.parquet")}

@@ -158,11 +158,14 @@ class Scenario:
         return out
 
     def run_point(self, run: int):
-        """(grid index, draw sample index) of run ``run``: runs are grid-major."""
+        """(grid index, sample, draw index) of run ``run``.
+
+        Runs are sample-major (run = sample * grid_size + grid index): raising ``samples`` appends runs and
+        keeps every earlier run's index, draw and result, so a campaign can be extended and resumed."""
         if not 0 <= run < self.n_runs:
             raise IndexError(f"run {run} outside 0..{self.n_runs - 1}")
-        g, s = divmod(run, self.samples)
-        return g, (s if self.paired else run)
+        s, g = divmod(run, self.grid_size)
+        return g, s, (s if self.paired else run)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -492,7 +495,10 @@ def validate(doc, source, base_dir, systems) -> Scenario:
     # every system of the grid must resolve (provider options checked here, before anything runs)
     for g in range(sc.grid_size):
         resolve_system(sc, g, systems)
-    sc.fingerprint = hashlib.sha256(json.dumps(_canonical(doc), sort_keys=True).encode()).hexdigest()
+    # campaign.samples is left out: more samples extend the same campaign (runs are sample-major)
+    ident = _canonical(doc)
+    ident.get("campaign", {}).pop("samples", None)
+    sc.fingerprint = hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()
     return sc
 
 
