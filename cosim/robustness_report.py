@@ -1,0 +1,369 @@
+"""Robustness report of a campaign of the paper's loop (Markdown + figures) from DIR/runs.parquet.
+
+``python cosim/robustness_report.py DIR --out docs/ROBUSTNESS.md`` (or ``cosim/campaign.py ... --report``).
+Figures go to ``<folder of the report>/figures/robustness_*.png``:
+
+* IAE and adjustment time per controller as box plots (one box per macro step),
+* failure rate per controller and step (failed runs, and runs not settled in the 0.001 rad band by the end),
+* IAE against model mismatch (mean of the drawn scale factors of m1, m2, J1, J2) and against macro step.
+
+Stability of the medians: each median is recomputed on 2000 bootstrap resamples (its relative standard
+error) and on the two halves of the samples (even and odd sample index); a median is called stable to 2%
+when both the bootstrap standard error and the halves' difference are within 2% of it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+if __package__ in (None, ""):          # run as a script: make the repository importable
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from cosim.study import LABELS  # noqa: E402
+
+KEYS = ("proposed", "anftsmc16", "fntsmc17", "sfsmc21")
+COLORS = {"proposed": "tab:red", "anftsmc16": "tab:blue", "fntsmc17": "tab:green", "sfsmc21": "tab:purple"}
+BAND = 1e-3          # rad, the adjustment-time band of cosim.metrics
+STABLE = 0.02
+BOOTSTRAP = 2000
+MISMATCH = ("draw.plant.m1", "draw.plant.m2", "draw.plant.J1", "draw.plant.J2")
+
+
+def load(out_dir):
+    import pandas as pd
+    d = Path(out_dir)
+    df = pd.read_parquet(d / "runs.parquet")
+    sessions = json.loads((d / "sessions.json").read_text()) if (d / "sessions.json").exists() else []
+    timings = pd.read_parquet(d / "timings.parquet") if (d / "timings.parquet").exists() else None
+    return df, sessions, timings
+
+
+def _add_columns(df, stop_time):
+    df = df.copy()
+    df["controller"] = df["system.controller"]
+    df["iae"] = df["metric.iae1"] + df["metric.iae2"]
+    df["t_adj"] = np.maximum(df["metric.t_adj1"], df["metric.t_adj2"])
+    late = np.maximum(df["metric.max_late_error1"], df["metric.max_late_error2"])
+    # settled: back in the band before the last second and still in it over the last second
+    df["settled"] = (df["status"] == "ok") & (late <= BAND) & (df["t_adj"] < stop_time - 1.0)
+    if all(c in df for c in MISMATCH):
+        df["mismatch"] = df[list(MISMATCH)].mean(axis=1)
+    return df
+
+
+def stability(values, rng):
+    """(median, bootstrap relative s.e., relative difference of the halves' medians)."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if len(v) < 4:
+        return float("nan"), float("nan"), float("nan")
+    med = float(np.median(v))
+    boots = np.median(rng.choice(v, size=(BOOTSTRAP, len(v)), replace=True), axis=1)
+    se = float(np.std(boots)) / abs(med) if med else float("nan")
+    a, b = np.median(v[0::2]), np.median(v[1::2])
+    halves = abs(a - b) / abs(med) if med else float("nan")
+    return med, se, halves
+
+
+def _fmt(x, digits=4):
+    return "–" if x != x else f"{x:.{digits}g}"
+
+
+def _pct(x):
+    return "–" if x != x else f"{100 * x:.1f}%"
+
+
+def write(out_dir, report_path, sc=None):
+    """Write the Markdown report and its figures; returns the report path."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    df, sessions, timings = load(out_dir)
+    stop_time = sc.stop_time if sc is not None else float(df["metric.t_adj1"].max())
+    df = _add_columns(df, stop_time)
+    report = Path(report_path)
+    fig_dir = report.parent / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    keys = [k for k in KEYS if k in set(df["controller"])]
+    steps = sorted(df["step"].unique())
+    ok = df[df["status"] == "ok"]
+    rng = np.random.default_rng(0)
+    n_samples = int(df["sample"].max()) + 1
+    rel_fig = Path("figures")
+
+    # ---- figures ----------------------------------------------------------------------------------------
+    def boxes(metric, ylabel, fname, log=False):
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=False)
+        for ax, j in zip(axes, (1, 2)):
+            data, pos, colors = [], [], []
+            for i, k in enumerate(keys):
+                for s, h in enumerate(steps):
+                    v = ok[(ok["controller"] == k) & (ok["step"] == h)][f"metric.{metric}{j}"].to_numpy()
+                    data.append(v)
+                    pos.append(i * (len(steps) + 1) + s)
+                    colors.append(COLORS[k])
+            bp = ax.boxplot(data, positions=pos, widths=0.8, patch_artist=True, showfliers=True,
+                            flierprops={"markersize": 2, "alpha": 0.4})
+            for patch, c, s in zip(bp["boxes"], colors, [s for _ in keys for s in range(len(steps))]):
+                patch.set_facecolor(c)
+                patch.set_alpha(0.35 + 0.25 * s)
+            ax.set_xticks([i * (len(steps) + 1) + (len(steps) - 1) / 2 for i in range(len(keys))])
+            ax.set_xticklabels([LABELS[k] for k in keys], fontsize=8)
+            ax.set_title(f"joint {j} (boxes per controller: h = " + ", ".join(f"{h:g}" for h in steps) + " s)",
+                         fontsize=9)
+            ax.set_ylabel(ylabel)
+            if log:
+                ax.set_yscale("log")
+            ax.grid(alpha=0.3, axis="y")
+        fig.tight_layout()
+        fig.savefig(fig_dir / fname, dpi=110)
+        plt.close(fig)
+        return rel_fig / fname
+
+    f_iae = boxes("iae", "IAE [rad·s]", "robustness_iae_box.png")
+    f_tadj = boxes("t_adj", "adjustment time [s]", "robustness_tadj_box.png")
+
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    width = 0.8 / len(steps)
+    for s, h in enumerate(steps):
+        fail = [1 - df[(df["controller"] == k) & (df["step"] == h)]["settled"].mean() for k in keys]
+        hard = [(df[(df["controller"] == k) & (df["step"] == h)]["status"] != "ok").mean() for k in keys]
+        x = np.arange(len(keys)) + (s - (len(steps) - 1) / 2) * width
+        ax.bar(x, fail, width, label=f"h = {h:g} s: not settled", alpha=0.45 + 0.2 * s, color="tab:orange")
+        ax.bar(x, hard, width, label=f"h = {h:g} s: run failed", color="black", alpha=0.8)
+    ax.set_xticks(np.arange(len(keys)))
+    ax.set_xticklabels([LABELS[k] for k in keys])
+    ax.set_ylabel("fraction of runs")
+    ax.set_ylim(0, 1)
+    ax.set_title(f"failure rate: run failed, or |e| not in the {BAND:g} rad band over the last second", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    f_fail = rel_fig / "robustness_failures.png"
+    fig.savefig(report.parent / f_fail, dpi=110)
+    plt.close(fig)
+
+    f_mis = None
+    if "mismatch" in df:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+        edges = np.quantile(ok["mismatch"], np.linspace(0, 1, 7))     # sextiles: equal counts per point
+        edges[-1] += 1e-12
+        mids = 0.5 * (edges[1:] + edges[:-1])
+        prop = ok[ok["controller"] == "proposed"].set_index(["sample", "step"])["iae"]
+        for k in keys:
+            sub = ok[ok["controller"] == k]
+            med = [sub[(sub["mismatch"] >= a) & (sub["mismatch"] < b)]["iae"].median() for a, b in zip(edges, edges[1:])]
+            axes[0].plot(mids, med, "o-", color=COLORS[k], label=LABELS[k])
+            if k != "proposed" and "proposed" in keys:
+                r = sub.set_index(["sample", "step"])["iae"] / prop
+                r = r.dropna()
+                mm = sub.set_index(["sample", "step"])["mismatch"].loc[r.index]
+                med = [r[(mm >= a) & (mm < b)].median() for a, b in zip(edges, edges[1:])]
+                axes[1].plot(mids, med, "o-", color=COLORS[k], label=f"{LABELS[k]} / proposed")
+        axes[0].set_xlabel("true arm / paper's true arm (mean of the m1, m2, J1, J2 factors)")
+        axes[0].set_ylabel("median IAE1 + IAE2 [rad·s]")
+        axes[1].set_xlabel(axes[0].get_xlabel())
+        axes[1].set_ylabel("median paired IAE ratio (same draw and step)")
+        axes[1].axhline(1.0, color="tab:red", lw=1, ls="--")
+        for ax in axes:
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        f_mis = rel_fig / "robustness_iae_vs_mismatch.png"
+        fig.savefig(report.parent / f_mis, dpi=110)
+        plt.close(fig)
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for k in keys:
+        for ax, j in zip(axes, (1, 2)):
+            q = [ok[(ok["controller"] == k) & (ok["step"] == h)][f"metric.iae{j}"].quantile([0.25, 0.5, 0.75])
+                 for h in steps]
+            med = np.array([x[0.5] for x in q])
+            lo, hi = med - np.array([x[0.25] for x in q]), np.array([x[0.75] for x in q]) - med
+            ax.errorbar(steps, med, yerr=[lo, hi], fmt="o-", color=COLORS[k], label=LABELS[k], capsize=3)
+    for ax, j in zip(axes, (1, 2)):
+        ax.set_xscale("log")
+        ax.set_xlabel("macro step h [s]")
+        ax.set_ylabel(f"IAE{j} [rad·s] (median, quartiles)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    f_step = rel_fig / "robustness_iae_vs_step.png"
+    fig.savefig(report.parent / f_step, dpi=110)
+    plt.close(fig)
+
+    # ---- tables -----------------------------------------------------------------------------------------
+    lines = ["# Robustness of the four controllers off the paper's nominal point", ""]
+    wall = sum(s["wall_s"] for s in sessions)
+    workers = sorted({s["workers"] for s in sessions if s.get("workers")})
+    cpu = float(timings["elapsed_s"].sum()) if timings is not None else float("nan")
+    lines += [
+        "Generated by `python cosim/campaign.py cosim/scenarios/robustness.toml --out results/robustness "
+        "--report docs/ROBUSTNESS.md` (cosim/robustness_report.py) from `results/robustness/runs.parquet`.", "",
+        f"- **{len(df)} runs**: {len(keys)} controllers × {len(steps)} macro steps × {n_samples} random draws "
+        f"(the same draws for every controller and step), {stop_time:g} s each; "
+        f"{int((df['status'] != 'ok').sum())} runs failed.",
+        f"- **Wall time {wall / 60:.1f} min** on {'/'.join(map(str, workers)) or '?'} Dask worker processes "
+        f"({len(sessions)} session(s); the sum of the run times is {cpu / 60:.1f} min), on the 2-core "
+        "development machine shared with other jobs while it ran.",
+        "- Draws: m1, m2, J1, J2 of the true arm each ×U(0.7, 1.3) around the paper's values (the "
+        "controllers' nominal model stays 0.6, 1.8, 6, 6); the four disturbance amplitudes of Eq. 49 "
+        "together ×log-U(0.5, 4); initial errors e(0) = q(0) − q_d(0) each U(−|e_paper|, +|e_paper|) with "
+        "e_paper = (0.8, −0.5) rad; macro steps " + ", ".join(f"{h:g}" for h in steps) + " s.",
+        f"- *Settled*: the run finished, |e| ≤ {BAND:g} rad on both joints over the last second and the "
+        f"adjustment time is before t = {stop_time - 1:g} s. The adjustment time t_adj of a joint that is "
+        f"outside the band at the end is the end time ({stop_time:g} s).", ""]
+
+    lines += ["## Medians per controller and macro step", "",
+              "IAE = IAE1 + IAE2 [rad·s], t_adj = max over the joints [s], chattering = rms of τ above 20 Hz "
+              "(95-105 Hz excluded) on t ≥ 2 s, joint 1 / joint 2 [N·m]. Median [quartiles].", "",
+              "| controller | h [s] | IAE | t_adj | chattering τ1 / τ2 | peak τ1 / τ2 | settled | failed |",
+              "|---|---|---|---|---|---|---|---|"]
+    for k in keys:
+        for h in steps:
+            cell = df[(df["controller"] == k) & (df["step"] == h)]
+            c_ok = cell[cell["status"] == "ok"]
+
+            def mq(col, d=4):
+                q = c_ok[col].quantile([0.25, 0.5, 0.75])
+                return f"{_fmt(q[0.5], d)} [{_fmt(q[0.25], 3)}, {_fmt(q[0.75], 3)}]"
+            lines.append(f"| {LABELS[k]} | {h:g} | {mq('iae')} | {mq('t_adj')} | "
+                         f"{_fmt(c_ok['metric.chattering1'].median(), 3)} / {_fmt(c_ok['metric.chattering2'].median(), 3)} | "
+                         f"{_fmt(c_ok['metric.peak_torque1'].median(), 3)} / {_fmt(c_ok['metric.peak_torque2'].median(), 3)} | "
+                         f"{_pct(cell['settled'].mean())} | {_pct((cell['status'] != 'ok').mean())} |")
+    lines += ["", f"![IAE per controller]({f_iae})", "", f"![adjustment time per controller]({f_tadj})", "",
+              f"![failure rate]({f_fail})", ""]
+
+    # ---- paired comparison --------------------------------------------------------------------------------
+    findings = []
+    if "proposed" in keys:
+        lines += ["## Where the proposed law's advantage holds", "",
+                  "Paired comparison on the same draw and step: share of runs in which the proposed law has the "
+                  "smaller IAE (and the smaller t_adj), and the median ratio other / proposed.", "",
+                  "| h [s] | versus | proposed IAE smaller | median IAE ratio | proposed t_adj smaller | "
+                  "median t_adj ratio | settled: proposed / other |", "|---|---|---|---|---|---|---|"]
+        pidx = ok[ok["controller"] == "proposed"].set_index(["sample", "step"])
+        for h in steps:
+            for k in keys:
+                if k == "proposed":
+                    continue
+                o = ok[(ok["controller"] == k) & (ok["step"] == h)].set_index(["sample", "step"])
+                common = o.index.intersection(pidx.index)
+                if not len(common):
+                    continue
+                p, q = pidx.loc[common], o.loc[common]
+                win_iae = float((p["iae"] < q["iae"]).mean())
+                win_t = float((p["t_adj"] < q["t_adj"]).mean())
+                r_iae = float((q["iae"] / p["iae"]).median())
+                r_t = float((q["t_adj"] / p["t_adj"]).median())
+                sp = df[(df["controller"] == "proposed") & (df["step"] == h)]["settled"].mean()
+                so = df[(df["controller"] == k) & (df["step"] == h)]["settled"].mean()
+                lines.append(f"| {h:g} | {LABELS[k]} | {_pct(win_iae)} | {r_iae:.3f} | {_pct(win_t)} | {r_t:.3f} | "
+                             f"{_pct(sp)} / {_pct(so)} |")
+                findings.append((h, k, win_iae, r_iae, win_t, r_t, sp, so))
+        lines.append("")
+        if f_mis:
+            lines += [f"![IAE against model mismatch]({f_mis})", ""]
+        lines += [f"![IAE against macro step]({f_step})", ""]
+        # bins where the proposed is not the best by median IAE
+        if "mismatch" in df and "factor.disturbance" in df:
+            lines += ["Median IAE ratio other / proposed (paired) by model mismatch and by disturbance factor "
+                      "(all steps pooled); below 1 means the other law has the smaller IAE:", "",
+                      "| range | " + " | ".join(LABELS[k] for k in keys if k != "proposed") + " |",
+                      "|---|" + "---|" * (len(keys) - 1)]
+            p_all = ok[ok["controller"] == "proposed"].set_index(["sample", "step"])
+            for col, edges, label in (("mismatch", (0.7, 0.9, 1.0, 1.1, 1.3), "mismatch factor"),
+                                      ("factor.disturbance", (0.5, 1.0, 2.0, 4.0), "disturbance ×")):
+                for a, b in zip(edges, edges[1:]):
+                    cells = []
+                    for k in keys:
+                        if k == "proposed":
+                            continue
+                        o = ok[ok["controller"] == k].set_index(["sample", "step"])
+                        common = o.index.intersection(p_all.index)
+                        sel = (o.loc[common, col] >= a) & (o.loc[common, col] < b)
+                        r = (o.loc[common, "iae"] / p_all.loc[common, "iae"])[sel]
+                        cells.append(f"{r.median():.3f} (n={len(r)})")
+                    lines.append(f"| {label} {a:g}-{b:g} | " + " | ".join(cells) + " |")
+            lines.append("")
+
+    # ---- stability ----------------------------------------------------------------------------------------
+    lines += ["## Stability of the medians", "",
+              f"Bootstrap relative standard error of each median ({BOOTSTRAP} resamples) and the relative "
+              "difference between the medians of the two halves of the draws (even / odd sample index). "
+              f"Stable to {100 * STABLE:g}%: both within {100 * STABLE:g}%.", "",
+              "| controller | h [s] | metric | median | bootstrap s.e. | halves differ | stable |",
+              "|---|---|---|---|---|---|---|"]
+    n_stable = n_all = 0
+    unstable = []
+    for k in keys:
+        for h in list(steps) + [None]:
+            cell = ok[(ok["controller"] == k) & ((ok["step"] == h) if h is not None else True)]
+            cell = cell.sort_values("sample")
+            for metric in ("iae", "t_adj"):
+                med, se, halves = stability(cell[metric], rng)
+                good = se <= STABLE and halves <= STABLE
+                n_all += 1
+                n_stable += bool(good)
+                if not good:
+                    unstable.append(f"{LABELS[k]} h={'all' if h is None else f'{h:g}'} {metric}")
+                lines.append(f"| {LABELS[k]} | {'all' if h is None else f'{h:g}'} | {metric} | {_fmt(med)} | "
+                             f"{_pct(se)} | {_pct(halves)} | {'yes' if good else 'no'} |")
+    lines += ["", f"{n_stable} of {n_all} medians are stable to {100 * STABLE:g}%."
+              + (f" Not stable: {', '.join(unstable)}." if unstable else ""), ""]
+
+    # ---- findings -------------------------------------------------------------------------------------------
+    if findings:
+        at = lines.index("## Medians per controller and macro step")
+        lines[at:at] = ["## What it finds", ""] + _findings(findings, df, keys, steps) + [""]
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+def _findings(findings, df, keys, steps):
+    out = []
+    for h in steps:
+        rows = [f for f in findings if f[0] == h]
+        beat = [LABELS[k] for (_, k, w, r, *_rest) in rows if w >= 0.5 and r > 1]
+        lose = [f"{LABELS[k]} (proposed smaller IAE in {_pct(w)} of the paired runs, median ratio {r:.3f})"
+                for (_, k, w, r, *_rest) in rows if not (w >= 0.5 and r > 1)]
+        tl = [f"{LABELS[k]} ({_pct(wt)}, ratio {rt:.3f})" for (_, k, _w, _r, wt, rt, *_x) in rows if not (wt >= 0.5 and rt > 1)]
+        s = f"- **h = {h:g} s:** "
+        s += (f"the proposed law has the smaller IAE than {', '.join(beat)} in most paired runs" if beat else
+              "the proposed law does not have the smaller IAE in most paired runs against any other law")
+        if lose:
+            s += f"; not against {', '.join(lose)}"
+        s += "."
+        if tl:
+            s += f" Adjustment time: it is not faster than {', '.join(tl)}."
+        else:
+            s += " It also settles faster than every other law in most paired runs."
+        settled = ", ".join(f"{LABELS[k]} {_pct(df[(df['controller'] == k) & (df['step'] == h)]['settled'].mean())}"
+                            for k in keys)
+        s += f" Settled: {settled}."
+        out.append(s)
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="robustness_report.py", description=__doc__.splitlines()[0])
+    ap.add_argument("dir", help="campaign output folder (runs.parquet)")
+    ap.add_argument("--out", default="docs/ROBUSTNESS.md", help="report file (figures in <its folder>/figures/)")
+    ap.add_argument("--scenario", default=None, help="the scenario file (for the stop time; default: from the table)")
+    args = ap.parse_args(argv)
+    sc = None
+    if args.scenario:
+        from cosim.campaign import SYSTEMS
+        from fmikit.campaign import load as load_scenario
+        sc = load_scenario(args.scenario, SYSTEMS)
+    print(write(args.dir, args.out, sc))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
