@@ -19,13 +19,14 @@ import logging
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 if __package__ in (None, ""):                         # python cosim/run.py
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from cosim import study  # noqa: E402
+from fmikit.campaign.progress import Progress  # noqa: E402
 from fmikit.master import ConfigurationError  # noqa: E402
 
 #: full-resolution window returned for the step study's torque figure
@@ -139,25 +140,36 @@ def _job(key, step, cfg):
 
 
 def run_jobs(jobs, n_workers):
-    """jobs: [(key, step, cfg)] -> ({(key, step): result}, [(key, step, error)])."""
+    """jobs: [(key, step, cfg)] -> ({(key, step): result}, [(key, step, error)]).
+
+    Progress (runs done, failed, rate, time left) on stderr when it is a terminal (fmikit.campaign.Progress).
+    """
     results, errors = {}, []
+    progress = Progress(len(jobs), label="runs", enabled=sys.stderr.isatty())
     if n_workers <= 1 or len(jobs) == 1:
         for key, step, cfg in jobs:
             try:
                 results[(key, step)] = _job(key, step, cfg)
+                progress.update(ok=1, force=True)
             except study.StudyError as e:
                 errors.append((key, step, e))
+                progress.update(failed=1, force=True)
+        progress.close()
         return results, errors
     # longest runs first (smallest step) for a balanced pool
     order = sorted(jobs, key=lambda j: j[1])
     with ProcessPoolExecutor(max_workers=min(n_workers, len(jobs))) as pool:
-        futures = [(key, step, pool.submit(_job, key, step, cfg)) for key, step, cfg in order]
-        for key, step, fut in futures:
+        futures = {pool.submit(_job, key, step, cfg): (i, key, step) for i, (key, step, cfg) in enumerate(order)}
+        for fut in as_completed(futures):
+            i, key, step = futures[fut]
             try:
                 results[(key, step)] = fut.result()
+                progress.update(ok=1, force=True)
             except study.StudyError as e:
-                errors.append((key, step, e))
-    return results, errors
+                errors.append((i, key, step, e))
+                progress.update(failed=1, force=True)
+    progress.close()
+    return results, [e[1:] for e in sorted(errors, key=lambda e: e[0])]
 
 
 # ----------------------------------------------------------------------------------------------------------
