@@ -203,3 +203,20 @@ def test_other_campaign_in_the_same_folder_is_refused(scenarios, tmp_path, longe
     r = subprocess.run(cmd, env=ENV, cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 1
     assert "holds results of another campaign" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_a_run_that_kills_every_worker_is_recorded_lost_and_the_campaign_goes_on(scenarios, tmp_path):
+    scenario = tmp_path / "killer.toml"
+    scenario.write_text(textwrap.dedent(LONGER).replace("cosim.campaign:campaign_metrics", "campaign_killer:metrics")
+                        .replace("stop_time = 0.6", "stop_time = 0.1").replace("samples = 8", "samples = 4"))
+    env = {**ENV, "PYTHONPATH": ENV["PYTHONPATH"] + os.pathsep + str(ROOT / "tests")}
+    r = subprocess.run([sys.executable, str(ROOT / "cosim" / "campaign.py"), str(scenario), "--out", str(tmp_path / "o"),
+                        "--workers", "2", "--no-progress"], env=env, cwd=ROOT, capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    df = pd.read_parquet(tmp_path / "o" / "runs.parquet")
+    assert list(df["run"]) == list(range(8))
+    lost = df[df["status"] == "lost"]
+    assert list(lost["run"]) == [3] and lost["message"].iloc[0].startswith("worker lost: KilledWorker")
+    assert set(df[df["run"] != 3]["status"]) == {"ok"}
+    assert sorted(_part_runs(tmp_path / "o")) == list(range(8))
