@@ -143,12 +143,14 @@ def test_scheduler_two_workers_equals_one_local_worker(cluster, scenarios, tmp_p
     assert set(good["status"]) == {"ok"} and good["metric.iae1"].gt(0).all()
     # the draws are the same for every grid point of a sample (paired)
     assert df.groupby("sample")["param.plant.m1"].nunique().eq(1).all()
-    # both workers ran, each FMU was extracted at most once per worker process
+    # both workers ran; each worker process loaded each FMU's library once (extracted once), not once a run
     timings = pd.read_parquet(two / "timings.parquet")
-    assert timings["worker"].nunique() == 2
+    assert timings["worker"].nunique() == 2 and timings["worker"].value_counts().max() > 4
     from fmikit.campaign import worker
-    counts = client.run(worker.extraction_count)
-    assert all(n <= 4 for n in counts.values()), counts        # plant, reference, two controllers
+    loaded = client.run(worker.loaded_fmu_binaries)
+    for libs in loaded.values():
+        names = [Path(p).name for p in libs if Path(p).name != "pythonfmu-export.so"]
+        assert len(names) == len(set(names)) and 2 <= len(names) <= 4, libs   # plant, reference, controllers
     traj = pd.read_parquet(two / "trajectories.parquet")
     assert set(traj["run"]) == set(good["run"]) and (traj.groupby("run").size() == 5).all()
 

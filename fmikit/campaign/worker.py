@@ -52,9 +52,18 @@ def extracted(path) -> str:
     return d
 
 
-def extraction_count() -> int:
-    """Number of FMU extractions this process did (tests: once per FMU per worker)."""
-    return len(_EXTRACTED)
+def loaded_fmu_binaries() -> list:
+    """Distinct FMU shared libraries (``.../binaries/<platform>/*.so``) mapped in this process (Linux).
+
+    One per FMU per worker process when extraction happens once per worker; a new one per run otherwise.
+    """
+    paths = set()
+    with open("/proc/self/maps") as maps:
+        for line in maps:
+            path = line.split(maxsplit=5)[-1].strip() if line.count(" ") >= 5 else ""
+            if "/binaries/" in path and path.endswith(".so"):
+                paths.add(path)
+    return sorted(paths)
 
 
 def metrics_function(path):
@@ -88,10 +97,9 @@ def run_one(common, run):
     t0 = time.perf_counter()
     out = {"run": run["run"], "status": "ok", "message": "", "metrics": {}, "trajectory": None}
     try:
-        dirs = {inst: extracted(p) for inst, p in run["fmus"].items()}
         result = adapter.simulate(run["fmus"], run["connections"], run["parameters"], run["step"],
                                   common["stop_time"], common["start_time"], common["ordering"], run["record"],
-                                  common["record_every"], unzip_dirs=dirs)
+                                  common["record_every"], extracted=extracted)
     except Exception as e:  # noqa: BLE001 - every failure is a table row, the campaign goes on
         out.update(status="failed", message=_one_line(e))
     else:
