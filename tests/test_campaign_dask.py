@@ -138,7 +138,8 @@ def test_scheduler_two_workers_equals_one_local_worker(cluster, scenarios, tmp_p
     assert list(df["run"]) == list(range(12))
     bad = df[df["param.plant.max_step"] < 0]
     assert len(bad) == 6 and set(bad["status"]) == {"failed"}
-    assert all("plant" in m and "max_step = -1.0 s is outside the allowed range" in m for m in bad["message"])
+    # the FMU (or a master that checks min/max first) names the parameter and its value
+    assert all("plant" in m and "max_step = -1.0" in m and "outside" in m for m in bad["message"])
     good = df[df["param.plant.max_step"] > 0]
     assert set(good["status"]) == {"ok"} and good["metric.iae1"].gt(0).all()
     # the draws are the same for every grid point of a sample (paired)
@@ -149,8 +150,8 @@ def test_scheduler_two_workers_equals_one_local_worker(cluster, scenarios, tmp_p
     from fmikit.campaign import worker
     loaded = client.run(worker.loaded_fmu_binaries)
     for libs in loaded.values():
-        names = [Path(p).name for p in libs if Path(p).name != "pythonfmu-export.so"]
-        assert len(names) == len(set(names)) and 2 <= len(names) <= 4, libs   # plant, reference, controllers
+        folders = {p.split("/binaries/")[0] for p in libs}        # one extraction folder per FMU, not per run
+        assert 3 <= len(folders) <= 4, libs                       # plant, reference, one or two controllers
     traj = pd.read_parquet(two / "trajectories.parquet")
     assert set(traj["run"]) == set(good["run"]) and (traj.groupby("run").size() == 5).all()
 
