@@ -48,8 +48,8 @@ def _add_columns(df, stop_time):
     df["iae"] = df["metric.iae1"] + df["metric.iae2"]
     df["t_adj"] = np.maximum(df["metric.t_adj1"], df["metric.t_adj2"])
     late = np.maximum(df["metric.max_late_error1"], df["metric.max_late_error2"])
-    # settled: back in the band before the last second and still in it over the last second
-    df["settled"] = (df["status"] == "ok") & (late <= BAND) & (df["t_adj"] < stop_time - 1.0)
+    # settled: in the band on both joints over the end window of max_late_error (last 10% of the run, <= 1 s)
+    df["settled"] = (df["status"] == "ok") & (late <= BAND)
     if all(c in df for c in MISMATCH):
         df["mismatch"] = df[list(MISMATCH)].mean(axis=1)
     return df
@@ -215,8 +215,8 @@ def write(out_dir, report_path, sc=None):
         "controllers' nominal model stays 0.6, 1.8, 6, 6); the four disturbance amplitudes of Eq. 49 "
         "together ×log-U(0.5, 4); initial errors e(0) = q(0) − q_d(0) each U(−|e_paper|, +|e_paper|) with "
         "e_paper = (0.8, −0.5) rad; macro steps " + ", ".join(f"{h:g}" for h in steps) + " s.",
-        f"- *Settled*: the run finished, |e| ≤ {BAND:g} rad on both joints over the last second and the "
-        f"adjustment time is before t = {stop_time - 1:g} s. The adjustment time t_adj of a joint that is "
+        f"- *Settled*: the run finished and |e| ≤ {BAND:g} rad on both joints over the last "
+        f"{min(1.0, 0.1 * stop_time):g} s (the window of max_late_error). The adjustment time t_adj of a joint "
         f"outside the band at the end is the end time ({stop_time:g} s).", ""]
 
     lines += ["## Medians per controller and macro step", "",
