@@ -134,13 +134,15 @@ def write(out_dir, report_path, sc=None):
         fail = [1 - df[(df["controller"] == k) & (df["step"] == h)]["settled"].mean() for k in keys]
         hard = [(df[(df["controller"] == k) & (df["step"] == h)]["status"] != "ok").mean() for k in keys]
         x = np.arange(len(keys)) + (s - (len(steps) - 1) / 2) * width
-        ax.bar(x, fail, width, label=f"h = {h:g} s: not settled", alpha=0.45 + 0.2 * s, color="tab:orange")
-        ax.bar(x, hard, width, label=f"h = {h:g} s: run failed", color="black", alpha=0.8)
+        ax.bar(x, fail, width, label=f"h = {h:g} s: not settled", alpha=0.45 + 0.2 * s, color="tab:orange",
+               edgecolor="black", lw=0.5)
+        ax.bar(x, hard, width, label="run failed" if s == 0 else None, color="black", alpha=0.8)
     ax.set_xticks(np.arange(len(keys)))
     ax.set_xticklabels([LABELS[k] for k in keys])
     ax.set_ylabel("fraction of runs")
     ax.set_ylim(0, 1)
-    ax.set_title(f"failure rate: run failed, or |e| not in the {BAND:g} rad band over the last second", fontsize=9)
+    ax.set_title(f"failure rate: run failed, or |e| not in the {BAND:g} rad band at the end "
+                 "(bars left to right: h = " + ", ".join(f"{h:g}" for h in steps) + " s)", fontsize=9)
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()

@@ -131,6 +131,11 @@ def test_missing_sections_and_toml_errors(write):
     assert "campaign.factors.disturbance.targets: missing" in _error(p)
 
 
+def test_bare_system_name_is_the_named_system(write):
+    sc = load(write('system = "paper"\n[simulation]\nstep = 1e-3\nstop_time = 0.1\n'), cc.SYSTEMS)
+    assert sc.system_name == "paper" and sc.system_options == {}
+
+
 def test_explicit_fmus_connected_by_name_is_the_study_loop(write, fmus):
     p = write(f"""
     [system]

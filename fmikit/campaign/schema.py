@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 SCHEMA_DOC = """\
-[system]        name = "NAME" plus provider options (a system provider registered by the tool), or
+[system]        name = "NAME" plus provider options (a system provider registered by the tool; a bare
+                system = "NAME" at the top level is the same without options), or
                 fmus = {inst = "path.fmu"} (relative to the scenario file) with
                 connections = [["a.out", "b.in"], ...] or connect = "by-name"
 [simulation]    step (s), stop_time (s), start_time = 0, ordering = "dependencies"|"jacobi",
@@ -287,7 +288,7 @@ def validate(doc, source, base_dir, systems) -> Scenario:
            required=("system", "simulation"))
 
     # system
-    sysd = c.table(doc["system"], "system")
+    sysd = {"name": doc["system"]} if isinstance(doc["system"], str) else c.table(doc["system"], "system")
     name = options = fmus = connections = None
     by_name = False
     if "name" in sysd:

@@ -1,5 +1,7 @@
 """What runs on a worker: a batch of runs, each captured (status, message, metrics), FMUs extracted once.
 
+The extraction cache here serves a master that does not cache extractions itself (see adapter.py).
+
 Everything here is a plain module-level function of picklable data, so it runs in any Dask worker
 process (or in the client's process) without shipping code.
 """
@@ -60,7 +62,8 @@ def loaded_fmu_binaries() -> list:
     paths = set()
     with open("/proc/self/maps") as maps:
         for line in maps:
-            path = line.split(maxsplit=5)[-1].strip() if line.count(" ") >= 5 else ""
+            fields = line.split(maxsplit=5)          # address perms offset dev inode [path]
+            path = fields[5].strip() if len(fields) == 6 else ""
             if "/binaries/" in path and path.endswith(".so"):
                 paths.add(path)
     return sorted(paths)
