@@ -7,9 +7,9 @@ Figures go to ``<folder of the report>/figures/robustness_*.png``:
 * failure rate per controller and step (failed runs, and runs not settled in the 0.001 rad band by the end),
 * IAE against model mismatch (mean of the drawn scale factors of m1, m2, J1, J2) and against macro step.
 
-Stability of the medians: each median is recomputed on 2000 bootstrap resamples (its relative standard
-error) and on the two halves of the samples (even and odd sample index); a median is called stable to 2%
-when both the bootstrap standard error and the halves' difference are within 2% of it.
+Stability of the medians: each median is recomputed on 2000 bootstrap resamples of the draws (its
+relative standard error) and on the two halves of the draws (even and odd sample index); a median is
+called stable to 2% when both the bootstrap standard error and the halves' difference are within 2%.
 """
 from __future__ import annotations
 
@@ -55,16 +55,30 @@ def _add_columns(df, stop_time):
     return df
 
 
-def stability(values, rng):
-    """(median, bootstrap relative s.e., relative difference of the halves' medians)."""
+def stability(values, samples, rng):
+    """(median, bootstrap relative s.e., relative difference of the medians of the two halves).
+
+    The bootstrap resamples whole samples (the runs of one draw at several steps are not independent) and
+    the halves are the even and the odd samples.
+    """
     v = np.asarray(values, dtype=float)
-    v = v[np.isfinite(v)]
-    if len(v) < 4:
+    s = np.asarray(samples)
+    keep = np.isfinite(v)
+    v, s = v[keep], s[keep]
+    ids, inv = np.unique(s, return_inverse=True)
+    if len(ids) < 4:
         return float("nan"), float("nan"), float("nan")
     med = float(np.median(v))
-    boots = np.median(rng.choice(v, size=(BOOTSTRAP, len(v)), replace=True), axis=1)
+    width = int(np.bincount(inv).max())
+    table = np.full((len(ids), width), np.nan)              # one row per sample, its runs in the columns
+    fill = np.zeros(len(ids), dtype=int)
+    for x, i in zip(v, inv):
+        table[i, fill[i]] = x
+        fill[i] += 1
+    picks = rng.integers(0, len(ids), size=(BOOTSTRAP, len(ids)))
+    boots = np.nanmedian(table[picks].reshape(BOOTSTRAP, -1), axis=1)
     se = float(np.std(boots)) / abs(med) if med else float("nan")
-    a, b = np.median(v[0::2]), np.median(v[1::2])
+    a, b = np.median(v[s % 2 == 0]), np.median(v[s % 2 == 1])
     halves = abs(a - b) / abs(med) if med else float("nan")
     return med, se, halves
 
@@ -296,8 +310,9 @@ def write(out_dir, report_path, sc=None):
 
     # ---- stability ----------------------------------------------------------------------------------------
     lines += ["## Stability of the medians", "",
-              f"Bootstrap relative standard error of each median ({BOOTSTRAP} resamples) and the relative "
-              "difference between the medians of the two halves of the draws (even / odd sample index). "
+              f"Bootstrap relative standard error of each median ({BOOTSTRAP} resamples of the draws; the runs "
+              "of one draw at the three steps are resampled together) and the relative difference between the "
+              "medians of the two halves of the draws (even / odd sample index). "
               f"Stable to {100 * STABLE:g}%: both within {100 * STABLE:g}%.", "",
               "| controller | h [s] | metric | median | bootstrap s.e. | halves differ | stable |",
               "|---|---|---|---|---|---|---|"]
@@ -306,9 +321,8 @@ def write(out_dir, report_path, sc=None):
     for k in keys:
         for h in list(steps) + [None]:
             cell = ok[(ok["controller"] == k) & ((ok["step"] == h) if h is not None else True)]
-            cell = cell.sort_values("sample")
             for metric in ("iae", "t_adj"):
-                med, se, halves = stability(cell[metric], rng)
+                med, se, halves = stability(cell[metric], cell["sample"], rng)
                 good = se <= STABLE and halves <= STABLE
                 n_all += 1
                 n_stable += bool(good)

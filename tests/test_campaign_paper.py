@@ -75,6 +75,9 @@ def test_robustness_scenario_is_the_issue_s_study(fmus):
             assert 0.7 * TRUE_ARM[name] <= p[name] <= 1.3 * TRUE_ARM[name]
         f = r["columns"]["factor.disturbance"]
         assert 0.5 <= f <= 4.0 and p["lf_amplitude1"] == 2.0 * f and p["hf_amplitude2"] == 0.5 * f
-        assert abs(p["q1_start"] - qd0[0]) <= 0.8 and abs(p["q2_start"] - qd0[1]) <= 0.5
-    assert sc.parameters["plant"]["q1_start"] == pytest.approx(qd0[0], abs=1e-12)
-    assert sc.parameters["plant"]["q2_start"] == pytest.approx(qd0[1], abs=1e-12)
+        s = r["columns"]["factor.initial_error"]              # e(0) = s x the paper's e(0) = (0.8, -0.5) rad
+        assert p["q1_start"] - qd0[0] == pytest.approx(0.8 * s, abs=1e-12)
+        assert p["q2_start"] - qd0[1] == pytest.approx(-0.5 * s, abs=1e-12)
+        if s == 1.0:                                          # the paper's initial state
+            assert (p["q1_start"], p["q2_start"]) == pytest.approx((1.0, 1.5), abs=1e-12)
+    assert sorted({r["columns"]["factor.initial_error"] for r in runs}) == [0.25, 0.5, 0.75, 1.0]

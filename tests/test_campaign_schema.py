@@ -99,6 +99,11 @@ def _base_with_hf(write):
     ("campaign.draws.plant.q1_start.apply=\"scale\"", None),
     ('campaign.factors.disturbance.targets=["plant.hf_amplitude2"]',
      'campaign.factors.disturbance.apply: "scale" needs a base value parameters.plant.hf_amplitude2'),
+    ("campaign.factors.disturbance.coefficients=[2.0]",
+     'campaign.factors.disturbance.coefficients: coefficients apply to "value" (c x) and "offset"'),
+    ('campaign.factors.disturbance.apply="offset"', None),
+    ('campaign.factors.disturbance.coefficients=[1, 2]',
+     "campaign.factors.disturbance.coefficients: expected a list of 1 numbers (one per target), got [1, 2]"),
     ('campaign.draws.arm.m1={distribution="uniform", low=1, high=2}',
      'campaign.draws.arm.m1: unknown instance "arm"; system "paper" has plant, reference, controller'),
 ])
@@ -192,6 +197,23 @@ def test_plan_applies_scale_offset_factor_and_grid(write):
     # paired: every grid point sees the same draws; runs are sample-major
     assert {r["columns"]["param.plant.m1"] for r in runs if r["sample"] == 3} == {runs[12]["columns"]["param.plant.m1"]}
     assert [r["grid"] for r in runs[:4]] == [0, 1, 2, 3]
+
+
+def test_factor_coefficients_move_along_a_direction(write):
+    p = write(BASE.replace("[campaign.factors.disturbance]", """[campaign.factors.initial_error]
+targets = ["plant.q1_start", "plant.m1"]
+coefficients = [0.8, -0.1]
+apply = "offset"
+values = [0.5, 1.0]
+
+[campaign.factors.disturbance]""").replace("q1_start = 0.2", "q1_start = 0.2\nhf_amplitude1 = 0.5")
+                .replace("[campaign.draws.plant.m1]\ndistribution = \"uniform\"\nlow = 0.7\nhigh = 1.3\napply = \"scale\"\n", "")
+                .replace("[campaign.draws.plant.q1_start]\ndistribution = \"normal\"\nmean = 0.0\nstd = 0.1\napply = \"offset\"\n", ""))
+    sc = load(p, cc.SYSTEMS)
+    _, runs = plan(sc, cc.SYSTEMS)
+    for r in runs:
+        s = r["columns"]["factor.initial_error"]
+        assert r["parameters"]["plant"]["q1_start"] == 0.2 + 0.8 * s and r["parameters"]["plant"]["m1"] == 0.5 - 0.1 * s
 
 
 def test_more_samples_extend_the_same_campaign(write):

@@ -70,10 +70,11 @@ def plan(sc: Scenario, systems):
                     columns[f"factor.{var.key}"] = value
                 elif var.apply != "value":
                     columns[f"draw.{var.key}"] = value
-                for t in var.targets:
+                for t, c in zip(var.targets, var.coefficients or (1.0,) * len(var.targets)):
                     inst, name = t.split(".", 1)
                     base = sc.parameters.get(inst, {}).get(name)
-                    eff = value if var.apply == "value" else base * value if var.apply == "scale" else base + value
+                    x = c * value                      # exact for c = 1
+                    eff = x if var.apply == "value" else base * x if var.apply == "scale" else base + x
                     params.setdefault(inst, {})[name] = eff
                     columns[f"param.{t}"] = eff
         record = spec.record if sc.record is None else sc.record

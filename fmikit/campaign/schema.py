@@ -32,6 +32,7 @@ SCHEMA_DOC = """\
 [campaign.draws.INST.NAME]  distribution = "uniform" (low, high) | "normal" (mean, std) |
                             "log-uniform" (low, high > 0); apply = "value" | "scale" | "offset"
 [campaign.factors.NAME]     targets = ["inst.name", ...], apply = "scale" | "offset" | "value",
+                            coefficients = [c, ...] (per target, offset/value: base + c x, c x),
                             and either values = [...] (a grid) or a distribution as for draws
 """
 
@@ -81,6 +82,7 @@ class Variation:
     distribution: str | None = None
     args: tuple = ()            # (low, high) or (mean, std)
     source_key: str = ""        # where the scenario declares it (for error messages)
+    coefficients: tuple = ()    # per target (factors with apply value/offset): value c*x or base + c*x
 
     @property
     def column(self):
@@ -472,21 +474,33 @@ def validate(doc, source, base_dir, systems) -> Scenario:
         if ("values" in spec) == ("distribution" in spec):
             c.fail(key, "give either values = [...] (a grid) or a distribution")
         apply = c.string(spec.get("apply", "scale"), f"{key}.apply", APPLY)
+        coefficients = (1.0,) * len(targets)
+        if "coefficients" in spec:
+            co = spec["coefficients"]
+            if not isinstance(co, list) or len(co) != len(targets):
+                c.fail(f"{key}.coefficients", f"expected a list of {len(targets)} numbers (one per target), "
+                                              f"got {_show(co)}")
+            coefficients = tuple(float(c.number(x, f"{key}.coefficients[{i}]")) for i, x in enumerate(co))
+            if apply == "scale":
+                c.fail(f"{key}.coefficients", "coefficients apply to \"value\" (c x) and \"offset\" (base + c x), "
+                                              "not to \"scale\"")
         for t in targets:
             _need_base(c, params, t, apply, f"{key}.apply")
         if "values" in spec:
-            c.keys(spec, key, ("targets", "apply", "values"))
+            c.keys(spec, key, ("targets", "coefficients", "apply", "values"))
             vals = spec["values"]
             if not isinstance(vals, list) or not vals:
                 c.fail(f"{key}.values", f"expected a non-empty list of numbers, got {_show(vals)}")
             vals = tuple(float(c.number(v, f"{key}.values[{i}]")) for i, v in enumerate(vals))
             if len(set(vals)) != len(vals):
                 c.fail(f"{key}.values", "values repeat")
-            grid.append(Variation(fname, "factor", tuple(targets), apply, values=vals, source_key=key))
+            grid.append(Variation(fname, "factor", tuple(targets), apply, coefficients=coefficients, values=vals,
+                                  source_key=key))
         else:
-            dist, args, _ = _distribution(c, spec, key, ("targets", "apply", "distribution") + _all_args(), apply)
-            draws.append(Variation(fname, "factor", tuple(targets), apply, distribution=dist, args=args,
-                                   source_key=key))
+            dist, args, _ = _distribution(c, spec, key, ("targets", "coefficients", "apply", "distribution")
+                                          + _all_args(), apply)
+            draws.append(Variation(fname, "factor", tuple(targets), apply, coefficients=coefficients,
+                                   distribution=dist, args=args, source_key=key))
 
     sc = Scenario(source=source, base_dir=base_dir, system_name=name, system_options=options or {},
                   fmus=fmus, connections=connections, connect_by_name=by_name, step=step, stop_time=stop_time,
