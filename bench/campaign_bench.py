@@ -10,7 +10,9 @@ fresh folder. Reported per configuration (median over the rounds):
 
 * throughput: runs / wall time of run_campaign (planning, batching, scheduling, part files, merge);
 * overhead: 1 - (sum of the run times measured inside the workers) / (wall time x workers), i.e. the
-  fraction of the workers' time not spent inside runs (scheduling, transfers, idle tail, writing parts).
+  fraction of the workers' time not spent inside runs (scheduling, transfers, idle tail, writing parts);
+* CPU share: the runs' process CPU time / their wall time (below 100% when other processes take the cores);
+  the speedup "with a core per worker" replaces the runs' wall time by their CPU time.
 
 The load average of the machine before and after is printed: other processes share the 2 cores.
 The last line is one JSON object.
@@ -80,9 +82,11 @@ def measure(sc, systems, n_workers, tmp):
         s = run_campaign(sc, out, systems, client=client, progress=False)
     timings = pd.read_parquet(out / "timings.parquet")
     inside = float(timings["elapsed_s"].sum())
+    cpu = float(timings["cpu_s"].sum())
     assert s["failed"] == 0 and not s["missing"]
     return {"workers": n_workers, "runs": s["runs"], "wall_s": s["wall_s"], "runs_per_s": s["runs"] / s["wall_s"],
-            "inside_s": inside, "overhead": 1.0 - inside / (s["wall_s"] * n_workers),
+            "inside_s": inside, "cpu_s": cpu, "cpu_share": cpu / inside,
+            "overhead": 1.0 - inside / (s["wall_s"] * n_workers),
             "batches": len(list((out / "parts").glob("runs-*.parquet")))}
 
 
@@ -109,20 +113,27 @@ def main(argv=None):
             m["round"] = r
             rows.append(m)
             print(f"round {r}: {n} worker(s): {m['runs']} runs in {m['wall_s']:.2f} s = {m['runs_per_s']:.3f} runs/s, "
-                  f"{m['batches']} batches, overhead {100 * m['overhead']:.2f}%", flush=True)
+                  f"{m['batches']} batches, overhead {100 * m['overhead']:.2f}%, CPU share inside runs "
+                  f"{100 * m['cpu_share']:.0f}%", flush=True)
     load_after = os.getloadavg()
-    med = {n: {k: statistics.median(m[k] for m in rows if m["workers"] == n) for k in ("runs_per_s", "overhead")}
-           for n in (1, 2)}
+    keys = ("runs_per_s", "overhead", "cpu_s", "cpu_share")
+    med = {n: {k: statistics.median(m[k] for m in rows if m["workers"] == n) for k in keys} for n in (1, 2)}
     speedup = med[2]["runs_per_s"] / med[1]["runs_per_s"]
+    # the same work with a core per worker (CPU time of the runs instead of their wall time): the engine's
+    # own scaling, apart from other processes taking CPU from the workers
+    cpu_speedup = 2.0 * med[1]["cpu_s"] / med[2]["cpu_s"] * (1 - med[2]["overhead"]) / (1 - med[1]["overhead"])
     print()
-    print("| workers | runs/s (median) | overhead (median) |")
-    print("|---|---|---|")
+    print("| workers | runs/s (median) | overhead (median) | CPU share inside runs |")
+    print("|---|---|---|---|")
     for n in (1, 2):
-        print(f"| {n} | {med[n]['runs_per_s']:.3f} | {100 * med[n]['overhead']:.2f}% |")
-    print(f"\n2 workers / 1 worker: {speedup:.3f} (target >= 1.8); overhead target < 5%")
+        print(f"| {n} | {med[n]['runs_per_s']:.3f} | {100 * med[n]['overhead']:.2f}% | {100 * med[n]['cpu_share']:.0f}% |")
+    print(f"\n2 workers / 1 worker: {speedup:.3f} measured (target >= 1.8); {cpu_speedup:.3f} with a core per worker "
+          "(CPU time of the runs, same overhead); overhead target < 5%")
     print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min; 2 cores, shared)")
     print(json.dumps({"runs": rows[0]["runs"], "stop_time": args.stop_time, "rounds": args.rounds,
                       "runs_per_s_1": med[1]["runs_per_s"], "runs_per_s_2": med[2]["runs_per_s"], "speedup": speedup,
+                      "speedup_core_per_worker": cpu_speedup, "cpu_share_1": med[1]["cpu_share"],
+                      "cpu_share_2": med[2]["cpu_share"],
                       "overhead_1": med[1]["overhead"], "overhead_2": med[2]["overhead"],
                       "loadavg_before": load_before[0], "loadavg_after": load_after[0], "raw": rows}))
     return 0

@@ -7,7 +7,7 @@ Output folder ``DIR``:
   (atomic): a part is there completely or not at all. A resumed campaign skips the runs they hold.
 * ``runs.parquet``      the merged table, one row per run, sorted by run index; no timings, so the same
   scenario and seed give the same file bit for bit whatever the number of workers.
-* ``timings.parquet``   run, worker (host:pid), elapsed_s
+* ``timings.parquet``   run, elapsed_s (wall time inside the worker), cpu_s (its process CPU time), worker
 * ``sessions.json``     one entry per invocation: start, wall time, runs run and skipped, workers
 * ``trajectories.parquet``  (when the scenario asks for them) run, time and the decimated variables
 
@@ -32,7 +32,7 @@ from .schema import Scenario, resolve_system
 
 LOST = "lost"
 META_COLUMNS = ("run", "grid", "sample", "status", "message")
-TIMING_COLUMNS = ("elapsed_s", "worker")
+TIMING_COLUMNS = ("elapsed_s", "cpu_s", "worker")
 
 
 class CampaignError(RuntimeError):
@@ -197,7 +197,8 @@ class Store:
             row = {"run": run["run"], "grid": run["grid"], "sample": run["sample"], "status": res["status"],
                    "message": res["message"], **run["columns"],
                    **{f"metric.{k}": v for k, v in res["metrics"].items()},
-                   "elapsed_s": res.get("elapsed", float("nan")), "worker": res.get("worker", "")}
+                   "elapsed_s": res.get("elapsed", float("nan")), "cpu_s": res.get("cpu", float("nan")),
+                   "worker": res.get("worker", "")}
             rows.append(row)
             if res.get("trajectory"):
                 tr = res["trajectory"]

@@ -97,7 +97,7 @@ def _trajectory(result, variables, every_s, row_dt):
 
 def run_one(common, run):
     """One run -> {"run", "status", "message", "metrics", "elapsed", "trajectory"}; never raises."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     out = {"run": run["run"], "status": "ok", "message": "", "metrics": {}, "trajectory": None}
     try:
         result = adapter.simulate(run["fmus"], run["connections"], run["parameters"], run["step"],
@@ -126,6 +126,7 @@ def run_one(common, run):
         if tr and out["status"] == "ok":
             out["trajectory"] = _trajectory(result, tr["variables"], tr["every"], run["step"] * common["record_every"])
     out["elapsed"] = time.perf_counter() - t0
+    out["cpu"] = time.process_time() - c0        # below elapsed when the machine's cores are shared
     return out
 
 
