@@ -92,8 +92,8 @@ def measure(sc, systems, n_workers, tmp):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=24, help="draws per controller (runs = 2 x samples)")
-    ap.add_argument("--rounds", type=int, default=2, help="alternating 1-worker / 2-worker rounds")
+    ap.add_argument("--samples", type=int, default=48, help="draws per controller (runs = 2 x samples)")
+    ap.add_argument("--rounds", type=int, default=3, help="alternating 1-worker / 2-worker rounds")
     ap.add_argument("--stop-time", type=float, default=1.0, help="simulated time per run [s]")
     args = ap.parse_args(argv)
 
