@@ -376,8 +376,9 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     wall = time.perf_counter() - t0
     prog.close()
     table, missing = store.merge(runs)
-    store.log_session({"started": started, "wall_s": round(wall, 3), "ran": len(pending), "skipped": len(done),
-                       "workers": n_workers, "runs": len(runs)})
+    if pending:                                 # a call that only merged finished parts is no session of work
+        store.log_session({"started": started, "wall_s": round(wall, 3), "ran": len(pending),
+                           "skipped": len(done), "workers": n_workers, "runs": len(runs)})
     return {"runs": len(runs), "skipped": len(done), "ran": len(pending), "wall_s": wall,
             "workers": n_workers, "failed": int((table["status"] != "ok").sum()), "missing": missing,
             "table": table, "path": str(Path(out_dir) / "runs.parquet")}
