@@ -144,14 +144,13 @@ def test_scheduler_two_workers_equals_one_local_worker(cluster, scenarios, tmp_p
     assert set(good["status"]) == {"ok"} and good["metric.iae1"].gt(0).all()
     # the draws are the same for every grid point of a sample (paired)
     assert df.groupby("sample")["param.plant.m1"].nunique().eq(1).all()
-    # both workers ran; each worker process loaded each FMU's library once (extracted once), not once a run
+    # both workers ran, many runs each, and each worker process extracted each FMU once (the master's cache,
+    # emptied here: no instance is alive after the campaign)
     timings = pd.read_parquet(two / "timings.parquet")
-    assert timings["worker"].nunique() == 2 and timings["worker"].value_counts().max() > 4
-    from fmikit.campaign import worker
-    loaded = client.run(worker.loaded_fmu_binaries)
-    for libs in loaded.values():
-        folders = {p.split("/binaries/")[0] for p in libs}        # one extraction folder per FMU, not per run
-        assert 3 <= len(folders) <= 4, libs                       # plant, reference, one or two controllers
+    assert timings["worker"].nunique() == 2 and timings["worker"].value_counts().min() > 3
+    from fmikit.master import release_extractions
+    folders = client.run(release_extractions)
+    assert all(3 <= len(f) <= 4 for f in folders.values()), folders   # plant, reference, 1-2 controllers
     traj = pd.read_parquet(two / "trajectories.parquet")
     assert set(traj["run"]) == set(good["run"]) and (traj.groupby("run").size() == 5).all()
 

@@ -1,72 +1,20 @@
-"""What runs on a worker: a batch of runs, each captured (status, message, metrics), FMUs extracted once.
-
-The extraction cache here serves a master that does not cache extractions itself (see adapter.py).
+"""What runs on a worker: a batch of runs, each captured (status, message, metrics).
 
 Everything here is a plain module-level function of picklable data, so it runs in any Dask worker
 process (or in the client's process) without shipping code.
 """
 from __future__ import annotations
 
-import atexit
 import importlib
 import math
 import os
-import shutil
-import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
 from . import adapter
 
-#: (FMU path, mtime_ns, size) -> extraction folder, one per worker process
-_EXTRACTED: dict = {}
-_ROOT: list = []
 _METRICS: dict = {}
-
-
-def _root():
-    if not _ROOT:
-        base = None
-        try:
-            from distributed import get_worker
-            base = get_worker().local_directory     # removed with the worker
-        except (ImportError, ValueError):
-            pass
-        d = tempfile.mkdtemp(prefix="fmikit_campaign_", dir=base)
-        if base is None:
-            atexit.register(shutil.rmtree, d, True)
-        _ROOT.append(d)
-    return _ROOT[0]
-
-
-def extracted(path) -> str:
-    """Folder holding FMU ``path`` extracted (once per process and FMU version)."""
-    from fmpy import extract
-    st = os.stat(path)
-    key = (str(path), st.st_mtime_ns, st.st_size)
-    d = _EXTRACTED.get(key)
-    if d is None:
-        d = tempfile.mkdtemp(prefix=Path(path).stem + "_", dir=_root())
-        extract(str(path), d)
-        _EXTRACTED[key] = d
-    return d
-
-
-def loaded_fmu_binaries() -> list:
-    """Distinct FMU shared libraries (``.../binaries/<platform>/*.so``) mapped in this process (Linux).
-
-    One per FMU per worker process when extraction happens once per worker; a new one per run otherwise.
-    """
-    paths = set()
-    with open("/proc/self/maps") as maps:
-        for line in maps:
-            fields = line.split(maxsplit=5)          # address perms offset dev inode [path]
-            path = fields[5].strip() if len(fields) == 6 else ""
-            if "/binaries/" in path and path.endswith(".so"):
-                paths.add(path)
-    return sorted(paths)
 
 
 def metrics_function(path):
@@ -102,7 +50,7 @@ def run_one(common, run):
     try:
         result = adapter.simulate(run["fmus"], run["connections"], run["parameters"], run["step"],
                                   common["stop_time"], common["start_time"], common["ordering"], run["record"],
-                                  common["record_every"], extracted=extracted)
+                                  common["record_every"])
     except Exception as e:  # noqa: BLE001 - every failure is a table row, the campaign goes on
         out.update(status="failed", message=_one_line(e))
     else:
