@@ -20,11 +20,9 @@ import argparse
 import sys
 from pathlib import Path
 
-if __package__ in (None, ""):          # run as a script: make the repository importable
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from cosim import study  # noqa: E402
-from fmikit.campaign import CampaignError, OptionError, ScenarioError, SystemSpec, load, run_campaign  # noqa: E402
+from cosim import study
+from fmikit.campaign import CampaignError, OptionError, ScenarioError, SystemSpec, load, run_campaign
 
 #: the recorded variables the metrics need (plant state, reference position, torque)
 PAPER_RECORD = ("plant.q1", "plant.q2", "reference.qd1", "reference.qd2", "controller.tau1", "controller.tau2")

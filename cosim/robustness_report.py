@@ -20,10 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-if __package__ in (None, ""):          # run as a script: make the repository importable
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from cosim.study import LABELS  # noqa: E402
+from cosim.study import LABELS
 
 KEYS = ("proposed", "anftsmc16", "fntsmc17", "sfsmc21")
 COLORS = {"proposed": "tab:red", "anftsmc16": "tab:blue", "fntsmc17": "tab:green", "sfsmc21": "tab:purple"}

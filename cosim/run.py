@@ -22,12 +22,10 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-if __package__ in (None, ""):                         # python cosim/run.py
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from cosim import study  # noqa: E402
-from fmikit.campaign.progress import Progress  # noqa: E402
-from fmikit.master import ConfigurationError, parse_assignment  # noqa: E402
+from cosim import study
+from fmikit.campaign.progress import Progress
+from fmikit.master import ConfigurationError, parse_assignment
 
 #: full-resolution window returned for the step study's torque figure
 ZOOM = (5.0, 5.05)

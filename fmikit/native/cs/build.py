@@ -15,14 +15,13 @@ Archive: sorted entries, fixed timestamps (1980-01-01), fixed permissions.
 """
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import tempfile
-import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from fmikit.builder import write_fmu
 from fmikit.native.description import native_model_description
 from fmikit.native.model_header import read_variables, variable_table_header
 
@@ -39,8 +38,6 @@ PLATFORMS = {
 
 CFLAGS = ("-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-builtin", "-mcpu=baseline", "-std=c99",
           "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror", "-fvisibility=hidden")
-
-_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
 
 class NativeBuildError(RuntimeError):
@@ -120,13 +117,4 @@ def build_native_fmu(model_description_xml: str, model_sources, out_path, strict
         with ThreadPoolExecutor(max_workers=2) as pool:
             for platform, data in pool.map(one, platforms):
                 entries[f"binaries/{platform}/{model_identifier}{PLATFORMS[platform][1]}"] = data
-    part = out_path.with_suffix(".fmu.part")
-    with zipfile.ZipFile(part, "w", compression=zipfile.ZIP_DEFLATED) as z:
-        for name in sorted(entries):
-            info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
-            info.compress_type = zipfile.ZIP_DEFLATED
-            info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
-            info.create_system = 3
-            z.writestr(info, entries[name])
-    os.replace(part, out_path)
-    return out_path
+    return write_fmu(out_path, entries)
