@@ -70,6 +70,9 @@ class Slave(Fmi2Slave):
         cls.FEEDTHROUGH = spec.feedthrough
         cls._EAGER = spec.eager_outputs
         cls._MODEL_ERRORS = spec.model_errors
+        # bound once: the step loop calls them at every communication point
+        cls._EVALUATE = staticmethod(spec.evaluate)
+        cls._ADVANCE = staticmethod(spec.advance)
         cls.description = spec.description
         cls.author, cls.version, cls.license = spec.author, spec.version, spec.license
 
@@ -117,7 +120,7 @@ class Slave(Fmi2Slave):
         if self._params_changed:
             self._ensure_model()
         vals, i, o = self._fmi_values, self._FIRST_INPUT, self._FIRST_OUTPUT
-        outs = self.SPEC.evaluate(self._model, self._time, vals[i:o])
+        outs = self._EVALUATE(self._model, self._time, vals[i:o])
         n = self._N_OUTPUTS
         if len(outs) != n:
             raise RuntimeError(f"evaluate returned {len(outs)} values, the spec declares {n} outputs")
@@ -164,7 +167,7 @@ class Slave(Fmi2Slave):
             if self._fmi_stale:
                 self._refresh()
             vals, i = self._fmi_values, self._FIRST_INPUT
-            self.SPEC.advance(self._model, current_time, step_size, vals[i:self._FIRST_OUTPUT])
+            self._ADVANCE(self._model, current_time, step_size, vals[i:self._FIRST_OUTPUT])
             self._time = current_time + step_size
             if self._EAGER:
                 self._refresh()
