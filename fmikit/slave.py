@@ -187,7 +187,7 @@ class Slave(Fmi2Slave):
             if self._fmi_stale:
                 self._refresh()
             vals = self._fmi_values
-            return [float(vals[vr]) for vr in vrs]
+            return [vals[vr] for vr in vrs]   # the binary converts with PyFloat_AsDouble
         except IndexError:
             self._error("fmi2GetReal", f"value reference out of range in {list(vrs)!r} "
                         f"(0..{len(self._META) - 1})")
