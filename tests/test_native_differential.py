@@ -120,6 +120,7 @@ def _plant_case():
                      st.booleans())
 
 
+@pytest.mark.slow
 @_settings(2500)
 @given(case=_plant_case(), state=st.tuples(coordinate, coordinate, small, small),
        t=st.one_of(st.floats(0.0, 10.0), st.just(0.0), st.floats(0.0, 1e4)),
@@ -178,6 +179,7 @@ def _controller_case(key):
                      st.tuples(*[st.one_of(st.floats(-20.0, 20.0), st.just(0.0), st.floats(0.0, 1e3))] * 3))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", list(CONTROLLERS))
 @_settings(2000)
 @given(data=st.data(), q=st.tuples(coordinate, coordinate, small, small), err=st.tuples(small, small, small, small),
