@@ -7,7 +7,8 @@ ROOT = Path(__file__).resolve().parent.parent
 TEXT_SUFFIXES = {".py", ".md", ".c", ".h", ".toml", ".txt", ".cfg", ".ini", ".json"}
 SKIP_DIRS = {"fmus", "results", "build", "dist", "node_modules", "__pycache__"}
 # assembled so that this file does not match itself
-OUTSIDE = ("/work/" + "shared", "shared/" + "paper", "INTERPRETATION" + ".md")
+# the folder beside the checkout that holds the paper and its reading (users have neither)
+OUTSIDE = ("/".join(("", "work", "shared")), "/".join(("shared", "paper")), "INTERPRETATION" + ".md")
 
 
 def _repo_files():
