@@ -60,7 +60,6 @@ class Slave(Fmi2Slave):
         for o in spec.outputs:
             meta.append(_Var(o.name, "real", "output", 0.0))
         cls._META = tuple(meta)
-        cls._N_PARAMS = len(spec.parameters)
         cls._FIRST_INPUT = len(spec.parameters)
         cls._N_INPUTS = len(spec.inputs)
         cls._FIRST_OUTPUT = cls._FIRST_INPUT + cls._N_INPUTS
