@@ -15,7 +15,8 @@ indexed by value reference (parameters, inputs, outputs, in the spec's order); `
 the inputs; ``_fmi_stale`` is true when the outputs must be recomputed before they are read;
 ``_fmi_failure`` is None or the message that stopped the instance; ``FEEDTHROUGH`` says whether setting
 an input makes the outputs stale. With ``_fmi_value_table = True`` the binary reads up-to-date values and
-writes finite inputs directly in that list, and calls ``get_real``/``set_real`` for everything else.
+writes finite inputs directly in that list, calls ``_fmi_refresh()`` before reading stale outputs, and
+``get_real``/``set_real`` for everything else.
 
 Only the standard library and pythonfmu are imported: this module is bundled into every FMU.
 """
@@ -65,13 +66,18 @@ class Slave(Fmi2Slave):
         cls._FIRST_OUTPUT = cls._FIRST_INPUT + cls._N_INPUTS
         cls._N_OUTPUTS = len(spec.outputs)
         cls._IS_INPUT = tuple(m.causality == "input" for m in meta)
+        cls._N_VALUES = len(meta)
+        # slices of the value table, built once: the hot path slices the inputs and assigns the outputs
+        cls._INPUTS = slice(cls._FIRST_INPUT, cls._FIRST_OUTPUT)
+        cls._OUTPUTS = slice(cls._FIRST_OUTPUT, cls._FIRST_OUTPUT + cls._N_OUTPUTS)
         cls._PARAM_NAMES = tuple(p.name for p in spec.parameters)
         cls.FEEDTHROUGH = spec.feedthrough
         cls._EAGER = spec.eager_outputs
         cls._MODEL_ERRORS = spec.model_errors
         # bound once: the step loop calls them at every communication point
         cls._EVALUATE = staticmethod(spec.evaluate)
-        cls._ADVANCE = staticmethod(spec.advance)
+        # None: nothing to advance (outputs that are functions of time and inputs): no call per step
+        cls._ADVANCE = None if spec.advance is None else staticmethod(spec.advance)
         cls.description = spec.description
         cls.author, cls.version, cls.license = spec.author, spec.version, spec.license
 
@@ -118,16 +124,17 @@ class Slave(Fmi2Slave):
         """Recompute the outputs from the model (for the current inputs, state and time)."""
         if self._params_changed:
             self._ensure_model()
-        vals, i, o = self._fmi_values, self._FIRST_INPUT, self._FIRST_OUTPUT
-        outs = self._EVALUATE(self._model, self._time, vals[i:o])
-        n = self._N_OUTPUTS
-        if len(outs) != n:
-            raise RuntimeError(f"evaluate returned {len(outs)} values, the spec declares {n} outputs")
-        vals[o:o + n] = outs
+        vals = self._fmi_values
+        outs = self._EVALUATE(self._model, self._time, vals[self._INPUTS])
+        if len(outs) != self._N_OUTPUTS:
+            raise RuntimeError(f"evaluate returned {len(outs)} values, the spec declares {self._N_OUTPUTS} outputs")
+        vals[self._OUTPUTS] = outs
+        # one C-level sum instead of a test per output: inf or nan in, inf or nan out (a finite sum that
+        # overflows is sorted out by the exact check); a non-number raises TypeError, the outputs stale
+        total = sum(outs)
+        if total - total != 0.0:
+            self._raise_non_finite_output()
         self._fmi_stale = False
-        for x in outs:
-            if x - x != 0.0:   # inf or nan (also catches a non-float)
-                self._raise_non_finite_output()
 
     def _raise_non_finite_output(self):
         vals, o = self._fmi_values, self._FIRST_OUTPUT
@@ -136,6 +143,7 @@ class Slave(Fmi2Slave):
             if not (isinstance(x, (int, float)) and _isfinite(x)):
                 self._fmi_stale = True
                 raise ArithmeticError(f"output {self._META[o + k].name} = {x!r} is not finite")
+        # finite outputs whose sum overflowed: nothing to report
 
     # --- FMI calls ---------------------------------------------------------------------------------------
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -152,21 +160,16 @@ class Slave(Fmi2Slave):
             self._error("fmi2ExitInitializationMode", f"internal error {e!r}", stops_instance=True)
 
     def do_step(self, current_time, step_size):
-        if self._fmi_failure is not None:
-            self._refused("fmi2DoStep")
-            return True
+        # one test for the common case; _step_refused sorts out and reports what is wrong
+        if (self._fmi_failure is not None or not self._initialized or not 0.0 < step_size < _INF
+                or current_time - current_time != 0.0):
+            return self._step_refused(current_time, step_size)
         try:
-            if not self._initialized:
-                self._error("fmi2DoStep", "called before fmi2ExitInitializationMode")
-                return True
-            if not (0.0 < step_size < _INF and current_time - current_time == 0.0):
-                self._error("fmi2DoStep", f"communication step {step_size!r} s at t = {current_time!r} s: "
-                            "the step must be finite and > 0 and the time finite")
-                return True
             if self._fmi_stale:
                 self._refresh()
-            vals, i = self._fmi_values, self._FIRST_INPUT
-            self._ADVANCE(self._model, current_time, step_size, vals[i:self._FIRST_OUTPUT])
+            advance = self._ADVANCE
+            if advance is not None:
+                advance(self._model, current_time, step_size, self._fmi_values[self._INPUTS])
             self._time = current_time + step_size
             if self._EAGER:
                 self._refresh()
@@ -178,22 +181,40 @@ class Slave(Fmi2Slave):
             self._error("fmi2DoStep", f"internal error {e!r} at t = {current_time!r} s", stops_instance=True)
         return True
 
-    def get_real(self, vrs):
-        if self._fmi_failure is not None and self._refused("fmi2GetReal"):
-            # the values as they were at the failure, for diagnostics only: the status is fmi2Error
-            return [float(self._fmi_values[vr]) for vr in vrs]
+    def _step_refused(self, current_time, step_size):
+        if self._fmi_failure is not None:
+            self._refused("fmi2DoStep")
+        elif not self._initialized:
+            self._error("fmi2DoStep", "called before fmi2ExitInitializationMode")
+        else:
+            self._error("fmi2DoStep", f"communication step {step_size!r} s at t = {current_time!r} s: "
+                        "the step must be finite and > 0 and the time finite")
+        return True
+
+    def _fmi_refresh(self):
+        """Bring stale outputs up to date (what fmi2GetReal does first; the binary calls it, then reads the
+        table). False, with the error logged, when the model fails: the instance stops."""
         try:
-            if self._fmi_stale:
-                self._refresh()
-            vals = self._fmi_values
-            return [vals[vr] for vr in vrs]   # the binary converts with PyFloat_AsDouble
-        except IndexError:
-            self._error("fmi2GetReal", f"value reference out of range in {list(vrs)!r} "
-                        f"(0..{len(self._META) - 1})")
+            self._refresh()
+            return True
         except self._MODEL_ERRORS as e:
             self._error("fmi2GetReal", str(e), stops_instance=True)
         except Exception as e:  # noqa: BLE001
             self._error("fmi2GetReal", f"internal error {e!r}", stops_instance=True)
+        return False
+
+    def get_real(self, vrs):
+        if self._fmi_failure is not None and self._refused("fmi2GetReal"):
+            # the values as they were at the failure, for diagnostics only: the status is fmi2Error
+            return [float(self._fmi_values[vr]) for vr in vrs]
+        if self._fmi_stale and not self._fmi_refresh():
+            return [_NAN] * len(vrs)
+        vals = self._fmi_values
+        try:
+            return [vals[vr] for vr in vrs]   # the binary converts with PyFloat_AsDouble
+        except (IndexError, TypeError):
+            self._error("fmi2GetReal", f"value reference out of range in {list(vrs)!r} "
+                        f"(0..{len(self._META) - 1})")
         return [_NAN] * len(vrs)
 
     def set_real(self, vrs, values):

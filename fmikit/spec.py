@@ -11,7 +11,8 @@ A model author writes a core in plain Python (any class) and one spec that says:
   variable, its value and the allowed range when a value is not allowed;
 * how the model is **evaluated** and **advanced**: ``evaluate(model, time, inputs) -> outputs`` (a sequence
   in ``outputs`` order) and ``advance(model, time, step, inputs)`` (from ``time`` to ``time + step``, the
-  inputs held). ``inputs`` is a list in ``inputs`` order;
+  inputs held). ``inputs`` is a list in ``inputs`` order. ``advance=None`` says there is nothing to
+  advance (outputs that are functions of time and inputs only): the slave then advances the time alone;
 * optionally the model's **state** for FMU state save/restore: ``model.get_state()`` returning a
   JSON-serialisable value and ``model.set_state(value)``; a model without them (a function of time
   and inputs only) keeps nothing but the time, which the slave saves itself.
@@ -131,6 +132,10 @@ class FmuSpec:
         self.inputs = tuple(inputs)
         self.outputs = tuple(outputs)
         self.description = description
+        if not callable(evaluate):
+            raise SpecError(f"{model_identifier}: evaluate must be a callable(model, time, inputs) -> outputs")
+        if advance is not None and not callable(advance):
+            raise SpecError(f"{model_identifier}: advance must be a callable(model, time, step, inputs) or None")
         self.evaluate = evaluate
         self.advance = advance
         self.default_experiment = None if default_experiment is None else tuple(float(x) for x in default_experiment)

@@ -12,10 +12,6 @@ def _at(reference, time, inputs):
     return reference.evaluate(time)
 
 
-def _nothing_to_advance(reference, time, step, inputs):
-    """The outputs are a function of time, which the slave advances."""
-
-
 SPEC = FmuSpec(
     "ReferenceTrajectory",
     description="Reference trajectory of Eq. 50: desired positions, velocities and accelerations of both joints",
@@ -23,7 +19,7 @@ SPEC = FmuSpec(
     parameters=[Parameter.of(p) for p in REFERENCE_SPEC],
     outputs=[Output(n, u, d, depends=()) for n, u, d in REFERENCE],
     evaluate=_at,
-    advance=_nothing_to_advance,
+    advance=None,   # the outputs are a function of time, which the slave advances
     eager_outputs=True,
     **ABOUT,
 )

@@ -1,5 +1,6 @@
 """The six product FMUs: validity, equality with the model core, coexistence, reproducibility."""
 import ast
+import math
 import random
 import sys
 import zipfile
@@ -209,15 +210,21 @@ def test_an_exception_escaping_the_model_on_the_fast_path_is_an_error_not_a_cras
         def boom(*args):
             raise RuntimeError("deliberate failure")
         model[0].do_step = boom
-        model[0]._fmi_stale = True        # force get_real off the C shortcut, into Python
-        model[0].get_real = boom
+        model[0]._fmi_stale = True        # stale outputs: the binary calls _fmi_refresh before reading
+        model[0]._fmi_refresh = boom
         do = s._functions["fmi2DoStep"]
         get = s._functions["fmi2GetReal"]
         buf = (ctypes.c_double * 1)()
         vr = (ctypes.c_uint * 1)(md.modelVariables[-1].valueReference)
         assert do(s.component, 0.0, 1e-3, 1) == 3
         assert get(s.component, vr, 1, buf) == 3
-        del model[0].do_step, model[0].get_real   # the instance is alive: the class methods work again
+        assert math.isnan(buf[0])         # with fmi2Error, as get_real gives them
+        model[0]._fmi_failure = "forced"  # a stopped instance: the binary asks get_real
+        model[0].get_real = boom
+        assert get(s.component, vr, 1, buf) == 3
+        model[0]._fmi_failure = None
+        # the instance is alive: the class methods work again
+        del model[0].do_step, model[0].get_real, model[0]._fmi_refresh
         assert do(s.component, 0.0, 1e-3, 1) == 0
         assert get(s.component, vr, 1, buf) == 0
         s.terminate()

@@ -73,7 +73,7 @@ def test_a_falsy_do_step_is_discard_and_the_step_is_not_counted(ref):
         inst.free()
 
 
-@pytest.mark.parametrize("path", ["do_step", "get_real"])
+@pytest.mark.parametrize("path", ["do_step", "get_real", "_fmi_refresh"])
 def test_a_logged_fatal_stops_the_instance_whichever_path_ran(fmus, path):
     from pythonfmu.enums import Fmi2Status
     lib = library(fmus["RobotArmPlant"])
@@ -85,9 +85,11 @@ def test_a_logged_fatal_stops_the_instance_whichever_path_ran(fmus, path):
 
         def fatal(*args):
             model.log("deliberate fatal", Fmi2Status.fatal)
-            return True if path == "do_step" else [0.0] * len(args[0])
+            return [0.0] * len(args[0]) if path == "get_real" else True
         setattr(model, path, fatal)
-        model._fmi_stale = True               # the C value table must not answer: get_real runs
+        model._fmi_stale = True               # stale outputs: the C value table calls _fmi_refresh first
+        if path == "get_real":
+            model._fmi_failure = "forced"     # a stopped instance: the C value table leaves it to get_real
         status = inst.step(0.0, H) if path == "do_step" else inst.get("q1")[0]
         assert status == FATAL
         mark = inst.mark()

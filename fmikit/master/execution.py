@@ -20,6 +20,7 @@ from __future__ import annotations
 import ctypes
 import math
 from ctypes import byref, c_char_p, c_double, c_int, c_size_t, c_uint
+from functools import partial
 from typing import Callable, Iterable, Mapping
 
 import numpy as np
@@ -164,14 +165,17 @@ class Simulation:
         self._step_ops = flat(self.algorithm.step_stages(self.layout))
         self._extra_ops = tuple(fmi(c) for c in self.layout.extra_reads)
         self._dosteps = tuple((i.raw("fmi2DoStep", gil), i.component, name) for name, i in inst.items())
-        # the step loop's tuples are short; a failing call is named through the id of its pointer
-        self._loop_dosteps = tuple((f, c) for f, c, _ in self._dosteps)
-        self._loop_calls = tuple(op[:5] for op in self._step_ops)
-        self._call_names = {id(op[0]): (op[5], op[6]) for op in self._step_ops}
-        self._call_names.update({id(f): (name, "fmi2DoStep") for f, _, name in self._dosteps})
         self._tc, self._hc = c_double(self.t0), c_double(self.h)
         # noSetFMUStatePriorToCurrentPoint: true unless every FMU can restore states (snapshots)
         self._flag = c_int(0 if self.system.can_get_and_set_state else 1)
+        # the step loop calls each op with its arguments bound once (the time by reference, in _tc): a
+        # partial is called in C, cheaper than unpacking a tuple per call; a failing call is named through
+        # the id of its partial
+        self._loop_dosteps = tuple(partial(f, c, self._tc, self._hc, self._flag) for f, c, _ in self._dosteps)
+        self._loop_calls = tuple(partial(*op[:5]) for op in self._step_ops)
+        self._call_names = {id(p): (op[5], op[6]) for p, op in zip(self._loop_calls, self._step_ops)}
+        self._call_names.update({id(p): (name, "fmi2DoStep") for p, (_, _, name) in zip(self._loop_dosteps,
+                                                                                        self._dosteps)})
         self._native_loop = None
         if self.native_loop or (self.native_loop is None and native_loop.all_native(self.system)):
             try:
@@ -195,29 +199,27 @@ class Simulation:
         if self._native_loop is not None:
             return native_loop.steps(self, end)
         n, t0, h, due = self.n, self.t0, self.h, self._due
-        tc, hc, flag = self._tc, self._hc, self._flag
+        tc = self._tc
         dosteps, calls, observe = self._loop_dosteps, self._loop_calls, self._observe
         try:
             while n < end:
-                t = t0 + n * h
-                tc.value = t
-                for f, c in dosteps:
-                    st = f(c, tc, hc, flag)
+                tc.value = t0 + n * h
+                for call in dosteps:
+                    st = call()
                     if st:
-                        self._fail_call(st, f, t, n)
+                        self._fail_call(st, call, t0 + n * h, n)
                 n += 1
-                t = t0 + n * h
-                for f, c, v, k, b in calls:
-                    st = f(c, v, k, b)
+                for call in calls:
+                    st = call()
                     if st:
-                        self._fail_call(st, f, t, n)
+                        self._fail_call(st, call, t0 + n * h, n)
                 if n == due:
-                    due = observe(n, t)
+                    due = observe(n, t0 + n * h)
         finally:
             self.n = n
 
-    def _fail_call(self, status: int, f, t: float, n: int):
-        inst, fname = self._call_names[id(f)]
+    def _fail_call(self, status: int, call, t: float, n: int):
+        inst, fname = self._call_names[id(call)]
         self._fail(status, inst, fname, t, n)
 
     def _observe(self, n: int, t: float) -> int:

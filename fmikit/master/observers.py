@@ -134,10 +134,12 @@ class TimeSeriesObserver(Observer):
         self.rows = 0
         idx = [obs.index[r] for r in self.variables]
         self._row_bytes = len(idx) * _DSIZE
-        self._dst = self._data.ctypes.data
-        # a few memmoves when the columns lie in a few runs of the value buffer, else one np.take
+        # a few byte-slice copies when the columns lie in a few runs of the value buffer, else one np.take;
+        # memoryview slices (no ctypes call, no conversion) cost about a quarter of a ctypes.memmove
         pieces = algorithm.runs(idx)
-        self._moves = [(j * _DSIZE, obs.address + s * _DSIZE, k * _DSIZE) for j, s, k in pieces] \
+        self._dst = memoryview(self._data).cast("B")
+        self._src = memoryview(obs.values).cast("B")
+        self._moves = [(j * _DSIZE, s * _DSIZE, (s + k) * _DSIZE) for j, s, k in pieces] \
             if len(pieces) <= algorithm.MAX_MOVE_RUNS else None
         self._idx = np.array(idx, dtype=np.intp)
         self._values = obs.values
@@ -145,9 +147,10 @@ class TimeSeriesObserver(Observer):
     def observe(self, n: int, t: float):
         row = self.rows
         if self._moves is not None:
-            base = self._dst + row * self._row_bytes
-            for off, src, size in self._moves:
-                ctypes.memmove(base + off, src, size)
+            base = row * self._row_bytes
+            dst, src = self._dst, self._src
+            for off, a, b in self._moves:
+                dst[base + off:base + off + b - a] = src[a:b]
         else:
             np.take(self._values, self._idx, out=self._data[row], mode="clip")
         self.rows = row + 1

@@ -867,9 +867,10 @@ typedef struct {
     double last_successful_time;
     PyObj *cls, *slave, *log_queue, *strings;
     int fast;                              /* the slave has a value table (_fmi_value_table) */
+    int can_refresh;                       /* ... and a _fmi_refresh() for stale outputs */
     int feedthrough;
     PyObj *m_get, *m_set, *m_step;         /* interned names */
-    PyObj *a_values, *a_is_input, *a_stale, *a_failure;
+    PyObj *a_values, *a_is_input, *a_stale, *a_failure, *m_refresh;
 } Instance;
 
 static void vlog(const fmi2CallbackFunctions *cb, const char *name, fmi2Status status, const char *category,
@@ -961,7 +962,7 @@ static void report_exception(Instance *s, const char *fn) {
 
 static void release_slave(Instance *s) {
     PyObj **refs[] = {&s->slave, &s->log_queue, &s->cls, &s->strings, &s->m_get, &s->m_set, &s->m_step,
-                      &s->a_values, &s->a_is_input, &s->a_stale, &s->a_failure};
+                      &s->a_values, &s->a_is_input, &s->a_stale, &s->a_failure, &s->m_refresh};
     size_t n = sizeof refs / sizeof refs[0];
     int any = 0;
     for (size_t i = 0; i < n; i++) any |= *refs[i] != NULL;
@@ -998,6 +999,9 @@ static int create_slave(Instance *s) {
         PyObj *table = py.Object_GetAttrString(cls, "_fmi_value_table");
         s->fast = table ? py.Object_IsTrue(table) == 1 : 0;
         if (table) py.DecRef(table);
+        PyObj *refresh = py.Object_GetAttrString(cls, "_fmi_refresh");
+        s->can_refresh = s->fast && refresh != NULL;
+        if (refresh) py.DecRef(refresh);
         PyObj *ft = py.Object_GetAttrString(cls, "FEEDTHROUGH");
         s->feedthrough = ft ? py.Object_IsTrue(ft) != 0 : 1;
         if (ft) py.DecRef(ft);
@@ -1009,6 +1013,7 @@ static int create_slave(Instance *s) {
         s->a_is_input = py.Unicode_InternFromString("_fmi_is_input");
         s->a_stale = py.Unicode_InternFromString("_fmi_stale");
         s->a_failure = py.Unicode_InternFromString("_fmi_failure");
+        s->m_refresh = py.Unicode_InternFromString("_fmi_refresh");
         drain_log(s);
     }
     PyObj *tmp[] = {pair, res, mod, mid, guid, name, vis};
@@ -1270,17 +1275,40 @@ static PyObj *vr_list(const fmi2ValueReference vr[], size_t nvr) {
     return l;
 }
 
-/* Up-to-date values read in C (GIL held): exactly what get_real returns in that case. */
-static int direct_get(Instance *s, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+/* Values read in C (GIL held): exactly what get_real returns. Stale outputs are first brought up to date
+   by the slave's _fmi_refresh() (*refreshed = 1: the caller drains the log; it returned False: an error is
+   logged, the values are NaN, as get_real gives them). 0: get_real must answer (no table, a stopped
+   instance, a value reference out of range). */
+static int direct_get(Instance *s, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[], int *refreshed) {
     int done = 0;
     PyObj *vals = py.Object_GetAttr(s->slave, s->a_values);
     PyObj *stale = py.Object_GetAttr(s->slave, s->a_stale);
     PyObj *fail = py.Object_GetAttr(s->slave, s->a_failure);
-    if (vals && stale == py.False_ && fail == py.None_) {
-        py_ssize len = py.List_Size(vals);
-        done = len >= 0;
-        for (size_t i = 0; done && i < nvr; i++) done = vr[i] < (size_t)len;
-        for (size_t i = 0; done && i < nvr; i++) value[i] = py.Float_AsDouble(py.List_GetItem(vals, (py_ssize)vr[i]));
+    py_ssize len = vals ? py.List_Size(vals) : -1;
+    int in_range = len >= 0;
+    for (size_t i = 0; in_range && i < nvr; i++) in_range = vr[i] < (size_t)len;
+    if (in_range && fail == py.None_ && stale != py.False_ && s->can_refresh) {
+        PyObj *r = py.Object_CallMethodObjArgs(s->slave, s->m_refresh, NULL);
+        *refreshed = 1;
+        if (!r) {
+            report_exception(s, "fmi2GetReal");
+            r = py.False_;
+            py.IncRef(r);
+        }
+        if (r == py.True_) {
+            /* _refresh replaces no table: the list read above holds the new outputs */
+            if (stale) py.DecRef(stale);
+            stale = py.False_;
+            py.IncRef(stale);
+        } else {
+            for (size_t i = 0; i < nvr; i++) value[i] = NAN;
+            done = 1;
+        }
+        py.DecRef(r);
+    }
+    if (!done && in_range && stale == py.False_ && fail == py.None_) {
+        done = 1;
+        for (size_t i = 0; i < nvr; i++) value[i] = py.Float_AsDouble(py.List_GetItem(vals, (py_ssize)vr[i]));
     }
     if (py.Err_Occurred()) { py.Err_Clear(); done = 0; }
     if (vals) py.DecRef(vals);
@@ -1385,7 +1413,13 @@ FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[
     CHECK_VR("fmi2GetReal")
     NEED_PYTHON(s)
     int g = py.GILState_Ensure();
-    if (s->fast && direct_get(s, vr, nvr, value)) { py.GILState_Release(g); return fmi2OK; }
+    int refreshed = 0;
+    if (s->fast && direct_get(s, vr, nvr, value, &refreshed)) {
+        fmi2Status st = fmi2OK;
+        if (refreshed) { drain_log(s); st = finish(s, fmi2OK); }
+        py.GILState_Release(g);
+        return st;
+    }
     fmi2Status st = get_values(s, "fmi2GetReal", "get_real", vr, nvr, value, take_real);
     py.GILState_Release(g);
     return st;
