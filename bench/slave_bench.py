@@ -3,8 +3,8 @@
     python bench/slave_bench.py [--steps N]
 
 For each of the arm's specs, a ``fmikit.slave.Slave`` subclass is driven directly: the plant and the
-reference by ``do_step``; a controller by a refresh (``get_real`` of the torque with stale outputs, what
-the binary calls after the inputs were set) and ``do_step``. The law's own cost (``torque``) is printed
+reference by ``do_step``; a controller by a refresh (``_fmi_refresh()`` with stale outputs: what the
+binary's fmi2GetReal calls after the inputs were set, before it reads the torque in C) and ``do_step``. The law's own cost (``torque``) is printed
 beside it, so the slave's overhead is the difference. Median of 5 runs, µs per call.
 """
 import argparse
@@ -48,12 +48,10 @@ def main(argv=None):
                 s.do_step(k * h, h)
         line = f"{name:20s} do_step {_us(steps, n):6.3f}"
         if s.SPEC.inputs and not s.SPEC.eager_outputs:
-            torque = [s._FIRST_OUTPUT, s._FIRST_OUTPUT + 1]
-
             def refresh(n, s=s):
                 for _ in range(n):
                     s._fmi_stale = True
-                    s.get_real(torque)
+                    s._fmi_refresh()
             law, inputs = s._model, s._fmi_values[s._FIRST_INPUT:s._FIRST_OUTPUT]
 
             def law_only(n, law=law, inputs=inputs):

@@ -1,13 +1,9 @@
 """The win64 native FMUs, really run: a Windows build of the C host (tests/c_host/fmi2_loop_host.c) under
-Wine against the linux64 build of the same host and FMUs.
+Wine against the linux64 build of the same host and FMUs: every output bit equal.
 
-Measured (docs/NATIVE_SPEED.md, "Windows"): the three controllers' and the law's DefaultExperiments are
-bit-identical; the plant, the reference and the paper loop are not, because the win64 binaries call
-MinGW-w64's libm (zig's Windows C runtime) where linux64 calls glibc's: on the arguments of the paper
-loop, sin differs from glibc in 2.2 % of the calls, cos 5.1 %, exp 9.8 %, pow 0.07 %, always by 1 ulp.
-The tests below assert the identity where it holds, the measured bounds where it does not, and keep
-the bit-identity claim as strict xfails (a libm equal to glibc's in both builds would turn them into
-failures, to be promoted to plain tests).
+The win64 binaries compute sin, cos, exp and pow with fmikit/native/libm (glibc's code, the variant
+glibc picks on this CPU), where linux64 calls glibc itself; with MinGW-w64's libm they differed in the
+last bit on 2-10 % of the calls (docs/NATIVE.md, "win64").
 """
 import os
 import shutil
@@ -27,8 +23,6 @@ CONTROLLERS = MODELS[2:]
 LOOP = ([f"plant.{v}=controller.{v}" for v in ("q1", "q2", "dq1", "dq2")]
         + [f"reference.{v}=controller.{v}" for v in ("qd1", "qd2", "dqd1", "dqd2", "ddqd1", "ddqd2")]
         + ["controller.tau1=plant.tau1", "controller.tau2=plant.tau2"])
-LIBM_REASON = ("win64 calls MinGW-w64's sin/cos/exp/pow, which differ from glibc's by 1 ulp on some "
-               "arguments (docs/NATIVE_SPEED.md)")
 
 
 def _wine():
@@ -120,20 +114,12 @@ def test_controller_default_experiment_is_bit_identical_under_wine(hosts, wine, 
     assert lin == win
 
 
-@pytest.mark.parametrize("name, bound", [("RobotArmPlant", 5e-14), ("ReferenceTrajectory", 1e-14)])
-def test_plant_and_reference_default_experiment_within_the_libm_bound(hosts, wine, dirs, name, bound):
-    """Every output at every one of the 100 001 points within `bound` (absolute) of linux64; measured
-    3.6e-15 (plant, 10 s) and 8.9e-16 (reference)."""
-    (_, a), (_, b) = _both(hosts, wine, [("fmu", dirs[name])], trace=True)
-    assert a.shape == b.shape and a.shape[0] == 100001
-    assert np.isfinite(b).all()
-    assert float(np.max(np.abs(a - b))) <= bound
-
-
-@pytest.mark.xfail(strict=True, reason=LIBM_REASON)
 @pytest.mark.parametrize("name", ["RobotArmPlant", "ReferenceTrajectory"])
 def test_plant_and_reference_default_experiment_bit_identical_under_wine(hosts, wine, dirs, name):
-    (lin, _), (win, _) = _both(hosts, wine, [("fmu", dirs[name])], trace=True)
+    """Every output at every one of the 100 001 points of the DefaultExperiment, bit for bit."""
+    (lin, a), (win, b) = _both(hosts, wine, [("fmu", dirs[name])], trace=True)
+    assert a.shape == b.shape and a.shape[0] == 100001
+    assert a.tobytes() == b.tobytes()
     assert lin == win
 
 
@@ -152,26 +138,18 @@ def test_linux64_host_loop_equals_the_master_bit_for_bit(hosts, wine, dirs, nati
     assert rows.tobytes() == np.ascontiguousarray(res.data).tobytes()
 
 
-def _loop_bounds(a, b):
-    angles = float(np.max(np.abs(a[:, :2] - b[:, :2])))
-    rms = [float(np.sqrt(np.mean((x[:, 4 + j] - x[:, j]) ** 2))) for x in (a, b) for j in (0, 1)]
-    return angles, rms
-
-
-@pytest.mark.parametrize("stop", [1.0, pytest.param(10.0, marks=pytest.mark.slow)])
-def test_paper_loop_under_wine_within_the_libm_bound(hosts, wine, dirs, stop):
-    """The proposed controller's paper loop at 5e-5 s: joint angles within 1e-4 rad of linux64 (measured
-    over 10 s: 6.1e-6 rad; the torque, a switching law, differs by up to 3.4 N.m in single samples), and
-    the RMS tracking errors (the study's metric) within 1e-6 relative (measured: equal to 6 digits)."""
-    (_, a), (_, b) = _both(hosts, wine, _loop_instances(dirs), LOOP + [repr(stop), "5e-5"], trace=True)
-    assert a.shape == b.shape == (round(stop / 5e-5) + 1, 18)
-    assert np.isfinite(b).all()
-    angles, (e1a, e2a, e1b, e2b) = _loop_bounds(a, b)
-    assert angles <= 1e-4
-    assert abs(e1a - e1b) <= 1e-6 * e1a and abs(e2a - e2b) <= 1e-6 * e2a
-
-
-@pytest.mark.xfail(strict=True, reason=LIBM_REASON)
-def test_paper_loop_bit_identical_under_wine(hosts, wine, dirs):
-    (lin, _), (win, _) = _both(hosts, wine, _loop_instances(dirs), LOOP + ["1.0", "5e-5"], trace=True)
+@pytest.mark.parametrize("controller, stop", [
+    ("ProposedANFTSMC", 1.0),
+    pytest.param("ProposedANFTSMC", 10.0, marks=pytest.mark.slow),
+    pytest.param("ANFTSMC16", 10.0, marks=pytest.mark.slow),
+    pytest.param("FNTSMC17", 10.0, marks=pytest.mark.slow),
+    pytest.param("SFSMC21", 10.0, marks=pytest.mark.slow),
+])
+def test_paper_loop_bit_identical_under_wine(hosts, wine, dirs, controller, stop):
+    """The paper loop at 5e-5 s: every recorded output (joint state, reference, torque, diagnostics,
+    estimates) at every step equal on win64 and linux64."""
+    (lin, a), (win, b) = _both(hosts, wine, _loop_instances(dirs, controller), LOOP + [repr(stop), "5e-5"], trace=True)
+    assert a.shape == b.shape and a.shape[0] == round(stop / 5e-5) + 1
+    assert np.isfinite(a).all()
+    assert a.tobytes() == b.tobytes()
     assert lin == win

@@ -5,13 +5,16 @@
  * ArithmeticError or ValueError, which the FMU adapter turns into fmi2Error) it records the first
  * such exception in `py_status` instead. Mirrors CPython 3.11: Objects/floatobject.c float_pow and
  * float_div, Modules/mathmodule.c math_1 (sqrt, sin, cos, exp) and math.ceil.
- * The libm functions are the system's (glibc on Linux: the ones CPython calls).
+ * pow, sin, cos and exp are fmikit_libm.h's: glibc's own on Linux (the functions CPython calls), the
+ * same code compiled into the binary elsewhere; sqrt, fmod, floor, ceil are exact in every libm.
  */
 #ifndef ARMCORE_PYFLOAT_H
 #define ARMCORE_PYFLOAT_H
 
 #include <errno.h>
 #include <math.h>
+
+#include "fmikit_libm.h"
 
 typedef struct {
     const char *error;   /* NULL, or the first Python exception the computation would have raised */
@@ -61,7 +64,7 @@ static inline double py_pow(double iv, double iw, py_status *st) {
     }
     if (iv == 1.0) return negate_result ? -1.0 : 1.0;
     errno = 0;
-    ix = pow(iv, iw);
+    ix = fmikit_pow(iv, iw);
     /* _Py_ADJUST_ERANGE1 */
     if (errno == 0) {
         if (ix == HUGE_VAL || ix == -HUGE_VAL) errno = ERANGE;
@@ -116,13 +119,13 @@ static inline double py_sqrt(double x, py_status *st) {
     return py_math_1(x, sqrt, 0, "ValueError: math domain error in math.sqrt", st);
 }
 static inline double py_sin(double x, py_status *st) {
-    return py_math_1(x, sin, 0, "ValueError: math domain error in math.sin", st);
+    return py_math_1(x, fmikit_sin, 0, "ValueError: math domain error in math.sin", st);
 }
 static inline double py_cos(double x, py_status *st) {
-    return py_math_1(x, cos, 0, "ValueError: math domain error in math.cos", st);
+    return py_math_1(x, fmikit_cos, 0, "ValueError: math domain error in math.cos", st);
 }
 static inline double py_exp(double x, py_status *st) {
-    return py_math_1(x, exp, 1, "OverflowError: math range error in math.exp", st);
+    return py_math_1(x, fmikit_exp, 1, "OverflowError: math range error in math.exp", st);
 }
 
 /* max(1, int(math.ceil(x))) as a substep count; Python raises for NaN (ValueError) and infinity

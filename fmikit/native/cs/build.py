@@ -9,7 +9,10 @@ Compilation: ``-O2 -ffp-contract=off -fno-builtin`` (no fused multiply-add, no l
 inline code or constant folding of a call: the results are those of the C expressions evaluated in
 IEEE double with the system libm), ``-mcpu=baseline`` (runs on every x86-64), no debug info, stripped,
 no build id: the binaries are byte-identical across builds and machines with the same zig. linux64
-links glibc's libm.so.6 dynamically (the libm CPython calls); win64 uses zig's MinGW-w64 runtime.
+links glibc's libm.so.6 dynamically (the libm CPython calls); win64 uses zig's MinGW-w64 runtime, whose
+sin, cos, exp and pow differ from glibc's in the last bit on some arguments, so its binaries get
+``fmikit/native/libm`` (glibc's results, see its README) compiled in: a model calling ``fmikit_sin`` &c.
+(``fmikit_libm.h``) computes the same bits on both platforms.
 
 Archive: sorted entries, fixed timestamps (1980-01-01), fixed permissions.
 """
@@ -29,6 +32,11 @@ HERE = Path(__file__).resolve().parent
 LAYER_SOURCES = (HERE / "fmi2_cs.c", HERE / "fmikit_util.c")
 LAYER_HEADERS = (HERE / "fmikit_model.h", HERE / "fmi2_me.c")   # fmi2_me.c: included by fmi2_cs.c
 MODEL_SYMBOL = "fmikit_model_object"
+LIBM = HERE.parent / "libm"
+LIBM_SOURCES = tuple(sorted((LIBM / "src").glob("*.c")))
+LIBM_INCLUDES = (LIBM, LIBM / "shim", LIBM / "musl", LIBM / "glibc")
+#: platforms whose C runtime is not glibc: fmikit/native/libm is compiled into their binaries
+OWN_LIBM = frozenset({"win64"})
 
 #: platform folder -> (zig target, file suffix)
 PLATFORMS = {
@@ -53,19 +61,46 @@ def zig_cc() -> list[str]:
     return [sys.executable, "-m", "ziglang", "cc"]
 
 
-def compile_shared_library(platform: str, sources, include_dirs, out_file, defines=()) -> Path:
-    """Compile ``sources`` into one shared library for ``platform`` (a key of PLATFORMS)."""
-    target, _suffix = PLATFORMS[platform]
-    cmd = zig_cc() + ["-target", target, *CFLAGS, "-shared"]
-    if platform != "win64":
-        cmd += ["-fPIC", "-Wl,--build-id=none"]
-    cmd += ["-s"] + [f"-D{d}" for d in defines] + [f"-I{d}" for d in include_dirs]
-    cmd += ["-o", str(out_file)] + [str(s) for s in sources] + ["-lm"]
+def _run(cmd, platform):
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         raise NativeBuildError(f"compilation for {platform} failed ({r.returncode}):\n{' '.join(cmd)}\n"
                                f"{r.stdout}{r.stderr}")
-    return Path(out_file)
+
+
+def libm_objects(platform: str, out_dir) -> list[Path]:
+    """fmikit/native/libm compiled for ``platform`` into ``out_dir`` (its own include folders: its shims
+    stand in for glibc's internal headers and must not be seen by other sources)."""
+    target, _suffix = PLATFORMS[platform]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    objects = []
+    for src in LIBM_SOURCES:
+        obj = out_dir / (src.stem + ".o")
+        cmd = zig_cc() + ["-target", target, *CFLAGS, "-c", "-DFMIKIT_OWN_LIBM"]
+        if platform != "win64":
+            cmd += ["-fPIC"]
+        _run(cmd + [f"-I{d}" for d in LIBM_INCLUDES] + ["-o", str(obj), str(src)], platform)
+        objects.append(obj)
+    return objects
+
+
+def compile_shared_library(platform: str, sources, include_dirs, out_file, defines=()) -> Path:
+    """Compile ``sources`` into one shared library for ``platform`` (a key of PLATFORMS); on the
+    platforms of OWN_LIBM with fmikit/native/libm (FMIKIT_OWN_LIBM defined)."""
+    target, _suffix = PLATFORMS[platform]
+    out_file = Path(out_file)
+    cmd = zig_cc() + ["-target", target, *CFLAGS, "-shared"]
+    if platform != "win64":
+        cmd += ["-fPIC", "-Wl,--build-id=none"]
+    objects = []
+    if platform in OWN_LIBM:
+        objects = libm_objects(platform, out_file.parent / f"libm-{platform}")
+        defines = (*defines, "FMIKIT_OWN_LIBM")
+    cmd += ["-s"] + [f"-D{d}" for d in defines] + [f"-I{d}" for d in (*include_dirs, LIBM)]
+    cmd += ["-o", str(out_file)] + [str(s) for s in sources] + [str(o) for o in objects] + ["-lm"]
+    _run(cmd, platform)
+    return out_file
 
 
 def _source_digest_inputs(model_sources, include_dirs) -> dict[str, bytes]:
@@ -75,7 +110,18 @@ def _source_digest_inputs(model_sources, include_dirs) -> dict[str, bytes]:
     for d in include_dirs:
         for p in sorted(Path(d).glob("*.h")):
             files.setdefault(p.name, p.read_bytes())
+    for p in sorted(LIBM.rglob("*")):
+        if p.suffix in (".c", ".h"):
+            files["libm/" + p.relative_to(LIBM).as_posix()] = p.read_bytes()
     return files
+
+
+def libm_notice() -> bytes:
+    """documentation/licenses/libm.txt of an FMU with a binary of OWN_LIBM: what code it contains, under
+    which licenses (glibc's part is LGPL-2.1-or-later: its full text follows), where its sources are."""
+    head = (LIBM / "NOTICE.txt").read_text(encoding="utf-8")
+    return (head + "\n\n" + (LIBM / "COPYRIGHT.musl").read_text(encoding="utf-8") + "\n\n"
+            + (LIBM / "COPYING.LIB").read_text(encoding="utf-8")).encode("utf-8")
 
 
 def build_native_fmu(model_description_xml: str, model_sources, out_path, strict_bounds=None,
@@ -117,4 +163,6 @@ def build_native_fmu(model_description_xml: str, model_sources, out_path, strict
         with ThreadPoolExecutor(max_workers=2) as pool:
             for platform, data in pool.map(one, platforms):
                 entries[f"binaries/{platform}/{model_identifier}{PLATFORMS[platform][1]}"] = data
+    if OWN_LIBM.intersection(platforms):
+        entries["documentation/licenses/libm.txt"] = libm_notice()
     return write_fmu(out_path, entries)
