@@ -1287,7 +1287,7 @@ static int direct_get(Instance *s, const fmi2ValueReference vr[], size_t nvr, fm
     py_ssize len = vals ? py.List_Size(vals) : -1;
     int in_range = len >= 0;
     for (size_t i = 0; in_range && i < nvr; i++) in_range = vr[i] < (size_t)len;
-    if (in_range && fail == py.None_ && stale != py.False_ && s->can_refresh) {
+    if (in_range && fail == py.None_ && stale && stale != py.False_ && s->can_refresh && !py.Err_Occurred()) {
         PyObj *r = py.Object_CallMethodObjArgs(s->slave, s->m_refresh, NULL);
         *refreshed = 1;
         if (!r) {
