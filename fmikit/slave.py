@@ -66,7 +66,6 @@ class Slave(Fmi2Slave):
         cls._FIRST_OUTPUT = cls._FIRST_INPUT + cls._N_INPUTS
         cls._N_OUTPUTS = len(spec.outputs)
         cls._IS_INPUT = tuple(m.causality == "input" for m in meta)
-        cls._N_VALUES = len(meta)
         # slices of the value table, built once: the hot path slices the inputs and assigns the outputs
         cls._INPUTS = slice(cls._FIRST_INPUT, cls._FIRST_OUTPUT)
         cls._OUTPUTS = slice(cls._FIRST_OUTPUT, cls._FIRST_OUTPUT + cls._N_OUTPUTS)
