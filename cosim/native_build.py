@@ -13,9 +13,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import fmikit.native
+
 ROOT = Path(__file__).resolve().parent.parent
 NATIVE_CORE = ROOT / "armcore" / "native"
-LAYER = ROOT / "fmikit" / "native"
+LAYER = Path(fmikit.native.__file__).resolve().parent
 
 _COMMON = ["arm.c"]
 _LAW = ["arm.c", "controller_base.c"]

@@ -15,15 +15,19 @@ pytestmark = pytest.mark.slow
 def test_wheel_install_builds_the_six_fmus_anywhere_identical_to_the_checkout(fmus, tmp_path):
     wheel_dir, target, out, elsewhere = (tmp_path / d for d in ("wheel", "site", "out", "elsewhere"))
     elsewhere.mkdir()
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
-                    "-w", str(wheel_dir), str(ROOT)], check=True, capture_output=True)
-    wheel = next(wheel_dir.glob("*.whl"))
-    with zipfile.ZipFile(wheel) as z:
-        names = z.namelist()
-    for package in ("fmikit/builder.py", "plant_fmu/RobotArmPlant.py", "reference_fmu/ReferenceTrajectory.py",
+    # the study's wheel and the toolkit's (toolkit/), the study installed on top of the toolkit
+    for project in (ROOT, ROOT / "toolkit"):
+        subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps",
+                        "-w", str(wheel_dir), str(project)], check=True, capture_output=True)
+    wheels = sorted(wheel_dir.glob("*.whl"))
+    names = set()
+    for wheel in wheels:
+        with zipfile.ZipFile(wheel) as z:
+            names.update(z.namelist())
+    for package in ("fmikit/builder.py", "fmikit/native/fmi2_python.c", "plant_fmu/RobotArmPlant.py", "reference_fmu/ReferenceTrajectory.py",
                     "controller_fmu/ProposedANFTSMC.py", "armcore/plant.py", "cosim/build.py"):
         assert package in names, package
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), *map(str, wheels)],
                    check=True, capture_output=True)
     env = {"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path),
            # zig's cache of compiled C libraries (else rebuilt for the four targets under the fresh HOME)

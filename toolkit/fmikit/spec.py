@@ -50,13 +50,15 @@ def _optional_float(x, what):
 class Parameter:
     """A fixed parameter (Real, or Boolean with ``kind="bool"``).
 
-    ``min``/``max`` are the model description's inclusive bounds (None: unbounded). A strict bound
-    (e.g. a mass > 0) is written as ``min=0`` here and checked strictly by the model factory.
+    ``min``/``max`` are the bounds (None: unbounded), inclusive unless ``min_open``/``max_open`` make
+    that end strict (e.g. a mass > 0: ``min=0.0, min_open=True``). The model description's
+    ``min``/``max`` are the same numbers (FMI 2.0 bounds are inclusive); the strict ends are the spec's.
     """
 
-    __slots__ = ("name", "start", "unit", "description", "min", "max", "kind")
+    __slots__ = ("name", "start", "unit", "description", "min", "max", "kind", "min_open", "max_open")
 
-    def __init__(self, name, start, unit="1", description="", min=None, max=None, kind="real"):
+    def __init__(self, name, start, unit="1", description="", min=None, max=None, kind="real",
+                 min_open=False, max_open=False):
         self.name = _check_name(name, "parameter")
         if kind not in ("real", "bool"):
             raise SpecError(f"parameter {name}: kind {kind!r} must be 'real' or 'bool'")
@@ -70,12 +72,16 @@ class Parameter:
             raise SpecError(f"parameter {name}: start {start!r} is not finite")
         if self.min is not None and self.max is not None and self.min > self.max:
             raise SpecError(f"parameter {name}: min {self.min} > max {self.max}")
+        self.min_open = bool(min_open) and self.min is not None
+        self.max_open = bool(max_open) and self.max is not None
 
     @classmethod
     def of(cls, p, name=None):
-        """A Parameter from any object with ``name, default, unit, description, lower, upper`` (and ``kind``)."""
+        """A Parameter from any object with ``name, default, unit, description, lower, upper`` (and
+        ``kind``, ``lower_open``, ``upper_open``)."""
         return cls(name or p.name, p.default, p.unit, p.description, getattr(p, "lower", None),
-                   getattr(p, "upper", None), getattr(p, "kind", "real"))
+                   getattr(p, "upper", None), getattr(p, "kind", "real"),
+                   getattr(p, "lower_open", False), getattr(p, "upper_open", False))
 
 
 class Input:
