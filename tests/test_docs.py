@@ -1,5 +1,6 @@
-"""The documentation stands on its own: no path outside the repository, every citation of the paper's
-reading names an anchor that exists, and every Markdown table has as many separators as header cells."""
+"""The documentation stands on its own: no path outside the repository, every repository path the
+Markdown pages name exists, every citation of the paper's reading names an anchor that exists, and every
+Markdown table has as many separators as header cells."""
 import re
 from pathlib import Path
 
@@ -24,6 +25,29 @@ def test_no_file_refers_to_a_path_outside_the_repository():
     hits = [f"{p.relative_to(ROOT)}: {needle}" for p in _repo_files()
             for needle in OUTSIDE if needle in p.read_text(errors="replace")]
     assert not hits, hits
+
+
+# a path the pages name starts with one of the repository's top-level folders; paths inside the package
+# may be written from the package (`fmikit/spec.py` for toolkit/fmikit/spec.py)
+REPO_PATH = re.compile(r"(?<![\w./:$-])(?:armcore|cosim|docs|tests|bench|examples|toolkit|fmikit|plant_fmu"
+                       r"|reference_fmu|controller_fmu|\.ci)/[\w./-]*")
+
+
+def _markdown_pages():
+    return [p for p in _repo_files() if p.suffix == ".md"]
+
+
+def test_every_repository_path_the_pages_name_exists():
+    missing = []
+    for p in _markdown_pages():
+        text = p.read_text()
+        for m in REPO_PATH.finditer(text):
+            if text[m.end():m.end() + 1] in "<*{":        # a pattern such as controller_fmu/<ModelIdentifier>.py
+                continue
+            path = m.group(0).rstrip(".")
+            if not any((base / path).exists() for base in (ROOT, ROOT / "toolkit")):
+                missing.append(f"{p.relative_to(ROOT)}: {path}")
+    assert not missing, missing
 
 
 def test_every_cited_reading_anchor_exists():
