@@ -166,7 +166,7 @@ def test_anti_windup_holds_the_integral_while_saturated(fmus):
 
 def test_master_refuses_a_parameter_outside_the_declared_bounds_before_running(fmus):
     from fmikit.master import ConfigurationError
-    with pytest.raises(ConfigurationError, match=r"motor\.R = -1\.0 is outside \[0\.0, "):
+    with pytest.raises(ConfigurationError, match=r"motor\.R = -1\.0 (Ohm )?is outside the allowed range \[0\.0, "):
         System({"motor": fmus["DCMotor"]}, [], parameters={"motor": {"R": -1.0}}, allow_unconnected=True)
 
 

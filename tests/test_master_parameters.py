@@ -40,14 +40,14 @@ def test_bounds_are_inclusive(fmus):
 
 
 @pytest.mark.parametrize("params, message", [
-    ({"ctrl": {"k": 4.000001}}, "parameter ctrl.k = 4.000001 is outside [0.5, 4.0] (min/max of MasterTestController)"),
-    ({"ctrl": {"k": 0.25}}, "parameter ctrl.k = 0.25 is outside [0.5, 4.0] (min/max of MasterTestController)"),
-    ({"ctrl": {"r": -2}}, "parameter ctrl.r = -2.0 is outside [-1.0, inf] (min of MasterTestController)"),
-    ({"plant": {"x0": 11}}, "parameter plant.x0 = 11.0 is outside [-inf, 10.0] (max of MasterTestIntegrator)"),
-    ({"plant": {"ival": 4}}, "parameter plant.ival = 4 is outside [0, 3] (min/max of MasterTestIntegrator)"),
-    ({"plant": {"ival": -1}}, "parameter plant.ival = -1 is outside [0, 3] (min/max of MasterTestIntegrator)"),
-    ({"ctrl": {"k": math.nan}}, "parameter ctrl.k = nan is not a number"),
-    ({"ctrl": {"k": -math.inf}}, "parameter ctrl.k = -inf is outside [0.5, 4.0] (min/max of MasterTestController)"),
+    ({"ctrl": {"k": 4.000001}}, "parameter ctrl.k = 4.000001 is outside the allowed range [0.5, 4.0] (min/max of MasterTestController)"),
+    ({"ctrl": {"k": 0.25}}, "parameter ctrl.k = 0.25 is outside the allowed range [0.5, 4.0] (min/max of MasterTestController)"),
+    ({"ctrl": {"r": -2}}, "parameter ctrl.r = -2.0 is outside the allowed range [-1.0, +inf) (min of MasterTestController)"),
+    ({"plant": {"x0": 11}}, "parameter plant.x0 = 11.0 is outside the allowed range (-inf, 10.0] (max of MasterTestIntegrator)"),
+    ({"plant": {"ival": 4}}, "parameter plant.ival = 4 is outside the allowed range [0, 3] (min/max of MasterTestIntegrator)"),
+    ({"plant": {"ival": -1}}, "parameter plant.ival = -1 is outside the allowed range [0, 3] (min/max of MasterTestIntegrator)"),
+    ({"ctrl": {"k": math.nan}}, "parameter ctrl.k = nan is outside the allowed range [0.5, 4.0] (min/max of MasterTestController)"),
+    ({"ctrl": {"k": -math.inf}}, "parameter ctrl.k = -inf is outside the allowed range [0.5, 4.0] (min/max of MasterTestController)"),
     ({"ctrl": {"k": True}}, "parameter ctrl.k: value True is not a valid Real"),
     ({"ctrl": {"u": 1.0}}, "parameter ctrl.u: causality 'output' cannot be set (only parameters and inputs)"),
     ({"ctrl.k": "2"}, "parameter ctrl.k: value '2' is not a valid Real"),
@@ -66,7 +66,7 @@ def test_simulation_override_is_checked_before_anything_runs(fmus, monkeypatch):
         raise AssertionError("an FMU was instantiated")
 
     monkeypatch.setattr(execution, "Instance", no_instances)
-    with pytest.raises(ConfigurationError, match=r"^parameter ctrl\.k = 5\.0 is outside \[0\.5, 4\.0\]"):
+    with pytest.raises(ConfigurationError, match=r"^parameter ctrl\.k = 5\.0 is outside the allowed range \[0\.5, 4\.0\]"):
         Simulation(system, H, 1.0, parameters={"ctrl": {"k": 5.0}})
     with pytest.raises(ConfigurationError, match="instance 'ctrl' has no variable 'kk'"):
         Simulation(system, H, 1.0, parameters={"ctrl": {"kk": 1.0}})

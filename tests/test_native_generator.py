@@ -33,8 +33,8 @@ def test_header_has_the_table_in_value_reference_order():
 
 def test_range_text_is_armcores():
     from armcore.params import Param
-    for p in (Param("a", 1.0, "1", "", lower=1.0, upper=2.0, lower_open=True),
-              Param("b", 1.0, "1", "", upper=0.5, upper_open=True), Param("c", 1.0, "1", "")):
+    for p in (Param("a", 1.5, "1", "", lower=1.0, upper=2.0, lower_open=True),
+              Param("b", 0.25, "1", "", upper=0.5, upper_open=True), Param("c", 1.0, "1", "")):
         assert range_text(p.lower, p.upper, p.lower_open, p.upper_open) == p.range_text()
 
 

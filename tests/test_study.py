@@ -137,12 +137,12 @@ def test_bad_connection(fmus, tmp_path):
 
 def test_invalid_parameter_value(fmus, tmp_path):
     p = _run("--param", "plant.m1=-1", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
-    _assert_one_line_error(p, "parameter plant.m1 = -1.0 is outside [0.0, inf] (min of RobotArmPlant)")
+    _assert_one_line_error(p, "parameter plant.m1 = -1.0 kg is outside the allowed range (0.0, +inf) (min of RobotArmPlant)")
 
 
 def test_invalid_controller_parameter_value_and_unknown_name(fmus, tmp_path):
     p = _run("--param", "controller.r2=3", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
-    _assert_one_line_error(p, "parameter controller.r2 = 3.0 is outside [1.0, 2.0] (min/max of ProposedANFTSMC)")
+    _assert_one_line_error(p, "parameter controller.r2 = 3.0 is outside the allowed range (1.0, 2.0) (min/max of ProposedANFTSMC)")
     p = _run("--param", "plant.nope=1", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
     _assert_one_line_error(p, "parameter plant.nope: instance 'plant' has no variable 'nope'")
     p = _run("--param", "plant.m1=abc", "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
@@ -162,8 +162,8 @@ def test_parameters_are_checked_before_any_worker_starts(fmus, tmp_path, monkeyp
                      "--param", "controller.nominal.m2=-2", "--stop-time", "0.01", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert code == 1 and "run was started" not in err
-    assert err.strip() == "run.py: error: proposed: parameter controller.nominal.m2 = -2.0 is outside [0.0, inf] " \
-                          "(min of ProposedANFTSMC)"
+    assert err.strip() == "run.py: error: proposed: parameter controller.nominal.m2 = -2.0 kg is outside the allowed range " \
+                          "(0.0, +inf) (min of ProposedANFTSMC)"
 
 
 def test_fmu_error_during_run_writes_partial_results(fmus, tmp_path):

@@ -1,10 +1,13 @@
 """modelDescription.xml of an :class:`~fmikit.spec.FmuSpec` (FMI 2.0), written from the spec alone.
 
-Value references follow the spec's variable order (parameters, inputs, outputs), so the XML, the slave's
-value table and a native twin's tables agree by construction. Every Real has its unit (with a
-UnitDefinition), parameters their start and min/max, inputs their start; outputs are
-``initial="calculated"`` and listed in ModelStructure's Outputs (with the declared dependencies) and
-InitialUnknowns (depending on every known, as FMI 2.0 allows in initialization mode).
+Value references follow the spec's variable order (parameters, calculated parameters, inputs, outputs,
+locals), so the XML, the slave's value table and a native twin's tables agree by construction. Every
+Real has its unit (with a UnitDefinition), parameters and inputs their start and min/max (a strict end
+also as an ``fmikit`` tool annotation: :func:`open_bounds`), Enumerations their TypeDefinition;
+causality, variability and initial follow the FMI 2.0 table (:func:`fmikit.spec.variability`,
+:func:`fmikit.spec.initial`). Outputs are listed in ModelStructure's Outputs (with the declared
+dependencies); outputs and calculated parameters in InitialUnknowns (depending on every known, as FMI
+2.0 allows in initialization mode).
 
 The GUID is a hash of the document (with an empty guid) and of every file the FMU bundles, so it changes
 exactly when the FMU's content does, and two builds of the same content agree byte for byte.
@@ -14,6 +17,7 @@ import hashlib
 import uuid
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
+from .spec import initial, variability
 from .units import base_units
 
 LOG_CATEGORIES = (
@@ -70,11 +74,41 @@ def _root(spec, generation_tool, needs_execution_tool, model_exchange):
 
 
 def _units(root, spec):
-    used = sorted({v.unit for v in spec.variables if getattr(v, "kind", "real") == "real"})
+    used = sorted({v.unit for v in spec.variables if v.kind == "real"})
     units = SubElement(root, "UnitDefinitions")
     for u in used:
         ue = SubElement(units, "Unit", {"name": u})
         SubElement(ue, "BaseUnit", {k: str(e) for k, e in base_units(u).items()})
+
+
+def _type_definitions(root, spec):
+    if not spec.enumerations:
+        return
+    defs = SubElement(root, "TypeDefinitions")
+    for enum in spec.enumerations:
+        attrs = {"name": enum.name}
+        if enum.description:
+            attrs["description"] = enum.description
+        st = SubElement(defs, "SimpleType", attrs)
+        et = SubElement(st, "Enumeration")
+        for name, value, desc in enum.items:
+            item = {"name": name, "value": str(value)}
+            if desc:
+                item["description"] = desc
+            SubElement(et, "Item", item)
+
+
+def _value(v, x):
+    if v.kind == "real":
+        return _real(x)
+    if v.kind == "bool":
+        return "true" if x else "false"
+    return str(x) if v.kind != "string" else x
+
+
+#: the fmikit annotation of a variable with an open (strict) bound: FMI 2.0 bounds are inclusive, so
+#: the strict ends, which the toolkit checks, are written as a tool annotation of the variable
+ANNOTATION_TOOL = "fmikit"
 
 
 def _variables(root, spec, state_derivatives):
@@ -85,29 +119,55 @@ def _variables(root, spec, state_derivatives):
         attrs = {"name": v.name, "valueReference": str(vr)}
         if v.description:
             attrs["description"] = v.description
-        kind = type(v).__name__
-        if kind == "Parameter":
-            attrs.update(causality="parameter", variability="fixed")
-        elif kind == "Input":
-            attrs.update(causality="input", variability="continuous")
-        else:
-            attrs.update(causality="output", variability="continuous", initial="calculated")
+        attrs["causality"] = v.causality
+        attrs["variability"] = variability(v)
+        if initial(v) is not None and v.causality != "parameter":
+            attrs["initial"] = initial(v)
         sv = SubElement(mv, "ScalarVariable", attrs)
-        if getattr(v, "kind", "real") == "bool":
-            SubElement(sv, "Boolean", {"start": "true" if v.start else "false"})
-            continue
-        typ = {"unit": v.unit}
-        if kind in ("Parameter", "Input"):
-            typ = {"start": _real(v.start), **typ}
-        if kind == "Parameter":
+        typ = {}
+        if v.kind == "enumeration":
+            typ["declaredType"] = v.enumeration.name
+        if v.start is not None and v.causality in ("parameter", "input"):
+            typ["start"] = _value(v, v.start)
+        if v.kind == "real":
+            typ["unit"] = v.unit
+        if v.kind in ("real", "integer", "enumeration"):
             if v.min is not None:
-                typ["min"] = _real(v.min)
+                typ["min"] = _value(v, v.min)
             if v.max is not None:
-                typ["max"] = _real(v.max)
-        if kind == "Output" and v.name in state_derivatives:
+                typ["max"] = _value(v, v.max)
+        if v.causality == "output" and v.name in state_derivatives:
             typ["derivative"] = str(index[state_derivatives[v.name]])
-        SubElement(sv, "Real", typ)
+        SubElement(sv, v.fmi_type, typ)
+        if v.min_open or v.max_open:
+            tool = SubElement(SubElement(sv, "Annotations"), "Tool", {"name": ANNOTATION_TOOL})
+            SubElement(tool, "Bounds", {"minOpen": "true" if v.min_open else "false",
+                                        "maxOpen": "true" if v.max_open else "false"})
     return index
+
+
+def open_bounds_of(xml):
+    """{variable name: (min_open, max_open)} of the variables of a model description (bytes or str) that
+    have an open end."""
+    from xml.etree.ElementTree import fromstring
+    out = {}
+    mv = fromstring(xml).find("ModelVariables")
+    for sv in (mv if mv is not None else ()):
+        ends = open_bounds(sv)
+        if any(ends):
+            out[sv.get("name")] = ends
+    return out
+
+
+def open_bounds(scalar_variable):
+    """(min_open, max_open) of a ScalarVariable element of a model description (the fmikit annotation;
+    (False, False) without it)."""
+    for tool in scalar_variable.iter("Tool"):
+        if tool.get("name") == ANNOTATION_TOOL:
+            b = tool.find("Bounds")
+            if b is not None:
+                return b.get("minOpen") == "true", b.get("maxOpen") == "true"
+    return False, False
 
 
 def _structure(root, spec, index, state_derivatives):
@@ -124,7 +184,8 @@ def _structure(root, spec, index, state_derivatives):
         for name in state_derivatives:
             SubElement(ders, "Unknown", {"index": str(index[name])})
     initial = SubElement(ms, "InitialUnknowns")
-    unknowns = sorted(index[o.name] for o in spec.outputs)
+    # FMI 2.0: every output and calculated parameter with initial="calculated"
+    unknowns = sorted(index[v.name] for v in spec.outputs + spec.calculated_parameters)
     for i in unknowns:
         SubElement(initial, "Unknown", {"index": str(i)})
 
@@ -141,6 +202,7 @@ def model_description(spec, bundle=(), generation_tool="fmikit", needs_execution
     state_derivatives = dict(state_derivatives or {})
     root = _root(spec, generation_tool, needs_execution_tool, model_exchange)
     _units(root, spec)
+    _type_definitions(root, spec)
     cats = SubElement(root, "LogCategories")
     for name, desc in LOG_CATEGORIES:
         SubElement(cats, "Category", {"name": name, "description": desc})

@@ -11,12 +11,20 @@ error at initialization or during a step stops the instance: later calls are ref
 until fmi2Reset, a restored FMU state or fmi2FreeInstance.
 
 Value table (the contract with the binary's fast path). All values live in ``_fmi_values``, a list
-indexed by value reference (parameters, inputs, outputs, in the spec's order); ``_fmi_is_input`` marks
-the inputs; ``_fmi_stale`` is true when the outputs must be recomputed before they are read;
-``_fmi_failure`` is None or the message that stopped the instance; ``FEEDTHROUGH`` says whether setting
-an input makes the outputs stale. With ``_fmi_value_table = True`` the binary reads up-to-date values and
-writes finite inputs directly in that list, calls ``_fmi_refresh()`` before reading stale outputs, and
-``get_real``/``set_real`` for everything else.
+indexed by value reference (parameters, calculated parameters, inputs, outputs, locals, in the spec's
+order; a float, int, bool or str by the variable's type); ``_fmi_is_real`` marks the Real variables (the
+only ones fmi2GetReal may read from the table), ``_fmi_is_input`` the Real inputs whose only bound is
+finiteness (the only ones fmi2SetReal may write directly); ``_fmi_stale`` is true when the outputs must
+be recomputed before they are read; ``_fmi_failure`` is None or the message that stopped the instance;
+``FEEDTHROUGH`` says whether setting an input makes the outputs stale. With ``_fmi_value_table = True``
+the binary reads up-to-date Real values and writes finite unbounded Real inputs directly in that list,
+calls ``_fmi_refresh()`` before reading stale outputs, and the get_*/set_* methods for everything else.
+
+Bounds. Every parameter and input value is checked against its spec variable (:meth:`fmikit.spec.
+_Variable.check`: type, min/max with open ends, finiteness) before the model sees it: an input at
+fmi2Set* (fmi2Error, the previous value kept), a fixed parameter before the model factory is called
+(fmi2Error at fmi2ExitInitializationMode, as the native layer does), a tunable parameter set between
+steps at fmi2Set* (fmi2Error, the previous value kept) before ``model.set_parameter(name, value)``.
 
 Only the standard library and pythonfmu are imported: this module is bundled into every FMU.
 """
@@ -26,18 +34,28 @@ import math
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Status
 
+from .spec import BoundError
+
 _NAN = float("nan")
 _INF = float("inf")
 _isfinite = math.isfinite
 
 
 class _Var:
-    """Metadata of one FMI variable as the slave needs it at run time."""
+    """Metadata of one FMI variable as the slave needs it at run time (``var``: the spec variable)."""
 
-    __slots__ = ("name", "kind", "causality", "start")
+    __slots__ = ("name", "kind", "causality", "start", "var")
 
-    def __init__(self, name, kind, causality, start):
-        self.name, self.kind, self.causality, self.start = name, kind, causality, start
+    def __init__(self, var):
+        self.var = var
+        self.name, self.kind, self.causality = var.name, var.kind, var.causality
+        self.start = var.start if var.start is not None else _ZERO[var.kind]
+
+
+_ZERO = {"real": 0.0, "integer": 0, "enumeration": 0, "bool": False, "string": ""}
+#: what each fmi2Get*/fmi2Set* call accepts
+_CALL_KINDS = {"Real": ("real",), "Integer": ("integer", "enumeration"), "Boolean": ("bool",),
+               "String": ("string",)}
 
 
 class Slave(Fmi2Slave):
@@ -53,30 +71,34 @@ class Slave(Fmi2Slave):
         spec = cls.SPEC
         if spec is None:
             return
-        meta = []
-        for p in spec.parameters:
-            meta.append(_Var(p.name, p.kind, "parameter", p.start))
-        for i in spec.inputs:
-            meta.append(_Var(i.name, "real", "input", i.start))
-        for o in spec.outputs:
-            meta.append(_Var(o.name, "real", "output", 0.0))
-        cls._META = tuple(meta)
-        cls._FIRST_INPUT = len(spec.parameters)
+        meta = tuple(_Var(v) for v in spec.variables)
+        cls._META = meta
+        n_par, n_calc = len(spec.parameters), len(spec.calculated_parameters)
+        cls._N_PARAMS = n_par
+        cls._CALCULATED = slice(n_par, n_par + n_calc)
+        cls._N_CALCULATED = n_calc
+        cls._FIRST_INPUT = n_par + n_calc
         cls._N_INPUTS = len(spec.inputs)
         cls._FIRST_OUTPUT = cls._FIRST_INPUT + cls._N_INPUTS
-        cls._N_OUTPUTS = len(spec.outputs)
-        cls._IS_INPUT = tuple(m.causality == "input" for m in meta)
+        # the outputs and then the locals: what evaluate returns
+        cls._N_OUTPUTS = len(spec.outputs) + len(spec.locals)
+        cls._IS_REAL = tuple(m.kind == "real" for m in meta)
+        # set directly (by the binary's fast path too): a Real input whose only bound is finiteness
+        cls._IS_INPUT = tuple(m.causality == "input" and m.kind == "real" and not m.var.checked for m in meta)
         # slices of the value table, built once: the hot path slices the inputs and assigns the outputs
         cls._INPUTS = slice(cls._FIRST_INPUT, cls._FIRST_OUTPUT)
         cls._OUTPUTS = slice(cls._FIRST_OUTPUT, cls._FIRST_OUTPUT + cls._N_OUTPUTS)
         cls._PARAM_NAMES = tuple(p.name for p in spec.parameters)
         cls.FEEDTHROUGH = spec.feedthrough
         cls._EAGER = spec.eager_outputs
-        cls._MODEL_ERRORS = spec.model_errors
+        cls._MODEL_ERRORS = tuple(spec.model_errors) + (BoundError,)
         # bound once: the step loop calls them at every communication point
         cls._EVALUATE = staticmethod(spec.evaluate)
         # None: nothing to advance (outputs that are functions of time and inputs): no call per step
         cls._ADVANCE = None if spec.advance is None else staticmethod(spec.advance)
+        # outputs and locals all Real: one sum checks them (_refresh); else each by its type
+        if not all(cls._IS_REAL[cls._OUTPUTS]):
+            cls._refresh = cls._refresh_typed
         cls.description = spec.description
         cls.author, cls.version, cls.license = spec.author, spec.version, spec.license
 
@@ -88,6 +110,7 @@ class Slave(Fmi2Slave):
         self.modelName = cls.SPEC.model_identifier
         self._fmi_values = [m.start for m in cls._META]
         self._fmi_is_input = list(cls._IS_INPUT)
+        self._fmi_is_real = list(cls._IS_REAL)
         self._fmi_stale = True
         self._fmi_failure = None
         self._params_changed = True
@@ -114,10 +137,38 @@ class Slave(Fmi2Slave):
     # --- the model ---------------------------------------------------------------------------------------
     def _ensure_model(self):
         if self._params_changed or self._model is None:
-            vals = self._fmi_values
+            vals, meta = self._fmi_values, self._META
+            # every parameter against its bounds before the model sees it (BoundError: the one message)
+            for k in range(self._N_PARAMS):
+                vals[k] = meta[k].var.check(vals[k])
             self._model = self.SPEC.model(dict(zip(self._PARAM_NAMES, vals)))
             self._params_changed = False
             self._fmi_stale = True
+            if self._N_CALCULATED:
+                self._calculate()
+
+    def _calculate(self):
+        """The calculated parameters from the model (spec.calculate), each of its type."""
+        values = list(self.SPEC.calculate(self._model))
+        if len(values) != self._N_CALCULATED:
+            raise RuntimeError(f"calculate returned {len(values)} values, the spec declares "
+                               f"{self._N_CALCULATED} calculated parameters")
+        first = self._CALCULATED.start
+        for k, x in enumerate(values):
+            values[k] = self._typed_result(first + k, x)
+        self._fmi_values[self._CALCULATED] = values
+
+    def _typed_result(self, vr, x):
+        """A value the model computed (output, local, calculated parameter) in its variable's type, or
+        ArithmeticError (a Real that is not finite) / TypeError (a value of another type)."""
+        m = self._META[vr]
+        try:
+            return m.var.check(x)
+        except BoundError:
+            pass
+        if m.kind == "real" and isinstance(x, (int, float)) and not isinstance(x, bool):
+            raise ArithmeticError(f"{m.causality} {m.name} = {x!r} is not finite")
+        raise TypeError(f"{m.causality} {m.name} = {x!r} is not a valid {m.var.fmi_type}")
 
     def _refresh(self):
         """Recompute the outputs from the model (for the current inputs, state and time)."""
@@ -133,6 +184,20 @@ class Slave(Fmi2Slave):
         total = sum(outs)
         if total - total != 0.0:
             self._raise_non_finite_output()
+        self._fmi_stale = False
+
+    def _refresh_typed(self):
+        """_refresh of a model with outputs or locals that are not all Real: each checked by its type."""
+        if self._params_changed:
+            self._ensure_model()
+        vals = self._fmi_values
+        outs = self._EVALUATE(self._model, self._time, vals[self._INPUTS])
+        if len(outs) != self._N_OUTPUTS:
+            raise RuntimeError(f"evaluate returned {len(outs)} values, the spec declares {self._N_OUTPUTS} "
+                               "outputs and locals")
+        o = self._FIRST_OUTPUT
+        typed = [self._typed_result(o + k, x) for k, x in enumerate(outs)]
+        vals[self._OUTPUTS] = typed
         self._fmi_stale = False
 
     def _raise_non_finite_output(self):
@@ -205,16 +270,57 @@ class Slave(Fmi2Slave):
     def get_real(self, vrs):
         if self._fmi_failure is not None and self._refused("fmi2GetReal"):
             # the values as they were at the failure, for diagnostics only: the status is fmi2Error
-            return [float(self._fmi_values[vr]) for vr in vrs]
+            vals, is_real = self._fmi_values, self._IS_REAL
+            return [float(vals[vr]) if 0 <= vr < len(vals) and is_real[vr] else _NAN for vr in vrs]
         if self._fmi_stale and not self._fmi_refresh():
             return [_NAN] * len(vrs)
-        vals = self._fmi_values
+        vals, is_real = self._fmi_values, self._IS_REAL
         try:
-            return [vals[vr] for vr in vrs]   # the binary converts with PyFloat_AsDouble
+            if all(is_real[vr] for vr in vrs) and min(vrs, default=0) >= 0:
+                return [vals[vr] for vr in vrs]   # the binary converts with PyFloat_AsDouble
         except (IndexError, TypeError):
-            self._error("fmi2GetReal", f"value reference out of range in {list(vrs)!r} "
-                        f"(0..{len(self._META) - 1})")
+            pass
+        self._wrong_references("fmi2GetReal", "Real", vrs)
         return [_NAN] * len(vrs)
+
+    def _wrong_references(self, call, fmi_type, vrs):
+        """Report the first value reference of ``vrs`` that does not exist or is not of ``fmi_type``."""
+        for vr in vrs:
+            if not (isinstance(vr, int) and 0 <= vr < len(self._META)):
+                self._error(call, f"value reference {vr!r} does not exist (0..{len(self._META) - 1})")
+                return
+            m = self._META[vr]
+            if m.kind not in _CALL_KINDS[fmi_type]:
+                self._error(call, f"variable {m.name} (value reference {vr}) is a {m.var.fmi_type}, "
+                            f"not a {fmi_type}")
+                return
+
+    def _get(self, call, fmi_type, vrs, default):
+        """fmi2GetInteger/Boolean/String: the values of ``vrs`` (all of ``fmi_type``), outputs refreshed."""
+        n = len(vrs)
+        try:
+            kinds, meta = _CALL_KINDS[fmi_type], self._META
+            if not all(isinstance(vr, int) and 0 <= vr < len(meta) and meta[vr].kind in kinds for vr in vrs):
+                self._wrong_references(call, fmi_type, vrs)
+                return [default] * n
+            if self._fmi_failure is not None and self._refused(call):
+                return [self._fmi_values[vr] for vr in vrs]
+            if self._fmi_stale and not self._fmi_refresh():
+                return [default] * n
+            vals = self._fmi_values
+            return [vals[vr] for vr in vrs]
+        except Exception as e:  # noqa: BLE001
+            self._error(call, f"internal error {e!r}")
+            return [default] * n
+
+    def get_integer(self, vrs):
+        return self._get("fmi2GetInteger", "Integer", vrs, 0)
+
+    def get_boolean(self, vrs):
+        return self._get("fmi2GetBoolean", "Boolean", vrs, False)
+
+    def get_string(self, vrs):
+        return self._get("fmi2GetString", "String", vrs, "")
 
     def set_real(self, vrs, values):
         if self._refused("fmi2SetReal"):
@@ -225,77 +331,89 @@ class Slave(Fmi2Slave):
                 if 0 <= vr < len(vals) and is_input[vr] and x - x == 0.0:   # the common case: a finite input
                     vals[vr] = x
                 else:
-                    self._set_real_checked(vr, x)
+                    self._set_checked("fmi2SetReal", "Real", vr, x)
             if self.FEEDTHROUGH:
                 self._fmi_stale = True
         except Exception as e:  # noqa: BLE001
             self._error("fmi2SetReal", f"internal error {e!r}")
 
-    def _set_real_checked(self, vr, x):
-        """set_real of anything but a finite input: validate and report."""
-        if not 0 <= vr < len(self._META):
-            self._error("fmi2SetReal", f"value reference {vr} does not exist (0..{len(self._META) - 1})")
-            return
-        m = self._META[vr]
-        if m.causality == "input":
-            self._error("fmi2SetReal", f"input {m.name} = {x!r} rejected: it must be finite "
-                        f"(allowed range (-inf, +inf)); the previous value {self._fmi_values[vr]!r} is kept")
-        elif m.causality == "parameter" and m.kind == "real":
-            if self._initialized:
-                self._error("fmi2SetReal", f"parameter {m.name} is fixed: it cannot change after "
-                            f"initialization (value {x!r} rejected)")
-            else:
-                self._fmi_values[vr] = float(x)
-                self._params_changed = True
-                self._fmi_stale = True      # every output may depend on a parameter
-        else:
-            self._error("fmi2SetReal", f"variable {m.name} (causality {m.causality}, type {m.kind}) "
-                        "cannot be set with fmi2SetReal")
-
-    def get_boolean(self, vrs):
-        try:
-            out = []
-            for vr in vrs:
-                if not (0 <= vr < len(self._META) and self._META[vr].kind == "bool"):
-                    self._error("fmi2GetBoolean", f"value reference {vr} is not a Boolean variable")
-                    return [False] * len(vrs)
-                out.append(bool(self._fmi_values[vr]))
-            return out
-        except Exception as e:  # noqa: BLE001
-            self._error("fmi2GetBoolean", f"internal error {e!r}")
-            return [False] * len(vrs)
-
-    def set_boolean(self, vrs, values):
-        if self._refused("fmi2SetBoolean"):
+    def _set(self, call, fmi_type, vrs, values):
+        if self._refused(call):
             return
         try:
             for vr, x in zip(vrs, values):
-                m = self._META[vr] if 0 <= vr < len(self._META) else None
-                if m is None or m.kind != "bool" or m.causality != "parameter":
-                    self._error("fmi2SetBoolean", f"value reference {vr} is not a Boolean parameter")
-                elif self._initialized:
-                    self._error("fmi2SetBoolean", f"parameter {m.name} is fixed: it cannot change after "
-                                "initialization")
-                else:
-                    self._fmi_values[vr] = bool(x)
-                    self._params_changed = True
-                    self._fmi_stale = True
+                self._set_checked(call, fmi_type, vr, x)
+            if self.FEEDTHROUGH:
+                self._fmi_stale = True
         except Exception as e:  # noqa: BLE001
-            self._error("fmi2SetBoolean", f"internal error {e!r}")
-
-    def get_integer(self, vrs):
-        self._error("fmi2GetInteger", f"this FMU has no Integer variables (value references {list(vrs)!r})")
-        return [0] * len(vrs)
-
-    def get_string(self, vrs):
-        self._error("fmi2GetString", f"this FMU has no String variables (value references {list(vrs)!r})")
-        return [""] * len(vrs)
+            self._error(call, f"internal error {e!r}")
 
     def set_integer(self, vrs, values):
-        self._error("fmi2SetInteger", f"this FMU has no Integer variables (value references {list(vrs)!r})")
+        self._set("fmi2SetInteger", "Integer", vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._set("fmi2SetBoolean", "Boolean", vrs, values)
 
     def set_string(self, vrs, values):
-        self._error("fmi2SetString", f"this FMU has no String variables (value references {list(vrs)!r})")
+        self._set("fmi2SetString", "String", vrs, values)
+
+    def _set_checked(self, call, fmi_type, vr, x):
+        """One value of an fmi2Set* call (anything but a finite unbounded Real input): check and report."""
+        if not (isinstance(vr, int) and 0 <= vr < len(self._META)):
+            self._error(call, f"value reference {vr!r} does not exist (0..{len(self._META) - 1})")
+            return
+        m = self._META[vr]
+        if m.kind not in _CALL_KINDS[fmi_type]:
+            self._error(call, f"variable {m.name} (value reference {vr}) is a {m.var.fmi_type}: it cannot be "
+                        f"set with {call}")
+            return
+        if x is None:     # a NULL fmi2String
+            self._error(call, f"{m.causality} {m.name}: NULL is not a value")
+            return
+        vals = self._fmi_values
+        if m.causality == "input":
+            try:
+                vals[vr] = m.var.check(x)
+            except BoundError as e:
+                self._error(call, f"input {e}; the previous value {vals[vr]!r} is kept")
+        elif m.causality == "parameter":
+            if not self._initialized:
+                # checked before the model is made (fmi2ExitInitializationMode), as the native layer does
+                vals[vr] = float(x) if m.kind == "real" else x
+                self._params_changed = True
+                self._fmi_stale = True      # every output may depend on a parameter
+            elif m.var.tunable:
+                self._tune(call, vr, m, x)
+            else:
+                self._error(call, f"parameter {m.name} is fixed: it cannot change after "
+                            f"initialization (value {x!r} rejected)")
+        else:
+            self._error(call, f"variable {m.name} (causality {m.causality}) cannot be set")
+
+    def _tune(self, call, vr, m, x):
+        """A tunable parameter between steps: checked, then told to the model (the previous value is kept
+        when either fails)."""
+        vals = self._fmi_values
+        try:
+            value = m.var.check(x)
+        except BoundError as e:
+            self._error(call, f"parameter {e}; the previous value {vals[vr]!r} is kept")
+            return
+        setter = getattr(self._model, "set_parameter", None)
+        if setter is None:
+            self._error(call, f"tunable parameter {m.name}: the model has no set_parameter(name, value)")
+            return
+        previous = vals[vr]
+        try:
+            setter(m.name, value)
+            vals[vr] = value
+            if self._N_CALCULATED:
+                self._calculate()
+            self._fmi_stale = True
+        except self._MODEL_ERRORS as e:
+            vals[vr] = previous
+            self._error(call, f"parameter {m.name} = {value!r} rejected by the model ({e}); the previous "
+                        f"value {previous!r} is kept")
 
     # --- FMU state: everything the instance remembers ---------------------------------------------------
     def _get_fmu_state(self):
@@ -323,8 +441,8 @@ class Slave(Fmi2Slave):
                 self._error("fmi2SetFMUstate", why + "; the instance is unchanged")
                 return
             values = list(state["values"])
-            if len(values) != len(self._fmi_values) or not all(isinstance(x, (int, float)) for x in values):
-                raise ValueError(f"{len(values)} values, expected {len(self._fmi_values)} numbers")
+            if len(values) != len(self._fmi_values) or not all(isinstance(x, (int, float, str)) for x in values):
+                raise ValueError(f"{len(values)} values, expected {len(self._fmi_values)} values")
             saved = (self._fmi_values, self._model, self._params_changed, self._time, self._initialized,
                      self._fmi_failure, self._fmi_stale)
             try:

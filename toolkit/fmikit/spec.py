@@ -2,15 +2,22 @@
 
 A model author writes a core in plain Python (any class) and one spec that says:
 
-* the **parameters** (name, start, unit, description, bounds), read by the model factory;
-* the **inputs** and **outputs** (name, unit, description; an output's ``depends`` lists the inputs it
-  reads at the same instant: ``()`` for a state-like output, ``None`` for "every input");
+* the **variables**, each of a kind (``"real"``, ``"integer"``, ``"bool"``, ``"string"``,
+  ``"enumeration"`` with an :class:`Enumeration` type): **parameters** (fixed, or ``tunable=True``),
+  **calculated parameters**, **inputs**, **outputs** (an output's ``depends`` lists the inputs it reads
+  at the same instant: ``()`` for a state-like output, ``None`` for "every input") and exposed
+  **locals**. Parameters and inputs state their bounds once (``min``/``max``, ``min_open``/``max_open``):
+  the toolkit checks every value against them (NaN and infinity included) before the model sees it, in
+  the FMU (fmi2Error) and in the master (ConfigurationError), with one message format
+  (:func:`out_of_range`, e.g. ``k = 5.0 N/m is outside the allowed range (0.0, 4.0]``);
 * the **model factory** ``model(parameters) -> object``, called with ``{name: value}`` of every parameter
-  when the FMU leaves initialization mode (and again if a parameter changes before that). It raises any
-  exception of ``model_errors`` (default ``ValueError``, ``ArithmeticError``) with a message naming the
-  variable, its value and the allowed range when a value is not allowed;
+  (already checked against its bounds) when the FMU leaves initialization mode (and again if a fixed
+  parameter changes before that). It may raise any exception of ``model_errors`` (default
+  ``ValueError``, ``ArithmeticError``) for what bounds cannot say (a relation between parameters), with
+  a message naming the variables and values. A tunable parameter changed between steps is passed to
+  ``model.set_parameter(name, value)``;
 * how the model is **evaluated** and **advanced**: ``evaluate(model, time, inputs) -> outputs`` (a sequence
-  in ``outputs`` order) and ``advance(model, time, step, inputs)`` (from ``time`` to ``time + step``, the
+  in ``outputs`` order, then the ``locals``) and ``advance(model, time, step, inputs)`` (from ``time`` to ``time + step``, the
   inputs held). ``inputs`` is a list in ``inputs`` order. ``advance=None`` says there is nothing to
   advance (outputs that are functions of time and inputs only): the slave then advances the time alone;
 * optionally the model's **state** for FMU state save/restore: ``model.get_state()`` returning a
@@ -38,6 +45,53 @@ def _check_name(name, what):
     return name
 
 
+#: the variable types: a spec's ``kind`` -> FMI 2.0 element name
+KINDS = {"real": "Real", "integer": "Integer", "bool": "Boolean", "string": "String",
+         "enumeration": "Enumeration"}
+#: kinds whose values are ordered (they may have min/max)
+ORDERED_KINDS = ("real", "integer", "enumeration")
+
+
+class BoundError(ValueError):
+    """A value a variable does not allow (the message names the variable, the value and the allowed range)."""
+
+
+def range_text(lower=None, upper=None, lower_open=False, upper_open=False, kind="real"):
+    """The allowed range as every message of the toolkit writes it, e.g. ``(0.0, +inf)`` or ``[1, 5]``.
+
+    The one range formatter of fmikit (the slave, the master, the native layer's tables and the FMUs'
+    messages all use it): an absent bound is an open infinite end.
+    """
+    if kind == "bool":
+        return "true or false"
+    if kind == "string":
+        return "any text"
+    num = repr if kind == "real" else (lambda x: repr(int(x)))
+    lo = "-inf" if lower is None else num(float(lower) if kind == "real" else lower)
+    hi = "+inf" if upper is None else num(float(upper) if kind == "real" else upper)
+    left = "(" if (lower is None or lower_open) else "["
+    right = ")" if (upper is None or upper_open) else "]"
+    return f"{left}{lo}, {hi}{right}"
+
+
+def unit_suffix(unit):
+    """`` <unit>`` for a message, nothing for a dimensionless value."""
+    return "" if unit in ("1", "", None) else f" {unit}"
+
+
+def out_of_range(name, value, unit, allowed):
+    """The one message of a value outside its range: ``<name> = <repr(value)>[ <unit>] is outside the
+    allowed range <allowed>`` (``allowed`` from :func:`range_text`)."""
+    return f"{name} = {value!r}{unit_suffix(unit)} is outside the allowed range {allowed}"
+
+
+def in_range(x, lower=None, upper=None, lower_open=False, upper_open=False):
+    """True when the number ``x`` lies within the bounds (None: unbounded; an open end is strict)."""
+    if lower is not None and not (x > lower if lower_open else x >= lower):
+        return False
+    return upper is None or (x < upper if upper_open else x <= upper)
+
+
 def _optional_float(x, what):
     if x is None:
         return None
@@ -47,63 +101,288 @@ def _optional_float(x, what):
     return x
 
 
-class Parameter:
-    """A fixed parameter (Real, or Boolean with ``kind="bool"``).
+class Enumeration:
+    """An Enumeration type (a TypeDefinition of the model description).
+
+    items: names (values 1, 2, ...) or ``(name, value)`` / ``(name, value, description)`` tuples.
+    """
+
+    __slots__ = ("name", "items", "description")
+
+    def __init__(self, name, items, description=""):
+        self.name = _check_name(name, "enumeration type")
+        out = []
+        for k, item in enumerate(items, start=1):
+            if isinstance(item, str):
+                item = (item, k, "")
+            item = tuple(item) + ("",) * (3 - len(tuple(item)))
+            iname, value, idesc = item[0], item[1], item[2]
+            if not isinstance(iname, str) or not re.match(r"^[A-Za-z_][A-Za-z0-9_]*$", iname):
+                raise SpecError(f"enumeration {name}: item name {iname!r} is not an identifier")
+            if isinstance(value, bool) or int(value) != value:
+                raise SpecError(f"enumeration {name}: item {iname} has value {value!r}, not an integer")
+            out.append((iname, int(value), idesc))
+        if not out:
+            raise SpecError(f"enumeration {name}: no items")
+        if len({v for _, v, _ in out}) != len(out) or len({n for n, _, _ in out}) != len(out):
+            raise SpecError(f"enumeration {name}: item names and values must be unique")
+        self.items = tuple(out)
+        self.description = description
+
+    @property
+    def values(self):
+        return tuple(v for _, v, _ in self.items)
+
+    def value_of(self, x):
+        """The integer value of item name or value ``x`` (BoundError otherwise)."""
+        for iname, v, _ in self.items:
+            if x == iname or (not isinstance(x, (str, bool)) and x == v):
+                return v
+        raise BoundError(f"{x!r} is not an item of {self.name} "
+                         f"({', '.join(f'{n}={v}' for n, v, _ in self.items)})")
+
+
+class _Variable:
+    """What every variable has: a name, a kind (type), a unit, a description, a start value and bounds.
 
     ``min``/``max`` are the bounds (None: unbounded), inclusive unless ``min_open``/``max_open`` make
     that end strict (e.g. a mass > 0: ``min=0.0, min_open=True``). The model description's
-    ``min``/``max`` are the same numbers (FMI 2.0 bounds are inclusive); the strict ends are the spec's.
+    ``min``/``max`` are the same numbers (FMI 2.0 bounds are inclusive); the strict ends are the spec's
+    (and an fmikit annotation of the variable). A Real value must also be finite.
     """
 
-    __slots__ = ("name", "start", "unit", "description", "min", "max", "kind", "min_open", "max_open")
+    __slots__ = ("name", "start", "unit", "description", "min", "max", "kind", "min_open", "max_open",
+                 "enumeration")
+    _what = "variable"
 
-    def __init__(self, name, start, unit="1", description="", min=None, max=None, kind="real",
-                 min_open=False, max_open=False):
-        self.name = _check_name(name, "parameter")
-        if kind not in ("real", "bool"):
-            raise SpecError(f"parameter {name}: kind {kind!r} must be 'real' or 'bool'")
+    def _init(self, name, start, unit, description, min, max, kind, min_open, max_open, enumeration):
+        self.name = _check_name(name, self._what)
+        if kind not in KINDS:
+            raise SpecError(f"{self._what} {name}: kind {kind!r} must be one of {', '.join(map(repr, KINDS))}")
         self.kind = kind
-        self.start = bool(start) if kind == "bool" else float(start)
-        self.unit = unit
+        self.unit = unit if kind == "real" else "1"
         self.description = description
-        self.min = _optional_float(min, f"parameter {name}: min")
-        self.max = _optional_float(max, f"parameter {name}: max")
-        if kind == "real" and not math.isfinite(self.start):
-            raise SpecError(f"parameter {name}: start {start!r} is not finite")
-        if self.min is not None and self.max is not None and self.min > self.max:
-            raise SpecError(f"parameter {name}: min {self.min} > max {self.max}")
+        self.enumeration = enumeration
+        if kind == "enumeration":
+            if not isinstance(enumeration, Enumeration):
+                raise SpecError(f"{self._what} {name}: an enumeration variable needs enumeration=Enumeration(...)")
+            vals = enumeration.values
+            min = builtins_min(vals) if min is None else min
+            max = builtins_max(vals) if max is None else max
+        elif enumeration is not None:
+            raise SpecError(f"{self._what} {name}: enumeration= is only for kind='enumeration'")
+        if kind in ORDERED_KINDS:
+            conv = float if kind == "real" else _integer
+            self.min = None if min is None else conv(_optional_float(min, f"{self._what} {name}: min"))
+            self.max = None if max is None else conv(_optional_float(max, f"{self._what} {name}: max"))
+            if self.min is not None and self.max is not None and self.min > self.max:
+                raise SpecError(f"{self._what} {name}: min {self.min} > max {self.max}")
+        else:
+            if min is not None or max is not None:
+                raise SpecError(f"{self._what} {name}: a {KINDS[kind]} variable has no min/max")
+            self.min = self.max = None
         self.min_open = bool(min_open) and self.min is not None
         self.max_open = bool(max_open) and self.max is not None
+        if start is None:
+            self.start = None
+        else:
+            try:
+                self.start = self.check(start)
+            except BoundError as e:
+                raise SpecError(f"{self._what} {name}: start: {e}") from None
+
+    def range_text(self):
+        """The allowed range (:func:`range_text`)."""
+        return range_text(self.min, self.max, self.min_open, self.max_open, self.kind)
+
+    def check(self, value, owner=""):
+        """``value`` converted to the variable's type (float, int, bool or str), or BoundError with the one
+        message format (naming ``owner + name``, the value and the allowed range)."""
+        label = owner + self.name
+        kind = self.kind
+        if kind == "real":
+            if isinstance(value, (bool, str)):
+                raise BoundError(f"{label} = {value!r} is not a number; allowed range {self.range_text()}")
+            try:
+                x = float(value)
+            except (TypeError, ValueError, OverflowError):
+                raise BoundError(f"{label} = {value!r} is not a number; allowed range {self.range_text()}") from None
+            ok = x - x == 0.0       # finite: NaN and infinity are outside every range
+        elif kind == "bool":
+            if isinstance(value, (bool, int, float)) and value in (0, 1):
+                return bool(value)
+            raise BoundError(f"{label} = {value!r} is not allowed: must be true or false")
+        elif kind == "string":
+            if isinstance(value, str):
+                return value
+            raise BoundError(f"{label} = {value!r} is not allowed: must be a text (str)")
+        else:
+            if kind == "enumeration" and isinstance(value, str):
+                try:
+                    value = self.enumeration.value_of(value)
+                except BoundError as e:
+                    raise BoundError(f"{label} = {e}") from None
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value \
+                    or value in (math.inf, -math.inf) or int(value) != value:
+                raise BoundError(f"{label} = {value!r} is not an integer; allowed range {self.range_text()}")
+            x = int(value)
+            ok = -2 ** 31 <= x < 2 ** 31      # fmi2Integer is a 32-bit int
+            if ok and kind == "enumeration":
+                ok = x in self.enumeration.values
+                if not ok:
+                    raise BoundError(f"{label} = {x!r} is not an item of {self.enumeration.name} "
+                                     f"({', '.join(f'{n}={v}' for n, v, _ in self.enumeration.items)})")
+        if not (ok and in_range(x, self.min, self.max, self.min_open, self.max_open)):
+            raise BoundError(out_of_range(label, value if kind == "real" else x, self.unit, self.range_text()))
+        return x
+
+    @property
+    def checked(self):
+        """True when a value needs more than a type check: bounds, or a Real's finiteness only."""
+        return self.min is not None or self.max is not None
+
+    @property
+    def fmi_type(self):
+        return KINDS[self.kind]
+
+
+builtins_min, builtins_max = min, max
+
+
+def _integer(x):
+    if int(x) != x:
+        raise SpecError(f"integer bound {x!r} is not an integer")
+    return int(x)
+
+
+_DEFAULT_START = {"real": 0.0, "integer": 0, "bool": False, "string": "", "enumeration": None}
+
+
+class Parameter(_Variable):
+    """A parameter: ``kind`` "real" (default), "integer", "bool", "string" or "enumeration"
+    (with ``enumeration=``), bounds as :class:`_Variable` says.
+
+    tunable: False (default: fixed, set before initialization only) or True: it may also change between
+    communication steps; the slave checks the value, then tells the model with
+    ``model.set_parameter(name, value)`` (a model of a tunable parameter must have that method).
+    """
+
+    __slots__ = ("tunable",)
+    _what = "parameter"
+
+    def __init__(self, name, start, unit="1", description="", min=None, max=None, kind="real",
+                 min_open=False, max_open=False, tunable=False, enumeration=None):
+        if start is None:
+            raise SpecError(f"parameter {name}: a parameter needs a start value")
+        self._init(name, start, unit, description, min, max, kind, min_open, max_open, enumeration)
+        self.tunable = bool(tunable)
+
+    @property
+    def causality(self):
+        return "parameter"
 
     @classmethod
     def of(cls, p, name=None):
-        """A Parameter from any object with ``name, default, unit, description, lower, upper`` (and
-        ``kind``, ``lower_open``, ``upper_open``)."""
-        return cls(name or p.name, p.default, p.unit, p.description, getattr(p, "lower", None),
-                   getattr(p, "upper", None), getattr(p, "kind", "real"),
-                   getattr(p, "lower_open", False), getattr(p, "upper_open", False))
+        """A plain Parameter with the declaration of parameter ``p`` (under another ``name``: e.g. a
+        core's parameter under a prefixed FMU variable name)."""
+        return cls(name or p.name, p.start, p.unit, p.description, p.min, p.max, p.kind, p.min_open,
+                   p.max_open, p.tunable, p.enumeration)
 
 
-class Input:
-    """A continuous Real input, held over each communication step."""
+class CalculatedParameter(_Variable):
+    """A parameter the model computes from the parameters (FMI causality ``calculatedParameter``,
+    ``initial="calculated"``): its value is ``spec.calculate(model)[k]`` after the model is made."""
 
-    __slots__ = ("name", "unit", "description", "start")
+    __slots__ = ()
+    _what = "calculated parameter"
 
-    def __init__(self, name, unit="1", description="", start=0.0):
-        self.name = _check_name(name, "input")
-        self.unit, self.description, self.start = unit, description, float(start)
+    def __init__(self, name, unit="1", description="", kind="real", enumeration=None):
+        self._init(name, None, unit, description, None, None, kind, False, False, enumeration)
+
+    @property
+    def causality(self):
+        return "calculatedParameter"
 
 
-class Output:
-    """A continuous Real output; ``depends``: names of the inputs it depends on at the same instant
+class Input(_Variable):
+    """An input (any kind), held over each communication step; bounds as :class:`_Variable` says (a Real
+    input must at least be finite). A value outside them is rejected by fmi2Set* (fmi2Error, the previous
+    value kept)."""
+
+    __slots__ = ()
+    _what = "input"
+
+    def __init__(self, name, unit="1", description="", start=None, min=None, max=None, kind="real",
+                 min_open=False, max_open=False, enumeration=None):
+        if start is None:
+            start = (enumeration.items[0][1] if isinstance(enumeration, Enumeration) else None) \
+                if kind == "enumeration" else _DEFAULT_START.get(kind)
+        self._init(name, start, unit, description, min, max, kind, min_open, max_open, enumeration)
+
+    @property
+    def causality(self):
+        return "input"
+
+
+class Output(_Variable):
+    """An output (any kind); ``depends``: names of the inputs it depends on at the same instant
     (``()``: none, e.g. a state; ``None``: every input)."""
 
-    __slots__ = ("name", "unit", "description", "depends")
+    __slots__ = ("depends",)
+    _what = "output"
 
-    def __init__(self, name, unit="1", description="", depends=None):
-        self.name = _check_name(name, "output")
-        self.unit, self.description = unit, description
+    def __init__(self, name, unit="1", description="", depends=None, kind="real", enumeration=None):
+        self._init(name, None, unit, description, None, None, kind, False, False, enumeration)
         self.depends = None if depends is None else tuple(depends)
+
+    @property
+    def causality(self):
+        return "output"
+
+
+class Local(_Variable):
+    """A local variable the author exposes (FMI causality ``local``): read-only, computed with the
+    outputs (``evaluate`` returns the outputs, then the locals)."""
+
+    __slots__ = ()
+    _what = "local"
+
+    def __init__(self, name, unit="1", description="", kind="real", enumeration=None):
+        self._init(name, None, unit, description, None, None, kind, False, False, enumeration)
+
+    @property
+    def causality(self):
+        return "local"
+
+
+def validated(parameters, values, owner=""):
+    """``{name: checked value}`` of every parameter of ``parameters`` (a sequence of Parameter): the value
+    in ``values`` or the start value, each checked (:meth:`Parameter.check`). An unknown name in
+    ``values`` is a BoundError too (``owner`` prefixes the names in the messages)."""
+    names = {p.name for p in parameters}
+    for key in values:
+        if key not in names:
+            raise BoundError(f"unknown parameter {owner}{key!r}; known: {', '.join(sorted(names))}")
+    return {p.name: p.check(values[p.name], owner) if p.name in values else p.start for p in parameters}
+
+
+def variability(v):
+    """The FMI 2.0 variability of a spec variable (FMI 2.0 Table: Real outputs, inputs and locals are
+    continuous, other types discrete; parameters fixed or tunable)."""
+    if isinstance(v, Parameter):
+        return "tunable" if v.tunable else "fixed"
+    if isinstance(v, CalculatedParameter):
+        return "fixed"
+    return "continuous" if v.kind == "real" else "discrete"
+
+
+def initial(v):
+    """The FMI 2.0 ``initial`` of a spec variable (None: the attribute is not written, as for inputs)."""
+    if isinstance(v, Parameter):
+        return "exact"
+    if isinstance(v, Input):
+        return None
+    return "calculated"
 
 
 def _call_outputs(model, time, inputs):
@@ -114,10 +393,18 @@ def _call_step(model, time, step, inputs):
     model.step(time, step, inputs)
 
 
+def _call_calculated(model):
+    return model.calculated_parameters()
+
+
 class FmuSpec:
     """Everything the toolkit needs to make an FMU of a model (see the module docstring).
 
     model_identifier: FMU file name, class name and modelIdentifier.
+    parameters, calculated_parameters, inputs, outputs, locals: the variables (value references in
+        this order).
+    calculate: ``calculate(model) -> values`` of the calculated parameters (in their order), called once
+        the model is made (default ``model.calculated_parameters()``).
     default_experiment: (start_time, stop_time, step_size) or None.
     eager_outputs: refresh the outputs at the end of fmi2DoStep (True, for cheap state-like outputs) or
         when an output is next read (False, e.g. a control law evaluated once per step after its inputs
@@ -127,7 +414,7 @@ class FmuSpec:
     def __init__(self, model_identifier, model, parameters=(), inputs=(), outputs=(), description="",
                  evaluate=_call_outputs, advance=_call_step, default_experiment=(0.0, 1.0, 1e-3),
                  eager_outputs=True, model_errors=(ValueError, ArithmeticError), author="", version="1.0.0",
-                 license="", copyright=""):
+                 license="", copyright="", locals=(), calculated_parameters=(), calculate=_call_calculated):
         self.model_identifier = _check_name(model_identifier, "model identifier")
         if "." in model_identifier:
             raise SpecError(f"model identifier {model_identifier!r} must be a plain identifier (no '.')")
@@ -135,15 +422,20 @@ class FmuSpec:
             raise SpecError(f"{model_identifier}: model must be a callable(parameters) -> model object")
         self.model = model
         self.parameters = tuple(parameters)
+        self.calculated_parameters = tuple(calculated_parameters)
         self.inputs = tuple(inputs)
         self.outputs = tuple(outputs)
+        self.locals = tuple(locals)
         self.description = description
         if not callable(evaluate):
             raise SpecError(f"{model_identifier}: evaluate must be a callable(model, time, inputs) -> outputs")
         if advance is not None and not callable(advance):
             raise SpecError(f"{model_identifier}: advance must be a callable(model, time, step, inputs) or None")
+        if not callable(calculate):
+            raise SpecError(f"{model_identifier}: calculate must be a callable(model) -> values")
         self.evaluate = evaluate
         self.advance = advance
+        self.calculate = calculate
         self.default_experiment = None if default_experiment is None else tuple(float(x) for x in default_experiment)
         self.eager_outputs = bool(eager_outputs)
         self.model_errors = tuple(model_errors)
@@ -152,13 +444,21 @@ class FmuSpec:
 
     def _validate(self):
         seen = set()
-        for group, cls in ((self.parameters, Parameter), (self.inputs, Input), (self.outputs, Output)):
+        enums = {}
+        for group, cls in ((self.parameters, Parameter), (self.calculated_parameters, CalculatedParameter),
+                           (self.inputs, Input), (self.outputs, Output), (self.locals, Local)):
             for v in group:
                 if not isinstance(v, cls):
                     raise SpecError(f"{self.model_identifier}: {v!r} is not a {cls.__name__}")
                 if v.name in seen:
                     raise SpecError(f"{self.model_identifier}: variable name {v.name!r} is used twice")
                 seen.add(v.name)
+                if v.enumeration is not None:
+                    other = enums.setdefault(v.enumeration.name, v.enumeration)
+                    if other is not v.enumeration and other.items != v.enumeration.items:
+                        raise SpecError(f"{self.model_identifier}: two enumeration types are named "
+                                        f"{v.enumeration.name!r}")
+        self.enumerations = tuple(enums[k] for k in sorted(enums))
         inputs = {i.name for i in self.inputs}
         for o in self.outputs:
             for d in o.depends or ():
@@ -175,8 +475,9 @@ class FmuSpec:
 
     @property
     def variables(self):
-        """Every variable in value-reference order: parameters, inputs, outputs."""
-        return self.parameters + self.inputs + self.outputs
+        """Every variable in value-reference order: parameters, calculated parameters, inputs, outputs,
+        locals."""
+        return self.parameters + self.calculated_parameters + self.inputs + self.outputs + self.locals
 
     @property
     def feedthrough(self):

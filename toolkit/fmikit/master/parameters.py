@@ -11,19 +11,22 @@ A value is accepted when, before anything runs:
   ``initial="calculated"`` (FMI 2.0: only those may be set before initialization);
 * it has the variable's type (Real: a number, not a bool; Integer/Enumeration: an integral number;
   Boolean: true/false or 0/1; String: a str); a Real is not NaN;
-* it lies within the variable's ``min``/``max`` (inclusive, as FMI 2.0 defines them; taken from the
-  variable or its declared type).
+* it lies within the variable's ``min``/``max`` (taken from the variable or its declared type; inclusive,
+  as FMI 2.0 defines them, unless the FMU's fmikit annotation declares an end open), and a Real is
+  finite.
 
 Each violation is one :class:`~fmikit.master.errors.ConfigurationError` line naming instance, variable,
-value and what is allowed, e.g. ``parameter controller.r2 = 2.5 is outside [1.0, 2.0] (min/max of
-ProposedANFTSMC)``. An FMU may allow less than its min/max say (an open interval, a relation between
-parameters); it reports that itself when it initializes.
+value and the allowed range in the toolkit's one format (:func:`fmikit.spec.out_of_range`), e.g.
+``parameter controller.r2 = 2.5 is outside the allowed range (1.0, 2.0) (min/max of ProposedANFTSMC)``.
+An FMU may allow less than its bounds say (a relation between parameters); it reports that itself when
+it initializes.
 """
 from __future__ import annotations
 
 import math
 from typing import Callable, Mapping
 
+from ..spec import in_range, out_of_range, range_text
 from .errors import ConfigurationError
 
 Parameters = dict[str, dict[str, object]]
@@ -78,39 +81,49 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
     raise ValueError(f"parameter {text!r}: value {raw!r} is not a number or true/false")
 
 
-def check(parameters: Mapping | None, lookup: Callable, model_identifiers: Mapping[str, str]) -> Parameters:
+def check(parameters: Mapping | None, lookup: Callable, model_identifiers: Mapping[str, str],
+          open_ends: Mapping[str, Mapping] | None = None) -> Parameters:
     """The checked and typed ``{inst: {name: value}}``.
 
     lookup((inst, name), label) -> the fmpy ScalarVariable (raises ConfigurationError for an unknown
-    instance or variable); model_identifiers: {inst: model identifier} (named in range errors).
+    instance or variable); model_identifiers: {inst: model identifier} (named in range errors);
+    open_ends: {inst: {name: (min_open, max_open)}} (:func:`fmikit.modeldescription.open_bounds_of`).
     """
     out: Parameters = {}
+    open_ends = open_ends or {}
     for inst, values in normalize(parameters).items():
         for name, value in values.items():
             label = f"parameter {inst}.{name}"
             var = lookup((inst, name), label)
-            out.setdefault(inst, {})[name] = check_value(var, value, label, model_identifiers[inst])
+            ends = open_ends.get(inst, {}).get(name, (False, False))
+            out.setdefault(inst, {})[name] = check_value(var, value, label, model_identifiers[inst], ends)
     return out
 
 
-def check_value(var, value, label: str, model_identifier: str):
+def check_value(var, value, label: str, model_identifier: str, open_ends=(False, False)):
     """``value`` converted to the variable's Python type, or ConfigurationError (see the module doc)."""
     if var.causality not in ("parameter", "input"):
         raise ConfigurationError(f"{label}: causality '{var.causality}' cannot be set (only parameters and inputs)")
     if var.variability == "constant" or var.initial == "calculated":
         raise ConfigurationError(f"{label}: variability '{var.variability}', initial '{var.initial}' cannot be set")
     typed = _coerce(var, value, label)
-    if var.type == "Real" and math.isnan(typed):
-        raise ConfigurationError(f"{label} = {typed!r} is not a number")
     if var.type in ("Real", "Integer", "Enumeration"):
         conv = float if var.type == "Real" else int
         low, high = (_bound(var, which, conv) for which in ("min", "max"))
-        if (low is not None and typed < low) or (high is not None and typed > high):
-            which = "min/max" if low is not None and high is not None else ("min" if low is not None else "max")
-            lo = "-inf" if low is None else repr(low)
-            hi = "inf" if high is None else repr(high)
-            raise ConfigurationError(f"{label} = {typed!r} is outside [{lo}, {hi}] ({which} of {model_identifier})")
+        finite = var.type != "Real" or math.isfinite(typed)
+        if not (finite and in_range(typed, low, high, *open_ends)):
+            which = ("min/max" if low is not None and high is not None else "min" if low is not None
+                     else "max" if high is not None else "finite Real")
+            allowed = range_text(low, high, *open_ends, kind="real" if var.type == "Real" else "integer")
+            unit = _unit(var) if var.type == "Real" else None
+            raise ConfigurationError(f"{out_of_range(label, typed, unit, allowed)} ({which} of {model_identifier})")
     return typed
+
+
+def _unit(var):
+    if var.unit:
+        return var.unit
+    return getattr(var.declaredType, "unit", None) if var.declaredType is not None else None
 
 
 def _bound(var, which: str, conv):

@@ -50,6 +50,15 @@ def read_model_description(inst: str, path: Path):
     return md
 
 
+def read_open_bounds(path: Path) -> dict:
+    """{name: (min_open, max_open)} of the FMU's variables with an open bound (fmikit's annotation)."""
+    import zipfile
+
+    from ..modeldescription import open_bounds_of
+    with zipfile.ZipFile(path) as z:
+        return open_bounds_of(z.read("modelDescription.xml"))
+
+
 class System:
     """FMU instances, connections and parameter/start values, checked on construction.
 
@@ -74,6 +83,8 @@ class System:
         self.fmus: dict[str, Path] = {}
         self.model_descriptions = {}
         self._vars: dict[str, dict] = {}
+        #: {inst: {name: (min_open, max_open)}}: the open bounds an fmikit FMU declares
+        self.open_bounds: dict[str, dict] = {}
         for inst, path in fmus.items():
             if not isinstance(inst, str) or not inst or "." in inst:
                 raise ConfigurationError(f"instance name {inst!r} must be a non-empty string without '.'")
@@ -82,6 +93,7 @@ class System:
             self.fmus[inst] = path
             self.model_descriptions[inst] = md
             self._vars[inst] = {v.name: v for v in md.modelVariables}
+            self.open_bounds[inst] = read_open_bounds(path)
         self.connections, self.fed_by = self._connections(connections)
         self._check_unconnected(allow_unconnected)
         self.parameters = self.check_parameters(parameters)
@@ -102,7 +114,7 @@ class System:
     def check_parameters(self, parameters: Mapping | None) -> P.Parameters:
         """``parameters`` checked and typed as ``{inst: {name: value}}`` (ConfigurationError otherwise)."""
         ids = {inst: md.coSimulation.modelIdentifier for inst, md in self.model_descriptions.items()}
-        return P.check(parameters, self._lookup, ids)
+        return P.check(parameters, self._lookup, ids, self.open_bounds)
 
     def _connections(self, connections):
         checked: list[tuple[tuple[str, str], tuple[str, str]]] = []

@@ -870,7 +870,7 @@ typedef struct {
     int can_refresh;                       /* ... and a _fmi_refresh() for stale outputs */
     int feedthrough;
     PyObj *m_get, *m_set, *m_step;         /* interned names */
-    PyObj *a_values, *a_is_input, *a_stale, *a_failure, *m_refresh;
+    PyObj *a_values, *a_is_input, *a_stale, *a_failure, *m_refresh, *a_is_real;
 } Instance;
 
 static void vlog(const fmi2CallbackFunctions *cb, const char *name, fmi2Status status, const char *category,
@@ -962,7 +962,8 @@ static void report_exception(Instance *s, const char *fn) {
 
 static void release_slave(Instance *s) {
     PyObj **refs[] = {&s->slave, &s->log_queue, &s->cls, &s->strings, &s->m_get, &s->m_set, &s->m_step,
-                      &s->a_values, &s->a_is_input, &s->a_stale, &s->a_failure, &s->m_refresh};
+                      &s->a_values, &s->a_is_input, &s->a_stale, &s->a_failure, &s->m_refresh,
+                      &s->a_is_real};
     size_t n = sizeof refs / sizeof refs[0];
     int any = 0;
     for (size_t i = 0; i < n; i++) any |= *refs[i] != NULL;
@@ -1014,6 +1015,7 @@ static int create_slave(Instance *s) {
         s->a_stale = py.Unicode_InternFromString("_fmi_stale");
         s->a_failure = py.Unicode_InternFromString("_fmi_failure");
         s->m_refresh = py.Unicode_InternFromString("_fmi_refresh");
+        s->a_is_real = py.Unicode_InternFromString("_fmi_is_real");
         drain_log(s);
     }
     PyObj *tmp[] = {pair, res, mod, mid, guid, name, vis};
@@ -1278,15 +1280,17 @@ static PyObj *vr_list(const fmi2ValueReference vr[], size_t nvr) {
 /* Values read in C (GIL held): exactly what get_real returns. Stale outputs are first brought up to date
    by the slave's _fmi_refresh() (*refreshed = 1: the caller drains the log; it returned False: an error is
    logged, the values are NaN, as get_real gives them). 0: get_real must answer (no table, a stopped
-   instance, a value reference out of range). */
+   instance, a value reference out of range or of a variable that is not a Real: _fmi_is_real). */
 static int direct_get(Instance *s, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[], int *refreshed) {
     int done = 0;
     PyObj *vals = py.Object_GetAttr(s->slave, s->a_values);
     PyObj *stale = py.Object_GetAttr(s->slave, s->a_stale);
     PyObj *fail = py.Object_GetAttr(s->slave, s->a_failure);
+    PyObj *isreal = py.Object_GetAttr(s->slave, s->a_is_real);
     py_ssize len = vals ? py.List_Size(vals) : -1;
-    int in_range = len >= 0;
-    for (size_t i = 0; in_range && i < nvr; i++) in_range = vr[i] < (size_t)len;
+    int in_range = len >= 0 && isreal && py.List_Size(isreal) == len;
+    for (size_t i = 0; in_range && i < nvr; i++)
+        in_range = vr[i] < (size_t)len && py.List_GetItem(isreal, (py_ssize)vr[i]) == py.True_;
     if (in_range && fail == py.None_ && stale && stale != py.False_ && s->can_refresh && !py.Err_Occurred()) {
         PyObj *r = py.Object_CallMethodObjArgs(s->slave, s->m_refresh, NULL);
         *refreshed = 1;
@@ -1314,6 +1318,7 @@ static int direct_get(Instance *s, const fmi2ValueReference vr[], size_t nvr, fm
     if (vals) py.DecRef(vals);
     if (stale) py.DecRef(stale);
     if (fail) py.DecRef(fail);
+    if (isreal) py.DecRef(isreal);
     return done;
 }
 

@@ -1,9 +1,10 @@
 """Generate a model's C variable table (``fmikit_variables.h``) from its modelDescription.xml.
 
 Works from any FMI 2.0 model description whose value references are 0..n-1 in document order and
-whose variables are Real or Boolean. The XML has closed bounds only; strict (open) bounds, which the
-native layer's parameter check needs to reproduce a model's own check, are passed as
-``strict_bounds={name: (lower_open, upper_open)}``.
+whose variables are Real or Boolean. FMI 2.0 bounds are inclusive; the strict (open) ends of the spec
+are read from the fmikit annotation of each variable (:func:`fmikit.modeldescription.open_bounds`), so the
+native layer checks exactly what the spec declares (``strict_bounds={name: (lower_open, upper_open)}``
+may still override them for a description written elsewhere).
 
 The header defines, for fmikit/native/cs/fmikit_model.h:
 
@@ -17,6 +18,9 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
+
+from fmikit.modeldescription import open_bounds
+from fmikit.spec import range_text, unit_suffix
 
 _CAUSALITY = {"parameter": "FMIKIT_PARAMETER", "input": "FMIKIT_INPUT", "output": "FMIKIT_OUTPUT",
               "local": "FMIKIT_LOCAL", "calculatedParameter": "FMIKIT_LOCAL"}
@@ -42,15 +46,6 @@ def c_double(x: float) -> str:
     return repr(float(x))   # shortest round trip: the C compiler reads back the same double
 
 
-def range_text(lower, upper, lower_open, upper_open) -> str:
-    """The allowed range as armcore.params.Param.range_text writes it, e.g. ``(0.0, +inf)``."""
-    lo = "-inf" if lower is None else repr(float(lower))
-    hi = "+inf" if upper is None else repr(float(upper))
-    left = "(" if (lower is None or lower_open) else "["
-    right = ")" if (upper is None or upper_open) else "]"
-    return f"{left}{lo}, {hi}{right}"
-
-
 def read_variables(xml: str | bytes):
     """(model identifier, guid, [dict per variable]) from a model description."""
     root = ET.fromstring(xml)
@@ -74,8 +69,10 @@ def read_variables(xml: str | bytes):
             start = 1.0 if start in ("true", "1") else 0.0
         else:
             start = float(start) if start is not None else 0.0
+        min_open, max_open = open_bounds(sv)
         variables.append(dict(
             name=sv.get("name"), vr=vr, causality=causality, type=typ.tag, start=start,
+            min_open=min_open, max_open=max_open,
             min=None if typ.get("min") is None else float(typ.get("min")),
             max=None if typ.get("max") is None else float(typ.get("max")),
             unit=typ.get("unit", "")))
@@ -113,13 +110,9 @@ def variable_table_header(xml: str | bytes, strict_bounds: dict | None = None) -
         lines.append(f"    {ident} = {v['vr']},")
     lines += ["};", "", "static const fmikit_variable FMIKIT_VARIABLES[FMIKIT_N_VARIABLES] = {"]
     for v in variables:
-        lo_open, hi_open = strict_bounds.get(v["name"], (False, False))
-        unit = v["unit"]
-        suffix = "" if unit in ("1", "") else " " + unit
-        if v["type"] == "Boolean":
-            text = "true or false"
-        else:
-            text = range_text(v["min"], v["max"], lo_open, hi_open)
+        lo_open, hi_open = strict_bounds.get(v["name"], (v["min_open"], v["max_open"]))
+        suffix = unit_suffix(v["unit"])
+        text = range_text(v["min"], v["max"], lo_open, hi_open, "bool" if v["type"] == "Boolean" else "real")
         fields = [
             c_string(v["name"]), str(v["vr"]), _CAUSALITY[v["causality"]],
             "FMIKIT_REAL" if v["type"] == "Real" else "FMIKIT_BOOLEAN", c_double(v["start"]),
