@@ -54,9 +54,9 @@ def test_bad_connection(fmus, conn, match):
         system(fmus, connections=[conn, ("ctrl.u", "plant.u")], allow=True)
 
 
-def test_integer_connection_rejected(fmus):
-    with pytest.raises(ConfigurationError, match=r"plant\.count -> plant\.ival: only Real"):
-        system(fmus, connections=[("plant.count", "plant.ival")] + LOOP, allow=True)
+def test_a_connection_between_types_is_rejected(fmus):
+    with pytest.raises(ConfigurationError, match=r"plant\.count -> ctrl\.y: type mismatch \(Integer -> Real\)"):
+        system(fmus, connections=[("plant.count", "ctrl.y"), ("ctrl.u", "plant.u")], allow=True)
 
 
 def test_unit_mismatch(fmus):
@@ -118,7 +118,6 @@ def test_missing_fmu_and_bad_instance_name(fmus, tmp_path):
     (dict(step=0.1, stop_time=0.0), "greater than start_time"),
     (dict(step=0.1, stop_time=1.0, ordering="gauss"), "ordering"),
     (dict(step=0.1, stop_time=1.0, record=["plant.nope"]), "no variable 'nope'"),
-    (dict(step=0.1, stop_time=1.0, record=["plant.count"]), "only Real variables"),
     (dict(step=0.1, stop_time=1.0, record=["plant.x", "plant.x"]), "listed twice"),
     (dict(step=0.1, stop_time=1.0, record_every=0), "record_every"),
 ])

@@ -19,9 +19,10 @@ It knows nothing about the models it runs. Its parts:
 * :mod:`~fmikit.master.errors`: :class:`ConfigurationError` (before running), :class:`SimulationError`
   (an FMU failed; carries the rows so far).
 
-Orderings and the timing contract are in docs/ARCHITECTURE.md ("Timing contract"). Only Real
-connections and recordings are supported; Integer/Boolean/String variables can be given as
-parameter/start values.
+Orderings and the timing contract are in docs/ARCHITECTURE.md ("Timing contract"). Connections,
+recordings and parameter/start values of every FMI 2.0 type are supported; the variables that are not
+Real have their own buffers and transfers (:class:`~fmikit.master.algorithm.DiscreteLayout`), so Real
+connections cost the same with or without them.
 
 Example::
 

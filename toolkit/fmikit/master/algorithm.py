@@ -18,11 +18,18 @@ fmi2SetReal per target instance. The algorithms differ only in how the stages of
   previous communication point), then every input is set.
 
 Initial values at t0 are propagated with the dependency stages in both orderings.
+
+Connections of the other types (Integer, Enumeration, Boolean, String) go through their own buffers
+(:class:`DiscreteLayout`), never through ``S``/``I``: per (source instance, target instance, FMI type) one
+fmi2Get<Type> into a buffer and one fmi2Set<Type> from that same buffer, before the Real stages of each
+communication point (the values of the sources after their step). The Real transfers are unchanged by
+them; a discrete output that depends at the same instant on a Real input sees that input as it was
+before this point's transfer.
 """
 from __future__ import annotations
 
 import ctypes
-from ctypes import c_double, c_uint
+from ctypes import c_char_p, c_double, c_int, c_uint
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -74,11 +81,14 @@ class Layout:
         insts = list(system.fmus)
         vr = system.value_reference
         levels = system.levels
+        # Real connections only: the other types have their own buffers (DiscreteLayout)
+        connections = [(a, b) for a, b in system.connections if system._vars[a[0]][a[1]].type == "Real"]
+        fed_by = {b: a for a, b in connections}
         consumers: dict[tuple[str, str], tuple[int, int]] = {}
-        for src, dst in system.connections:
+        for src, dst in connections:
             key = (insts.index(dst[0]), vr(*dst))
             consumers[src] = min(consumers.get(src, key), key)
-        sources = sorted({s for s, _ in system.connections},
+        sources = sorted({s for s, _ in connections},
                          key=lambda p: (consumers[p], insts.index(p[0]), p[1]))
         index: dict[tuple[str, str], int] = {}
         self.max_level = max(levels.values(), default=-1)
@@ -93,7 +103,7 @@ class Layout:
                     index[(inst, o)] = len(index)
         extra: dict[str, list[str]] = {}         # observed, not connected: one fmi2GetReal per instance
         for ref in observed:
-            if ref not in index and ref not in system.fed_by and ref[1] not in extra.get(ref[0], []):
+            if ref not in index and ref not in fed_by and ref[1] not in extra.get(ref[0], []):
                 extra.setdefault(ref[0], []).append(ref[1])
         extra_groups = []
         self.extra_refs = {(inst, name) for inst, names in extra.items() for name in names}
@@ -102,7 +112,7 @@ class Layout:
             for name in names:
                 index[(inst, name)] = len(index)
         n_s = len(index)
-        for dst, src in system.fed_by.items():     # a connected input reads as the value transferred to it
+        for dst, src in fed_by.items():     # a connected input reads as the value transferred to it
             index.setdefault(dst, index[src])
         self.index = index
         self.S = (c_double * max(n_s, 1))()
@@ -112,10 +122,10 @@ class Layout:
         write_groups = []                        # (level, inst, [inputs], [S indices of their sources])
         for lv in range(self.max_level + 1):
             for inst in insts:
-                ins = sorted([d[1] for _, d in system.connections if d[0] == inst and levels[system.fed_by[d]] == lv],
+                ins = sorted([d[1] for _, d in connections if d[0] == inst and levels[fed_by[d]] == lv],
                              key=lambda n: vr(inst, n))
                 if ins:
-                    write_groups.append((lv, inst, ins, [index[system.fed_by[(inst, n)]] for n in ins]))
+                    write_groups.append((lv, inst, ins, [index[fed_by[(inst, n)]] for n in ins]))
         n_i = sum(len(g[2]) for g in write_groups)
         self.I = (c_double * max(n_i, 1))()
         self.I_np = np.frombuffer(self.I, dtype=np.float64)
@@ -186,3 +196,46 @@ class JacobiOrdering:
 
 
 ALGORITHMS = {a.name: a for a in (DependencyOrdering, JacobiOrdering)}
+
+
+#: the ctypes element of an fmi2Get/Set<Type> buffer and the FMI call suffix, per variable type
+DISCRETE_TYPES = {"Integer": (c_int, "Integer"), "Enumeration": (c_int, "Integer"),
+                  "Boolean": (c_int, "Boolean"), "String": (c_char_p, "String")}
+
+
+class DiscreteLayout:
+    """The transfers and the observed values of the variables that are not Real (see the module doc).
+
+    ``transfers``: [Call] alternating fmi2Get<Type> on a source instance and fmi2Set<Type> on a target
+    instance with the same buffer; ``reads``: [(Call, [(inst, name)])] fmi2Get<Type> of the observed
+    variables (one per instance and FMI type); ``values``: {(inst, name): (buffer, position)} where an
+    observed value is after those reads.
+    """
+
+    def __init__(self, system, observed):
+        vr = system.value_reference
+        groups: dict[tuple, list] = {}
+        for src, dst in system.connections:
+            t = system._vars[src[0]][src[1]].type
+            if t != "Real":
+                groups.setdefault((src[0], dst[0], DISCRETE_TYPES[t][1]), []).append((src[1], dst[1]))
+        self.transfers: list[Call] = []
+        for (si, di, call), pairs in groups.items():
+            ctype = c_char_p if call == "String" else c_int
+            pairs.sort(key=lambda p: vr(di, p[1]))
+            buf = (ctype * len(pairs))()
+            self.transfers.append(Call(si, f"fmi2Get{call}", (c_uint * len(pairs))(*[vr(si, a) for a, _ in pairs]), buf))
+            self.transfers.append(Call(di, f"fmi2Set{call}", (c_uint * len(pairs))(*[vr(di, b) for _, b in pairs]), buf))
+        wanted: dict[tuple, list] = {}
+        for ref in observed:
+            v = system._vars[ref[0]][ref[1]]
+            if v.type != "Real" and ref not in wanted.get((ref[0], DISCRETE_TYPES[v.type][1]), []):
+                wanted.setdefault((ref[0], DISCRETE_TYPES[v.type][1]), []).append(ref)
+        self.reads = []
+        self.values: dict[tuple[str, str], tuple] = {}
+        for (inst, call), refs in wanted.items():
+            ctype = c_char_p if call == "String" else c_int
+            buf = (ctype * len(refs))()
+            self.reads.append(Call(inst, f"fmi2Get{call}", (c_uint * len(refs))(*[vr(*r) for r in refs]), buf))
+            for k, r in enumerate(refs):
+                self.values[r] = (buf, k)

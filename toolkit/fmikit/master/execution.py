@@ -27,7 +27,7 @@ import numpy as np
 
 from . import native_loop
 from . import parameters as P
-from .algorithm import ALGORITHMS, Layout
+from .algorithm import ALGORITHMS, DiscreteLayout, Layout
 from .binding import Instance, MessageSink, callbacks, log
 from .errors import DISCARD, ERROR, FATAL, WARNING, ConfigurationError, SimulationError, status_name
 from .observers import Observation, Observer, Result, StepHook, TimeSeriesObserver, positive_every
@@ -121,13 +121,18 @@ class Simulation:
                 raise ConfigurationError(f"observer {obs!r} is not a fmikit.master.Observer")
             positive_every(obs.every, f"observer {type(obs).__name__}.every")
         reads = {id(o): [split_ref(r, f"observer {type(o).__name__}") for r in o.variables] for o in self.observers}
+        is_real = {}
         for refs in reads.values():
             for ref in refs:
-                system._lookup(ref, f"observed variable {ref[0]}.{ref[1]}")
-        self.layout = Layout(system, [ref for refs in reads.values() for ref in refs])
-        self._extra_readers = {key for key, refs in reads.items() if any(r in self.layout.extra_refs for r in refs)}
+                is_real[ref] = system._lookup(ref, f"observed variable {ref[0]}.{ref[1]}").type == "Real"
+        observed = [ref for refs in reads.values() for ref in refs]
+        self.layout = Layout(system, [ref for ref in observed if is_real[ref]])
+        # variables that are not Real: their own buffers, read with the extra reads (algorithm.DiscreteLayout)
+        self.discrete = DiscreteLayout(system, [ref for ref in observed if not is_real[ref]])
+        self._extra_readers = {key for key, refs in reads.items()
+                               if any(r in self.layout.extra_refs or not is_real[r] for r in refs)}
         observation = Observation(self.layout.S_np, ctypes.addressof(self.layout.S), self.layout.index,
-                                  self.N, self.t0, self.h)
+                                  self.N, self.t0, self.h, self.discrete.values)
         for obs in self.observers:
             obs.start(observation)
 
@@ -161,9 +166,11 @@ class Simulation:
                 ops += [fmi(c) for c in st.writes]
             return tuple(ops)
 
-        self._initial_ops = flat(self.layout.dependency_stages())
-        self._step_ops = flat(self.algorithm.step_stages(self.layout))
-        self._extra_ops = tuple(fmi(c) for c in self.layout.extra_reads)
+        discrete = tuple(fmi(c) for c in self.discrete.transfers)
+        self._initial_ops = discrete + flat(self.layout.dependency_stages())
+        self._step_ops = discrete + flat(self.algorithm.step_stages(self.layout))
+        self._extra_ops = tuple(fmi(c) for c in self.layout.extra_reads) \
+            + tuple(fmi(c) for c in self.discrete.reads)
         self._dosteps = tuple((i.raw("fmi2DoStep", gil), i.component, name) for name, i in inst.items())
         self._tc, self._hc = c_double(self.t0), c_double(self.h)
         # noSetFMUStatePriorToCurrentPoint: true unless every FMU can restore states (snapshots)

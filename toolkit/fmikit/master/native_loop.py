@@ -181,6 +181,8 @@ def all_native(system) -> bool:
 
 def attach(sim, gather_fn):
     """The NativeLoop of a bound Simulation."""
+    if sim.recorder.has_discrete:
+        raise NativeLoopUnavailable("the C loop records Real variables only; this recorder records others too")
     extra = sim._extra_ops if id(sim.recorder) in sim._extra_readers else ()
     return NativeLoop(sim._dosteps, sim._step_ops, extra, sim.layout, sim.recorder, sim.t0, sim.h,
                       sim._flag.value, keep_gil=not sim.release_gil, gather_fn=gather_fn)

@@ -27,20 +27,25 @@ _DSIZE = ctypes.sizeof(ctypes.c_double)
 
 
 class Result:
-    """Recorded rows: ``.time`` (n,), ``.names`` (column names), ``.data`` (n, m), ``.values`` {name: column}."""
+    """Recorded rows: ``.time`` (n,), ``.names`` (numeric column names: Real, then Integer, Enumeration and
+    Boolean as float64), ``.data`` (n, m), ``.values`` {name: column}; ``.texts`` {name: [str] * n} of the
+    recorded String variables."""
 
-    def __init__(self, time: np.ndarray, data: np.ndarray, names: Sequence[str]):
+    def __init__(self, time: np.ndarray, data: np.ndarray, names: Sequence[str], texts: dict | None = None):
         self.time = time
         self.data = data
         self.names = list(names)
         self.values = {name: data[:, j] for j, name in enumerate(self.names)}
+        self.texts = dict(texts or {})
 
     def __len__(self):
         return len(self.time)
 
-    def __getitem__(self, name: str) -> np.ndarray:
+    def __getitem__(self, name: str):
         if name == "time":
             return self.time
+        if name in self.texts:
+            return self.texts[name]
         return self.values[name]
 
     def __repr__(self):
@@ -57,9 +62,17 @@ class Result:
     def to_csv(self, path) -> Path:
         """CSV with header "time","inst.var",... and full-precision values; readable by fmpy.util.read_csv."""
         path = Path(path)
-        header = ",".join(f'"{n}"' for n in ["time"] + self.names)
+        header = ",".join(f'"{n}"' for n in ["time"] + self.names + list(self.texts))
         table = np.column_stack([self.time, self.data]) if len(self) else np.empty((0, 1 + len(self.names)))
-        np.savetxt(path, table, fmt="%.17g", delimiter=",", header=header, comments="")
+        if not self.texts:
+            np.savetxt(path, table, fmt="%.17g", delimiter=",", header=header, comments="")
+            return path
+        import csv
+        with open(path, "w", newline="") as f:
+            f.write(header + "\n")
+            w = csv.writer(f, quoting=csv.QUOTE_NONNUMERIC)
+            for k, row in enumerate(table):
+                w.writerow([float(format(x, ".17g")) for x in row] + [self.texts[n][k] for n in self.texts])
         return path
 
 
@@ -73,6 +86,8 @@ class Observation:
     n_steps: int
     t0: float
     h: float
+    #: {(inst, name): (ctypes buffer, position)} of the observed variables that are not Real
+    discrete: dict = None
 
 
 class Observer:
@@ -98,31 +113,38 @@ def positive_every(every, what="every") -> int:
 
 
 class TimeSeriesObserver(Observer):
-    """Rows of Real variables at n = 0, every, 2*every, ... <= N into preallocated arrays.
+    """Rows of variables at n = 0, every, 2*every, ... <= N into preallocated arrays.
 
     system: the :class:`~fmikit.master.system.System` (names are checked against it);
-    record: "inst.var" names of Real variables (None: every Real output of every instance).
+    record: "inst.var" names of variables of any type (None: every Real output of every instance). The
+    Real columns come first, then Integer, Enumeration and Boolean ones (as float64), in the order
+    given; String variables are recorded as text (:attr:`Result.texts`).
     """
 
     def __init__(self, system, record: Iterable[str] | None = None, every: int = 1, what: str = "every"):
         self.every = positive_every(every, what)
         if record is None:
             record = system.real_outputs()
-        self.names: list[str] = []
-        refs: list[tuple[str, str]] = []
+        by_type: dict[str, list] = {"Real": [], "numeric": [], "String": []}
+        seen = set()
         for name in record:
             ref = split_ref(name, "record")
             v = system._lookup(ref, f"record {name!r}")
-            if v.type != "Real":
-                raise ConfigurationError(f"record {name!r}: only Real variables can be recorded (got {v.type})")
             label = f"{ref[0]}.{ref[1]}"
-            if label in self.names:
+            if label in seen:
                 raise ConfigurationError(f"record: {label} listed twice")
             if "," in label or '"' in label:
                 raise ConfigurationError(f"record: {label!r} cannot be a CSV column name")
-            self.names.append(label)
-            refs.append(ref)
-        self.variables = refs
+            seen.add(label)
+            by_type[v.type if v.type in ("Real", "String") else "numeric"].append((label, ref))
+        self.names: list[str] = [label for label, _ in by_type["Real"] + by_type["numeric"]]
+        self.text_names: list[str] = [label for label, _ in by_type["String"]]
+        self._real_refs = [ref for _, ref in by_type["Real"]]
+        self._numeric_refs = [ref for _, ref in by_type["numeric"]]
+        self._text_refs = [ref for _, ref in by_type["String"]]
+        self.variables = self._real_refs + self._numeric_refs + self._text_refs
+        self._texts: dict[str, list] = {n: [] for n in self.text_names}
+        self._discrete = self._text_sources = ()
         self.rows = 0
         self._time = np.zeros(0)
         self._data = np.zeros((0, len(self.names)))
@@ -132,8 +154,17 @@ class TimeSeriesObserver(Observer):
         self._time = obs.t0 + (np.arange(n_rows) * self.every).astype(np.float64) * obs.h   # t0 + n*h
         self._data = np.zeros((n_rows, len(self.names)), dtype=np.float64)
         self.rows = 0
-        idx = [obs.index[r] for r in self.variables]
-        self._row_bytes = len(idx) * _DSIZE
+        idx = [obs.index[r] for r in self._real_refs]
+        n_real = len(idx)
+        # not Real: read from their own buffers after the Real columns (a Python loop, only when asked)
+        self._discrete = tuple((n_real + j, *obs.discrete[r]) for j, r in enumerate(self._numeric_refs))
+        self._text_sources = tuple((self._texts[n], *obs.discrete[r]) for n, r in zip(self.text_names,
+                                                                                   self._text_refs))
+        for texts in self._texts.values():
+            texts.clear()
+        if self.has_discrete:
+            self.observe = self._observe_with_discrete
+        self._row_bytes = len(self.names) * _DSIZE     # the row stride of _data
         # a few byte-slice copies when the columns lie in a few runs of the value buffer, else one np.take;
         # memoryview slices (no ctypes call, no conversion) cost about a quarter of a ctypes.memmove
         pieces = algorithm.runs(idx)
@@ -152,16 +183,35 @@ class TimeSeriesObserver(Observer):
             for off, a, b in self._moves:
                 dst[base + off:base + off + b - a] = src[a:b]
         else:
-            np.take(self._values, self._idx, out=self._data[row], mode="clip")
+            np.take(self._values, self._idx, out=self._data[row, :len(self._idx)], mode="clip")
         self.rows = row + 1
+
+    def _observe_with_discrete(self, n: int, t: float):
+        """observe() when variables that are not Real are recorded too (chosen in start())."""
+        row = self.rows
+        TimeSeriesObserver.observe(self, n, t)
+        data = self._data
+        for col, buf, k in self._discrete:
+            data[row, col] = buf[k]
+        for texts, buf, k in self._text_sources:
+            raw = buf[k]
+            texts.append("" if raw is None else raw.decode("utf-8", "replace"))
+
+    @property
+    def has_discrete(self) -> bool:
+        """True when variables that are not Real are recorded (the C step loop records only Reals)."""
+        return bool(self._numeric_refs or self._text_refs)
 
     def rewind(self, n: int):
         self.rows = n // self.every + 1
+        for texts in self._texts.values():
+            del texts[self.rows:]
 
     @property
     def result(self) -> Result:
         """Rows recorded so far (views into the preallocated arrays)."""
-        return Result(self._time[:self.rows], self._data[:self.rows], self.names)
+        return Result(self._time[:self.rows], self._data[:self.rows], self.names,
+                      {n: self._texts[n][:self.rows] for n in self.text_names})
 
 
 class StepHook(Observer):

@@ -50,6 +50,12 @@ def read_model_description(inst: str, path: Path):
     return md
 
 
+def _items(var):
+    """The (name, value) items of an Enumeration variable's declared type."""
+    t = var.declaredType
+    return [(i.name, int(i.value)) for i in (t.items if t is not None else ())]
+
+
 def read_open_bounds(path: Path) -> dict:
     """{name: (min_open, max_open)} of the FMU's variables with an open bound (fmikit's annotation)."""
     import zipfile
@@ -135,8 +141,8 @@ class System:
                                          f"'{dv.causality}', must be an input")
             if sv.type != dv.type:
                 raise ConfigurationError(f"{label}: type mismatch ({sv.type} -> {dv.type})")
-            if sv.type != "Real":
-                raise ConfigurationError(f"{label}: only Real connections are supported (got {sv.type})")
+            if sv.type == "Enumeration" and _items(sv) != _items(dv):
+                raise ConfigurationError(f"{label}: the enumerations differ ({_items(sv)} -> {_items(dv)})")
             su, du = unit_of(sv), unit_of(dv)
             if su is not None and du is not None and su != du:
                 raise ConfigurationError(f"{label}: unit mismatch ('{su}' -> '{du}')")
