@@ -73,7 +73,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
-from ctypes import byref, c_char, c_double, c_size_t, c_uint
+from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint
 from pathlib import Path
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
@@ -212,6 +212,13 @@ class Library:
         return out
 
 
+#: the fmi2Get/Set call of each variable type, and its ctypes element with the conversion of a value
+_CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
+              "String": "String"}
+_CTYPES = {"Real": (c_double, float), "Integer": (c_int, int), "Boolean": (c_int, int),
+           "String": (c_char_p, lambda x: x.encode("utf-8"))}
+
+
 class Instance:
     """One instance: thin wrappers returning the int status."""
 
@@ -252,20 +259,40 @@ class Instance:
             self.f["fmi2FreeInstance"](self.c)
 
     def set(self, **values):
-        return self.set_vr([self.lib.vr[k] for k in values], list(values.values()))
+        """fmi2Set<Type> of each variable by name (one call per type, in the order first named); the worst
+        status."""
+        by_type = {}
+        for k, x in values.items():
+            by_type.setdefault(_CALL_TYPE[self.lib.var[k].type], []).append((self.lib.vr[k], x))
+        return max([self.set_vr([vr for vr, _ in items], [x for _, x in items], t) for t, items in by_type.items()],
+                   default=OK)
 
-    def set_vr(self, vrs, values):
+    def set_vr(self, vrs, values, fmi_type="Real"):
         n = len(vrs)
-        return self.f["fmi2SetReal"](self.c, (c_uint * n)(*vrs), n, (c_double * n)(*map(float, values)))
+        ctype, conv = _CTYPES[fmi_type]
+        return self.f[f"fmi2Set{fmi_type}"](self.c, (c_uint * n)(*vrs), n, (ctype * n)(*map(conv, values)))
 
     def get(self, *names):
-        """(status, [values])"""
-        return self.get_vr([self.lib.vr[k] for k in names])
+        """(status, [values]) of the variables by name, each of its type (float, int, bool, str)."""
+        by_type = {}
+        for k in names:
+            by_type.setdefault(_CALL_TYPE[self.lib.var[k].type], []).append(k)
+        out, worst = {}, OK
+        for t, ks in by_type.items():
+            st, vals = self.get_vr([self.lib.vr[k] for k in ks], t)
+            worst = max(worst, st)
+            out.update(zip(ks, vals))
+        return worst, [out[k] for k in names]
 
-    def get_vr(self, vrs):
+    def get_vr(self, vrs, fmi_type="Real"):
         n = len(vrs)
-        vals = (c_double * n)()
-        st = self.f["fmi2GetReal"](self.c, (c_uint * n)(*vrs), n, vals)
+        ctype, _ = _CTYPES[fmi_type]
+        vals = (ctype * n)()
+        st = self.f[f"fmi2Get{fmi_type}"](self.c, (c_uint * n)(*vrs), n, vals)
+        if fmi_type == "Boolean":
+            return st, [bool(x) for x in vals]
+        if fmi_type == "String":
+            return st, [None if x is None else x.decode("utf-8", "replace") for x in vals]
         return st, list(vals)
 
     def outputs(self):
