@@ -80,7 +80,7 @@ def _status(f, *args):
 
 def test_refusals_are_errors_with_a_reason(native_fmus, extract_dir):
     from fmpy import read_model_description
-    from fmikit.master.binding import MessageSink, callbacks
+    from fmikit.binding import MessageSink, callbacks
     sink = MessageSink()
     cb = callbacks(sink)
     md, fmu = _model(native_fmus, extract_dir)

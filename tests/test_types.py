@@ -75,6 +75,12 @@ def test_the_conformance_suite_passes(typed_fmu):
     assert all(r.ok for r in results), [(r.check, r.message) for r in results if not r.ok]
 
 
+def test_fmikit_check_passes(typed_fmu):
+    from fmikit.check import check_fmu
+    report = check_fmu(typed_fmu)
+    assert report.ok, report.text()
+
+
 def test_fmpy_simulates_every_type(typed_fmu):
     import fmpy
     r = fmpy.simulate_fmu(str(typed_fmu), start_values={**INPUTS_A, "rate": 2.0}, output_interval=H,

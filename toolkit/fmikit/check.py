@@ -36,11 +36,12 @@ import math
 import shutil
 import subprocess
 import sys
-import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+
+from . import binding
 
 #: communication step of the capability checks (s) and number of steps
 CAP_STEP = 1e-3
@@ -154,27 +155,34 @@ def parameter_bounds(md):
 # dynamic checks through the FMU
 # ------------------------------------------------------------------------------------------------------
 
-class _Inst:
-    """One instance, initialised at the defaults, its inputs at the operating point."""
+def _real_inputs(md):
+    """The Real inputs: the ones the numeric checks perturb (the others stay at their start values)."""
+    return [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
 
-    def __init__(self, md, unzipdir, name, op):
-        from fmpy.fmi2 import FMU2Slave
+
+class _Inst:
+    """One instance (fmikit.binding's), initialised at the defaults, its Real inputs at the operating point."""
+
+    def __init__(self, md, path, name, op):
         self.md = md
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.slave.instantiate(loggingOn=False)
+        self.inst = binding.Instance(name, path, md, binding.callbacks(_SINK), logging_on=False)
+        self.slave = self.inst.slave
         self.alive = True
         self.slave.setupExperiment(startTime=0.0)
         self.slave.enterInitializationMode()
         self.slave.exitInitializationMode()
         self.t = 0.0
-        self.in_vrs = [v.valueReference for v in md.modelVariables if v.causality == "input"]
-        self.out_vrs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+        self.in_vrs = [v.valueReference for v in _real_inputs(md)]
+        self.out_vars = [v for v in md.modelVariables if v.causality == "output"]
         if self.in_vrs:
             self.slave.setReal(self.in_vrs, list(op))
 
     def outputs(self):
-        return list(self.slave.getReal(self.out_vrs)) if self.out_vrs else []
+        """Every output, of any type."""
+        st, values = self.inst.get(self.out_vars)
+        if st > binding.WARNING:
+            raise RuntimeError(f"reading the outputs returned {binding.status_name(st)}")
+        return values
 
     def step(self, h):
         self.slave.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
@@ -187,18 +195,29 @@ class _Inst:
             try:
                 self.slave.terminate()
             finally:
-                self.slave.freeInstance()
+                self.inst.free()
+
+
+#: messages of the instances of the checks (not forwarded to logging: the report says what failed)
+_SINK = binding.MessageSink(forward=False)
 
 
 def operating_point(md):
-    """Generic input values: start value plus a distinct, non-zero offset per input (errors non-zero)."""
-    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    """Generic values of the Real inputs: start value plus a distinct, non-zero offset per input (errors
+    non-zero)."""
     op = []
-    for i, v in enumerate(inputs):
+    for i, v in enumerate(_real_inputs(md)):
         start = float(v.start) if v.start is not None else 0.0
         offset = (0.13 + 0.071 * i) * (-1) ** i          # 0.13, -0.201, 0.272, ...
         op.append(start + offset * max(1.0, abs(start)))
     return op
+
+
+def _changed(a, b):
+    """An output changed: beyond rounding for a Real, any change for the other types."""
+    if isinstance(a, float) and isinstance(b, float):
+        return abs(b - a) > 1e-12 * (1.0 + abs(a))
+    return a != b
 
 
 #: operating points of the dependency check: start + offset * scale (a saturating output may hide a
@@ -209,10 +228,10 @@ DEPENDENCY_SCALES = (1.0, 0.1, 0.01)
 def dependencies(md, inst, op):
     """Perturb each input alone at each operating point: a declared dependency must show at one of them, an
     undeclared one at none."""
-    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    inputs = _real_inputs(md)
     outputs = [v for v in md.modelVariables if v.causality == "output"]
     if not inputs:
-        return True, "no inputs: nothing to perturb"
+        return True, "no Real inputs: nothing to perturb"
     declared = {}
     for u in md.outputs:
         declared[u.variable.name] = ({v.name for v in inputs} if u.dependencies is None
@@ -231,7 +250,7 @@ def dependencies(md, inst, op):
             y1 = inst.outputs()
             inst.slave.setReal([vin.valueReference], [point[j]])
             for k, vout in enumerate(outputs):
-                if abs(y1[k] - y0[k]) <= 1e-12 * (1.0 + abs(y0[k])):
+                if not _changed(y0[k], y1[k]):
                     continue
                 if vin.name in declared.get(vout.name, {x.name for x in inputs}):
                     seen.add((vout.name, vin.name))
@@ -272,7 +291,7 @@ def default_experiment(fmu, md):
     return True, f"[{start}, {stop}] s step {step} s: {len(r)} rows, {len(r.names)} outputs finite"
 
 
-def capabilities(md, unzipdir, op, report, first):
+def capabilities(md, path, op, report, first):
     cs = md.coSimulation
     base = first
     # reference continuation of a lone instance: CAP_STEPS steps from the operating point
@@ -308,7 +327,7 @@ def capabilities(md, unzipdir, op, report, first):
     if cs.canHandleVariableCommunicationStepSize:
         try:
             ys = [base.step(h) for h in (1e-3, 2.5e-4, 3e-3, 1e-5, 7.5e-4)]
-            ok = all(math.isfinite(x) for y in ys for x in y)
+            ok = all(math.isfinite(x) for y in ys for x in y if isinstance(x, float))
             report.add("canHandleVariableCommunicationStepSize", ok,
                        "steps 1e-3, 2.5e-4, 3e-3, 1e-5, 7.5e-4 s: fmi2OK, finite outputs" if ok
                        else "non-finite outputs with varying steps")
@@ -320,8 +339,8 @@ def capabilities(md, unzipdir, op, report, first):
     if not cs.canBeInstantiatedOnlyOncePerProcess:
         a = b = None
         try:
-            a = _Inst(md, unzipdir, "check_a", op)
-            b = _Inst(md, unzipdir, "check_b", op)
+            a = _Inst(md, path, "check_a", op)
+            b = _Inst(md, path, "check_b", op)
             ya, yb = [], []
             for _ in range(CAP_STEPS):
                 ya.append(a.step(CAP_STEP))
@@ -344,7 +363,7 @@ def capabilities(md, unzipdir, op, report, first):
 
 
 def check_fmu(fmu, fmutool_result=None) -> Report:
-    from fmpy import extract, read_model_description
+    from fmpy import read_model_description
     fmu = Path(fmu)
     report = Report(fmu)
     report.add("fmpy validate_fmu", *fmpy_validation(fmu))
@@ -359,26 +378,21 @@ def check_fmu(fmu, fmutool_result=None) -> Report:
     if md.coSimulation is None:
         report.add("co-simulation", False, "no CoSimulation element")
         return report
-    unzipdir = tempfile.mkdtemp(prefix="check_")
+    op = operating_point(md)
+    inst = None
     try:
-        extract(str(fmu), unzipdir)
-        op = operating_point(md)
-        inst = None
-        try:
-            inst = _Inst(md, unzipdir, "check", op)
-            report.add("dependencies", *dependencies(md, inst, op))
-            capabilities(md, unzipdir, op, report, inst)
-        except Exception as e:  # noqa: BLE001
-            report.add("dynamic checks", False, f"{e!r}")
-        finally:
-            if inst is not None:
-                try:
-                    inst.close()
-                except Exception as e:  # noqa: BLE001
-                    report.add("terminate/free", False, repr(e))
-        report.add("default-experiment", *default_experiment(fmu, md))
+        inst = _Inst(md, fmu, "check", op)
+        report.add("dependencies", *dependencies(md, inst, op))
+        capabilities(md, fmu, op, report, inst)
+    except Exception as e:  # noqa: BLE001
+        report.add("dynamic checks", False, f"{e!r}")
     finally:
-        shutil.rmtree(unzipdir, ignore_errors=True)
+        if inst is not None:
+            try:
+                inst.close()
+            except Exception as e:  # noqa: BLE001
+                report.add("terminate/free", False, repr(e))
+    report.add("default-experiment", *default_experiment(fmu, md))
     return report
 
 

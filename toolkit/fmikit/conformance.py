@@ -62,22 +62,19 @@ AssertionError listing the failures (for pytest).
 from __future__ import annotations
 
 import argparse
-import atexit
 import json
 import math
 import random
 import re
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
-from ctypes import byref, c_char, c_char_p, c_double, c_int, c_size_t, c_uint
+from ctypes import byref, c_char, c_size_t
 from pathlib import Path
 
-OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
-STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal")
+from .binding import DISCARD, ERROR, FATAL, OK, STATUS_NAMES, WARNING, MessageSink  # noqa: F401
+from . import binding
 
 CHECKS = ("parameter-bounds", "non-finite-inputs", "extreme-inputs", "step-sizes", "wrong-state-calls",
           "state-machine", "fmu-state", "foreign-state", "reset", "lifecycles", "random")
@@ -114,33 +111,14 @@ def _status(st):
 # raw FMI 2.0 calls: every call returns the int status, nothing raises
 # ------------------------------------------------------------------------------------------------------
 
-#: (instance name, status, message) of every message logged in this process. fmpy's C logger proxy (which
-#: formats the variadic message) forwards to ONE Python logger per process, the last registered: so every
-#: instantiation registers this module's logger again (another host in the process, e.g. fmikit.master,
-#: may have registered its own since), with a callbacks struct that lives as long as its instance.
-MESSAGES: list = []
-_LOGGER = None
-
-
-def _log(env, instance_name, status, category, message):
-    MESSAGES.append(((instance_name or b"").decode(errors="replace"), status,
-                     (message or b"").decode(errors="replace")))
+#: every message logged in this process by the instances of the suite: (instance name, status, message)
+_SINK = MessageSink(keep_all=True, forward=False)
+MESSAGES = _SINK.messages
 
 
 def _callbacks():
-    """A new callbacks struct whose logger (through fmpy's proxy) appends to MESSAGES."""
-    global _LOGGER
-    from fmpy import calloc, free
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-    from fmpy.logging import addLoggerProxy
-    if _LOGGER is None:   # the thunk the proxy calls: it must outlive every instance, so it is never freed
-        _LOGGER = (fmi2CallbackLoggerTYPE(_log), fmi2CallbackAllocateMemoryTYPE(calloc),
-                   fmi2CallbackFreeMemoryTYPE(free))
-    cb = fmi2CallbackFunctions()
-    cb.logger, cb.allocateMemory, cb.freeMemory = _LOGGER
-    addLoggerProxy(byref(cb))
-    return cb
+    """A new callbacks struct (fmikit.binding's logger) whose messages go to MESSAGES."""
+    return binding.callbacks(_SINK)
 
 
 class Library:
@@ -151,16 +129,13 @@ class Library:
     """
 
     def __init__(self, fmu_path):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave
+        from fmpy import read_model_description
         self.path = Path(fmu_path)
         self.md = read_model_description(str(self.path))
         if self.md.coSimulation is None:
             raise Failure(f"{self.path.name} has no CoSimulation interface")
         self.model = self.md.coSimulation.modelIdentifier
-        self.unzipdir = tempfile.mkdtemp(prefix="fmikit_conf_")
-        atexit.register(shutil.rmtree, self.unzipdir, True)
-        extract(str(self.path), self.unzipdir)
+        self.unzipdir = binding.extraction(self.path)
         self.var = {v.name: v for v in self.md.modelVariables}
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         reals = [v for v in self.md.modelVariables if v.type == "Real"]
@@ -169,8 +144,7 @@ class Library:
         self.depends = {u.variable.name: (set(self.inputs) if u.dependencies is None
                                           else {d.name for d in u.dependencies}) for u in self.md.outputs}
         self.parameters = [v for v in reals if v.causality == "parameter" and v.variability in ("fixed", "tunable")]
-        self._loader = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir, modelIdentifier=self.model,
-                                 instanceName="conformance")
+        self._loader = binding.library(self.md, self.unzipdir, "conformance")
         self.f = self._loader._functions
         self._count = 0
 
@@ -210,13 +184,6 @@ class Library:
             if lo <= x <= hi and x != s:
                 out[v.name] = x
         return out
-
-
-#: the fmi2Get/Set call of each variable type, and its ctypes element with the conversion of a value
-_CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
-              "String": "String"}
-_CTYPES = {"Real": (c_double, float), "Integer": (c_int, int), "Boolean": (c_int, int),
-           "String": (c_char_p, lambda x: x.encode("utf-8"))}
 
 
 class Instance:
@@ -259,41 +226,18 @@ class Instance:
             self.f["fmi2FreeInstance"](self.c)
 
     def set(self, **values):
-        """fmi2Set<Type> of each variable by name (one call per type, in the order first named); the worst
-        status."""
-        by_type = {}
-        for k, x in values.items():
-            by_type.setdefault(_CALL_TYPE[self.lib.var[k].type], []).append((self.lib.vr[k], x))
-        return max([self.set_vr([vr for vr, _ in items], [x for _, x in items], t) for t, items in by_type.items()],
-                   default=OK)
+        """fmi2Set<Type> of each variable by name (one call per type); the worst status."""
+        return binding.set_typed(self.f, self.c, [self.lib.var[k] for k in values], list(values.values()))
 
     def set_vr(self, vrs, values, fmi_type="Real"):
-        n = len(vrs)
-        ctype, conv = _CTYPES[fmi_type]
-        return self.f[f"fmi2Set{fmi_type}"](self.c, (c_uint * n)(*vrs), n, (ctype * n)(*map(conv, values)))
+        return binding.set_values(self.f, self.c, vrs, values, fmi_type)
 
     def get(self, *names):
         """(status, [values]) of the variables by name, each of its type (float, int, bool, str)."""
-        by_type = {}
-        for k in names:
-            by_type.setdefault(_CALL_TYPE[self.lib.var[k].type], []).append(k)
-        out, worst = {}, OK
-        for t, ks in by_type.items():
-            st, vals = self.get_vr([self.lib.vr[k] for k in ks], t)
-            worst = max(worst, st)
-            out.update(zip(ks, vals))
-        return worst, [out[k] for k in names]
+        return binding.get_typed(self.f, self.c, [self.lib.var[k] for k in names])
 
     def get_vr(self, vrs, fmi_type="Real"):
-        n = len(vrs)
-        ctype, _ = _CTYPES[fmi_type]
-        vals = (ctype * n)()
-        st = self.f[f"fmi2Get{fmi_type}"](self.c, (c_uint * n)(*vrs), n, vals)
-        if fmi_type == "Boolean":
-            return st, [bool(x) for x in vals]
-        if fmi_type == "String":
-            return st, [None if x is None else x.decode("utf-8", "replace") for x in vals]
-        return st, list(vals)
+        return binding.get_values(self.f, self.c, vrs, fmi_type)
 
     def outputs(self):
         return self.get(*self.lib.outputs)

@@ -283,16 +283,22 @@ class Slave(Fmi2Slave):
         self._wrong_references("fmi2GetReal", "Real", vrs)
         return [_NAN] * len(vrs)
 
+    def _variable(self, call, fmi_type, vr):
+        """The variable of value reference ``vr`` when it exists and is of ``fmi_type``; else None, with
+        the error logged."""
+        if not (isinstance(vr, int) and 0 <= vr < len(self._META)):
+            self._error(call, f"value reference {vr!r} does not exist (0..{len(self._META) - 1})")
+            return None
+        m = self._META[vr]
+        if m.kind not in _CALL_KINDS[fmi_type]:
+            self._error(call, f"variable {m.name} (value reference {vr}) is a {m.var.fmi_type}, not a {fmi_type}")
+            return None
+        return m
+
     def _wrong_references(self, call, fmi_type, vrs):
         """Report the first value reference of ``vrs`` that does not exist or is not of ``fmi_type``."""
         for vr in vrs:
-            if not (isinstance(vr, int) and 0 <= vr < len(self._META)):
-                self._error(call, f"value reference {vr!r} does not exist (0..{len(self._META) - 1})")
-                return
-            m = self._META[vr]
-            if m.kind not in _CALL_KINDS[fmi_type]:
-                self._error(call, f"variable {m.name} (value reference {vr}) is a {m.var.fmi_type}, "
-                            f"not a {fmi_type}")
+            if self._variable(call, fmi_type, vr) is None:
                 return
 
     def _get(self, call, fmi_type, vrs, default):
@@ -359,13 +365,8 @@ class Slave(Fmi2Slave):
 
     def _set_checked(self, call, fmi_type, vr, x):
         """One value of an fmi2Set* call (anything but a finite unbounded Real input): check and report."""
-        if not (isinstance(vr, int) and 0 <= vr < len(self._META)):
-            self._error(call, f"value reference {vr!r} does not exist (0..{len(self._META) - 1})")
-            return
-        m = self._META[vr]
-        if m.kind not in _CALL_KINDS[fmi_type]:
-            self._error(call, f"variable {m.name} (value reference {vr}) is a {m.var.fmi_type}: it cannot be "
-                        f"set with {call}")
+        m = self._variable(call, fmi_type, vr)
+        if m is None:
             return
         if x is None:     # a NULL fmi2String
             self._error(call, f"{m.causality} {m.name}: NULL is not a value")

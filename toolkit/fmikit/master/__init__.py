@@ -14,8 +14,8 @@ It knows nothing about the models it runs. Its parts:
   status handling, the step loop, snapshots.
 * :mod:`~fmikit.master.observers`: recording (:class:`TimeSeriesObserver` -> :class:`Result`, CSV,
   decimation) and the step hook; any number of observers per Simulation.
-* :mod:`~fmikit.master.binding`: fmpy slaves, raw ctypes pointers, the FMU logger callback, the
-  extraction cache.
+* :mod:`fmikit.binding` (the toolkit's one FMU binding): fmpy slaves, raw ctypes pointers, typed value
+  access, the FMU logger callback, the extraction cache.
 * :mod:`~fmikit.master.errors`: :class:`ConfigurationError` (before running), :class:`SimulationError`
   (an FMU failed; carries the rows so far).
 
@@ -50,7 +50,8 @@ removed at process exit (:func:`release_extractions` removes unused ones earlier
 may be alive at once in one process (their logs are routed apart); their FMUs must allow that
 (``canBeInstantiatedOnlyOncePerProcess="false"``).
 """
-from .binding import FREE_AFTER_FATAL, release_extractions
+from .. import binding  # noqa: F401 - fmikit.master.binding: the toolkit's one binding, as before
+from ..binding import FREE_AFTER_FATAL, release_extractions
 from .errors import ConfigurationError, SimulationError
 from .execution import Simulation, Snapshot, simulate
 from .observers import Observation, Observer, Result, StepHook, TimeSeriesObserver

@@ -1,13 +1,7 @@
-"""The master's two exceptions and the names of FMI 2.0 status codes."""
+"""The master's two exceptions (and the FMI 2.0 status codes of :mod:`fmikit.binding`)."""
 from __future__ import annotations
 
-#: fmi2Status values (FMI 2.0, fmi2FunctionTypes.h)
-OK, WARNING, DISCARD, ERROR, FATAL, PENDING = range(6)
-_STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
-
-
-def status_name(status: int) -> str:
-    return _STATUS_NAMES[status] if 0 <= status < len(_STATUS_NAMES) else f"illegal status {status}"
+from ..binding import DISCARD, ERROR, FATAL, OK, PENDING, WARNING, status_name  # noqa: F401
 
 
 class ConfigurationError(ValueError):

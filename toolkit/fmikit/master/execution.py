@@ -6,14 +6,14 @@ Per-step sequence at communication point n -> n+1 (:meth:`Simulation._steps`, th
     the observers due at n+1 (:mod:`fmikit.master.observers`).
 
 The loop is plain Python over raw ctypes function pointers with ctypes arguments built once
-(:meth:`fmikit.master.binding.Instance.raw`); a status is checked as a plain int and handled only when
+(:meth:`fmikit.binding.Instance.raw`); a status is checked as a plain int and handled only when
 it is not fmi2OK.
 
 Status handling: fmi2Warning is logged (logger ``fmikit.master``); fmi2Discard/Error/Fatal raise
 :class:`SimulationError` naming the instance, the FMI call and the time, with the rows recorded so far in
 ``.result``. On any exception (KeyboardInterrupt included) every instance is terminated where FMI 2.0
 allows it (not after fmi2Error/fmi2Fatal, not before initialization) and freed, except that an
-instance that returned fmi2Fatal is never freed (:data:`fmikit.master.binding.FREE_AFTER_FATAL`).
+instance that returned fmi2Fatal is never freed (:data:`fmikit.binding.FREE_AFTER_FATAL`).
 """
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ import numpy as np
 from . import native_loop
 from . import parameters as P
 from .algorithm import ALGORITHMS, DiscreteLayout, Layout
-from .binding import Instance, MessageSink, callbacks, log
+from ..binding import Instance, InstantiationError, MessageSink, callbacks, log
 from .errors import DISCARD, ERROR, FATAL, WARNING, ConfigurationError, SimulationError, status_name
 from .observers import Observation, Observer, Result, StepHook, TimeSeriesObserver, positive_every
 from .system import System, split_ref
@@ -304,8 +304,13 @@ class Simulation:
         t0, sysm = self.t0, self.system
         self._callbacks = callbacks(self._messages)
         for name, path in sysm.fmus.items():
-            self._instances[name] = Instance(name, path, sysm.model_descriptions[name], self._callbacks,
-                                             self.debug_logging, t0, result=self.result)
+            try:
+                self._instances[name] = Instance(name, path, sysm.model_descriptions[name], self._callbacks,
+                                                 self.debug_logging)
+            except InstantiationError as e:
+                raise SimulationError(f"FMU instance '{name}': fmi2Instantiate failed at t={t0!r}: {e}",
+                                      result=self.result, instance=name, function="fmi2Instantiate",
+                                      time=t0) from e
         self._bind()
         for name, i in self._instances.items():
             st = i.function("fmi2SetupExperiment")(i.component, 0, 0.0, t0, 1, self.stop_time)
@@ -462,7 +467,7 @@ class Simulation:
 
     @property
     def extract_dirs(self) -> list[str]:
-        """Folders the FMUs were loaded from (shared per process, :mod:`fmikit.master.binding`)."""
+        """Folders the FMUs were loaded from (shared per process, :mod:`fmikit.binding`)."""
         return [i.folder for i in self._instances.values()]
 
     @property

@@ -3,7 +3,7 @@
 A :class:`System` is checked when it is built and never changes afterwards; it runs no FMU. It can be
 reused by any number of :class:`~fmikit.master.execution.Simulation` objects (with other parameter
 values, steps or orderings): the model descriptions are read once here, and the FMUs are extracted once
-per process (:mod:`fmikit.master.binding`).
+per process (:mod:`fmikit.binding`).
 """
 from __future__ import annotations
 

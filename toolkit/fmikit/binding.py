@@ -1,5 +1,6 @@
-"""The FMU-binding layer: extraction (once per FMU file and process), fmpy slaves, raw ctypes function
-pointers, and the FMU logger callback.
+"""The one FMU binding of fmikit (the master, :mod:`fmikit.check` and :mod:`fmikit.conformance` use it):
+extraction (once per FMU file and process), fmpy slaves, raw ctypes function pointers, typed value
+access (every FMI 2.0 type), the FMU logger callback and the fmi2Status codes.
 
 Extraction cache: an FMU file is unzipped once per process, keyed by its resolved path, size and
 modification time (a rebuilt FMU is extracted again); every instance of it, in any Simulation, loads the
@@ -10,6 +11,7 @@ Logging: fmpy's C logger proxy (which formats the variadic message) keeps one Py
 process, the last one registered. Every Simulation therefore registers the same module-level callback
 (it lives as long as the process) and messages are routed by ``componentEnvironment`` to their
 Simulation's message sink, held weakly: a closed or collected Simulation never receives and never dangles.
+A sink made with ``keep_all=True`` also keeps every message, in order (the conformance suite reads them).
 """
 from __future__ import annotations
 
@@ -22,13 +24,80 @@ import shutil
 import tempfile
 import threading
 import weakref
-from ctypes import byref, c_int, c_void_p
+from ctypes import byref, c_char_p, c_double, c_int, c_uint, c_void_p
 from pathlib import Path
-
-from .errors import FATAL, SimulationError, status_name
 
 log = logging.getLogger("fmikit.master")
 fmu_log = logging.getLogger("fmikit.master.fmu")
+
+#: fmi2Status values (FMI 2.0, fmi2FunctionTypes.h)
+OK, WARNING, DISCARD, ERROR, FATAL, PENDING = range(6)
+STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
+
+
+def status_name(status: int) -> str:
+    return STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else f"illegal status {status}"
+
+
+class InstantiationError(RuntimeError):
+    """fmi2Instantiate returned NULL."""
+
+
+# ----------------------------------------------------------------------------------------------------------
+# typed value access
+# ----------------------------------------------------------------------------------------------------------
+
+#: the fmi2Get/Set<Type> call of each variable type (an Enumeration is read and set as an Integer)
+CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
+             "String": "String"}
+#: the ctypes element of each call's value array, and the conversion of a Python value to it
+CTYPES = {"Real": (c_double, float), "Integer": (c_int, int), "Boolean": (c_int, int),
+          "String": (c_char_p, lambda x: x.encode("utf-8"))}
+
+
+def set_values(functions, component, vrs, values, call="Real") -> int:
+    """fmi2Set<call> of ``values`` (Python values) on ``vrs``; the status."""
+    n = len(vrs)
+    ctype, conv = CTYPES[call]
+    return functions[f"fmi2Set{call}"](component, (c_uint * n)(*vrs), n, (ctype * n)(*map(conv, values)))
+
+
+def get_values(functions, component, vrs, call="Real"):
+    """(status, [values]) of fmi2Get<call> on ``vrs``, as Python values (float, int, bool, str)."""
+    n = len(vrs)
+    vals = (CTYPES[call][0] * n)()
+    st = functions[f"fmi2Get{call}"](component, (c_uint * n)(*vrs), n, vals)
+    if call == "Boolean":
+        return st, [bool(x) for x in vals]
+    if call == "String":
+        return st, [None if x is None else x.decode("utf-8", "replace") for x in vals]
+    return st, list(vals)
+
+
+def set_typed(functions, component, variables, values) -> int:
+    """Set ``values`` of the fmpy ``variables`` (one call per FMI type); the worst status."""
+    by_call: dict[str, tuple[list, list]] = {}
+    for v, x in zip(variables, values):
+        vrs, xs = by_call.setdefault(CALL_TYPE[v.type], ([], []))
+        vrs.append(v.valueReference)
+        xs.append(x)
+    return max([set_values(functions, component, vrs, xs, call) for call, (vrs, xs) in by_call.items()],
+               default=OK)
+
+
+def get_typed(functions, component, variables):
+    """(worst status, [values]) of the fmpy ``variables``, each of its type (one call per FMI type)."""
+    by_call: dict[str, list] = {}
+    for k, v in enumerate(variables):
+        by_call.setdefault(CALL_TYPE[v.type], []).append(k)
+    out: list = [None] * len(variables)
+    worst = OK
+    for call, ks in by_call.items():
+        st, vals = get_values(functions, component, [variables[k].valueReference for k in ks], call)
+        worst = max(worst, st)
+        for k, x in zip(ks, vals):
+            out[k] = x
+    return worst, out
 
 # ----------------------------------------------------------------------------------------------------------
 # extraction cache
@@ -106,10 +175,14 @@ os.register_at_fork(after_in_child=_forget_after_fork)
 # ----------------------------------------------------------------------------------------------------------
 
 class MessageSink:
-    """Keeps the last fmi2Discard/Error/Fatal message each instance logged (quoted in SimulationError)."""
+    """Keeps the last fmi2Discard/Error/Fatal message each instance logged (quoted in SimulationError);
+    with ``keep_all``, also every message as (instance name, status, text) in ``messages``."""
 
-    def __init__(self):
+    def __init__(self, keep_all: bool = False, forward: bool = True):
         self.last: dict[str, str] = {}
+        self.messages: list[tuple[str, int, str]] | None = [] if keep_all else None
+        #: also log each message to the logger "fmikit.master.fmu"
+        self.forward = forward
 
 
 _SINKS: "weakref.WeakValueDictionary[int, MessageSink]" = weakref.WeakValueDictionary()
@@ -126,10 +199,13 @@ def _dispatch_fmu_log(env, instance_name, status, category, message):
     try:
         sink = _SINKS.get(env or 0)
         name, text = _decode(instance_name), _decode(message)
-        fmu_log.log(_FMI_LEVEL[status] if 0 <= status < len(_FMI_LEVEL) else logging.ERROR,
-                    "[%s] %s%s", name, f"{_decode(category)}: " if category else "", text)
+        if sink is None or sink.forward:
+            fmu_log.log(_FMI_LEVEL[status] if 0 <= status < len(_FMI_LEVEL) else logging.ERROR,
+                        "[%s] %s%s", name, f"{_decode(category)}: " if category else "", text)
         if sink is not None and status >= 2:          # discard, error, fatal: kept for the error message
             sink.last[name] = text
+        if sink is not None and sink.messages is not None:
+            sink.messages.append((name, status, text))
     except Exception:  # noqa: BLE001 - an exception must never propagate into C
         pass
 
@@ -162,6 +238,14 @@ def callbacks(sink: MessageSink):
 # instances
 # ----------------------------------------------------------------------------------------------------------
 
+def library(md, folder: str, instance_name: str = "fmikit"):
+    """fmpy's FMU2Slave of the extracted FMU in ``folder``: its binary loaded, not instantiated; its
+    ``_functions`` are the FMI functions (free it with ``freeLibrary()``)."""
+    from fmpy.fmi2 import FMU2Slave
+    return FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
+                     instanceName=instance_name)
+
+
 #: Call fmi2FreeInstance on an instance that returned fmi2Fatal? No: with pythonfmu 0.7.0 the interpreter
 #: is left corrupted by it (docs/DECISIONS.md, "The master"), so such an instance is leaked on purpose.
 FREE_AFTER_FATAL = False
@@ -174,29 +258,33 @@ class Instance:
     "freed"; None when fmi2Instantiate failed.
     """
 
-    def __init__(self, name: str, path: Path, md, cb, logging_on: bool, start_time: float, result=None):
-        from fmpy.fmi2 import FMU2Slave
+    def __init__(self, name: str, path: Path, md, cb, logging_on: bool):
 
         self.name = name
         self.state = None
         self.folder = extraction(path)
         _use(self.folder, +1)
         self._released = False
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=self.folder,
-                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.slave = library(md, self.folder, name)
         try:
             self.slave.instantiate(callbacks=cb, loggingOn=logging_on)
         except Exception as e:  # noqa: BLE001 - fmpy raises a bare Exception when NULL is returned
             self._free_library()
-            raise SimulationError(f"FMU instance '{name}': fmi2Instantiate failed at t={start_time!r}: {e}",
-                                  result=result, instance=name, function="fmi2Instantiate",
-                                  time=start_time) from e
+            raise InstantiationError(str(e)) from e
         self.component = c_void_p(self.slave.component)
         self.state = "instantiated"
 
     def function(self, name: str):
         """fmpy's typed function pointer (converts arguments on every call: for set-up calls)."""
         return self.slave._functions[name]
+
+    def set(self, variables, values) -> int:
+        """Set the values of fmpy ``variables`` of any type; the worst status."""
+        return set_typed(self.slave._functions, self.slave.component, variables, values)
+
+    def get(self, variables):
+        """(worst status, [values]) of fmpy ``variables`` of any type."""
+        return get_typed(self.slave._functions, self.slave.component, variables)
 
     def raw(self, name: str, release_gil: bool):
         """Untyped pointer to ``name`` for calls with ctypes arguments built once; PYFUNCTYPE keeps the GIL
