@@ -6,14 +6,14 @@ Per-step sequence at communication point n -> n+1 (:meth:`Simulation._steps`, th
     the observers due at n+1 (:mod:`fmikit.master.observers`).
 
 The loop is plain Python over raw ctypes function pointers with ctypes arguments built once
-(:meth:`fmikit.master.binding.Instance.raw`); a status is checked as a plain int and handled only when
+(:meth:`fmikit.binding.Instance.raw`); a status is checked as a plain int and handled only when
 it is not fmi2OK.
 
 Status handling: fmi2Warning is logged (logger ``fmikit.master``); fmi2Discard/Error/Fatal raise
 :class:`SimulationError` naming the instance, the FMI call and the time, with the rows recorded so far in
 ``.result``. On any exception (KeyboardInterrupt included) every instance is terminated where FMI 2.0
 allows it (not after fmi2Error/fmi2Fatal, not before initialization) and freed, except that an
-instance that returned fmi2Fatal is never freed (:data:`fmikit.master.binding.FREE_AFTER_FATAL`).
+instance that returned fmi2Fatal is never freed (:data:`fmikit.binding.FREE_AFTER_FATAL`).
 """
 from __future__ import annotations
 
@@ -27,8 +27,8 @@ import numpy as np
 
 from . import native_loop
 from . import parameters as P
-from .algorithm import ALGORITHMS, Layout
-from .binding import Instance, MessageSink, callbacks, log
+from .algorithm import ALGORITHMS, DiscreteLayout, Layout
+from ..binding import Instance, InstantiationError, MessageSink, callbacks, log
 from .errors import DISCARD, ERROR, FATAL, WARNING, ConfigurationError, SimulationError, status_name
 from .observers import Observation, Observer, Result, StepHook, TimeSeriesObserver, positive_every
 from .system import System, split_ref
@@ -121,13 +121,18 @@ class Simulation:
                 raise ConfigurationError(f"observer {obs!r} is not a fmikit.master.Observer")
             positive_every(obs.every, f"observer {type(obs).__name__}.every")
         reads = {id(o): [split_ref(r, f"observer {type(o).__name__}") for r in o.variables] for o in self.observers}
+        is_real = {}
         for refs in reads.values():
             for ref in refs:
-                system._lookup(ref, f"observed variable {ref[0]}.{ref[1]}")
-        self.layout = Layout(system, [ref for refs in reads.values() for ref in refs])
-        self._extra_readers = {key for key, refs in reads.items() if any(r in self.layout.extra_refs for r in refs)}
+                is_real[ref] = system._lookup(ref, f"observed variable {ref[0]}.{ref[1]}").type == "Real"
+        observed = [ref for refs in reads.values() for ref in refs]
+        self.layout = Layout(system, [ref for ref in observed if is_real[ref]])
+        # variables that are not Real: their own buffers, read with the extra reads (algorithm.DiscreteLayout)
+        self.discrete = DiscreteLayout(system, [ref for ref in observed if not is_real[ref]])
+        self._extra_readers = {key for key, refs in reads.items()
+                               if any(r in self.layout.extra_refs or not is_real[r] for r in refs)}
         observation = Observation(self.layout.S_np, ctypes.addressof(self.layout.S), self.layout.index,
-                                  self.N, self.t0, self.h)
+                                  self.N, self.t0, self.h, self.discrete.values)
         for obs in self.observers:
             obs.start(observation)
 
@@ -161,9 +166,11 @@ class Simulation:
                 ops += [fmi(c) for c in st.writes]
             return tuple(ops)
 
-        self._initial_ops = flat(self.layout.dependency_stages())
-        self._step_ops = flat(self.algorithm.step_stages(self.layout))
-        self._extra_ops = tuple(fmi(c) for c in self.layout.extra_reads)
+        discrete = tuple(fmi(c) for c in self.discrete.transfers)
+        self._initial_ops = discrete + flat(self.layout.dependency_stages())
+        self._step_ops = discrete + flat(self.algorithm.step_stages(self.layout))
+        self._extra_ops = tuple(fmi(c) for c in self.layout.extra_reads) \
+            + tuple(fmi(c) for c in self.discrete.reads)
         self._dosteps = tuple((i.raw("fmi2DoStep", gil), i.component, name) for name, i in inst.items())
         self._tc, self._hc = c_double(self.t0), c_double(self.h)
         # noSetFMUStatePriorToCurrentPoint: true unless every FMU can restore states (snapshots)
@@ -297,8 +304,13 @@ class Simulation:
         t0, sysm = self.t0, self.system
         self._callbacks = callbacks(self._messages)
         for name, path in sysm.fmus.items():
-            self._instances[name] = Instance(name, path, sysm.model_descriptions[name], self._callbacks,
-                                             self.debug_logging, t0, result=self.result)
+            try:
+                self._instances[name] = Instance(name, path, sysm.model_descriptions[name], self._callbacks,
+                                                 self.debug_logging)
+            except InstantiationError as e:
+                raise SimulationError(f"FMU instance '{name}': fmi2Instantiate failed at t={t0!r}: {e}",
+                                      result=self.result, instance=name, function="fmi2Instantiate",
+                                      time=t0) from e
         self._bind()
         for name, i in self._instances.items():
             st = i.function("fmi2SetupExperiment")(i.component, 0, 0.0, t0, 1, self.stop_time)
@@ -455,7 +467,7 @@ class Simulation:
 
     @property
     def extract_dirs(self) -> list[str]:
-        """Folders the FMUs were loaded from (shared per process, :mod:`fmikit.master.binding`)."""
+        """Folders the FMUs were loaded from (shared per process, :mod:`fmikit.binding`)."""
         return [i.folder for i in self._instances.values()]
 
     @property
