@@ -130,32 +130,32 @@ def test_isolated_from_the_host_environment(host, extracted):
     assert p.returncode == 0, p.stderr
 
 
-def _copy_with_broken_runtime(extracted, tmp_path):
+def _copy_without_python(extracted, tmp_path):
+    """A copy of an FMU and an environment whose PATH holds no Python: only what the test names is found."""
     d = tmp_path / "ReferenceTrajectory"
     shutil.copytree(extracted["ReferenceTrajectory"], d)
-    (d / "resources" / "fmikit" / "runtime.txt").write_text(
-        "libpython=/nonexistent/lib/libpython3.11.so.1.0\nhome=/nonexistent\n")
-    return d
+    (tmp_path / "empty_bin").mkdir()
+    return d, str(tmp_path / "empty_bin")
 
 
 def test_no_usable_python_is_null_listing_every_candidate(host, extracted, tmp_path):
-    d = _copy_with_broken_runtime(extracted, tmp_path)
-    p = run(host, d, 0.01, 1e-3, env=plain_env(FMIKIT_PYTHON="/nonexistent/bin/python3"))
+    d, no_python = _copy_without_python(extracted, tmp_path)
+    p = run(host, d, 0.01, 1e-3, env=plain_env(FMIKIT_PYTHON="/nonexistent/bin/python3", PATH=no_python))
     assert p.returncode == 1 and "fmi2Instantiate returned NULL" in p.stderr, p.stderr
     text = p.stderr
     assert "no usable Python runtime" in text, text
     for candidate in ("the host's Python: none loaded", "FMIKIT_PYTHON: /nonexistent/bin/python3: no such file",
-                      "python.txt: names no interpreter", "runtime.txt: /nonexistent/lib/libpython3.11.so.1.0"):
+                      "python.txt: names no interpreter", f"python3, python on PATH (PATH={no_python}): none found"):
         assert candidate in text, (candidate, text)
 
 
-def test_fmikit_python_and_python_txt_override_the_recorded_interpreter(host, extracted, tmp_path):
-    d = _copy_with_broken_runtime(extracted, tmp_path)
-    p = run(host, d, 0.01, 1e-3, env=plain_env(FMIKIT_PYTHON=sys.executable))   # a venv's python
+def test_fmikit_python_and_python_txt_name_the_interpreter(host, extracted, tmp_path):
+    d, no_python = _copy_without_python(extracted, tmp_path)
+    p = run(host, d, 0.01, 1e-3, env=plain_env(FMIKIT_PYTHON=sys.executable, PATH=no_python))   # a venv's python
     assert p.returncode == 0, p.stderr
     txt = d / "resources" / "fmikit" / "python.txt"
     txt.write_text(txt.read_text() + sys.executable + "\n")
-    p = run(host, d, 0.01, 1e-3)
+    p = run(host, d, 0.01, 1e-3, env=plain_env(PATH=no_python))
     assert p.returncode == 0, p.stderr
 
 

@@ -10,12 +10,10 @@ sources are compiled from a private copy under relative names, stripped, without
 """
 
 import os
-import platform
 import shutil
 import struct
 import subprocess
 import sys
-import sysconfig
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -132,49 +130,19 @@ def binary_name(platform_folder, model_identifier):
     return f"{model_identifier}{PLATFORMS[platform_folder][1]}"
 
 
-def build_interpreter():
-    """The interpreter running this build, as the binary needs it: executable (symlinks resolved), shared
-    libpython, home (sys.base_prefix) and version. libpython is '' when this Python has none."""
-    exe = os.path.realpath(sys.executable)
-    lib = ""
-    if os.name == "nt":
-        dll = Path(sys.base_prefix) / f"python{sys.version_info[0]}{sys.version_info[1]}.dll"
-        lib = str(dll) if dll.is_file() else ""
-    else:
-        libdir, name = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
-        if libdir and name and sysconfig.get_config_var("Py_ENABLE_SHARED"):
-            candidate = Path(libdir) / name
-            lib = str(candidate) if candidate.is_file() else ""
-        if not lib and platform.system() == "Darwin":
-            framework = sysconfig.get_config_var("PYTHONFRAMEWORKPREFIX")
-            if framework:
-                candidate = Path(sys.base_prefix) / "Python"
-                lib = str(candidate) if candidate.is_file() else ""
-    return {
-        "executable": exe,
-        "libpython": lib,
-        "home": sys.base_prefix,
-        "version": f"{sys.version_info[0]}.{sys.version_info[1]}",
-    }
-
-
 PYTHON_TXT = """\
 # Python runtime for this FMU when the importing tool is not a Python process.
 # Write on the first line that is not a comment the path of a python executable (a venv's works) or of a
-# shared libpython (libpython3.X.so, libpython3.X.dylib, python3X.dll). Left empty, the binary uses the
-# interpreter recorded in runtime.txt. The environment variable FMIKIT_PYTHON takes precedence over this file.
+# shared libpython (libpython3.X.so, libpython3.X.dylib, python3X.dll). Left empty, the binary looks for
+# python3 and python on PATH (on Windows then the py launcher and the registry, on macOS the framework
+# locations). The environment variable FMIKIT_PYTHON takes precedence over this file.
 """
 
 
 def runtime_resources(model_identifier):
-    """The files under resources/ the binary reads: fmikit/runtime.txt (the build-time interpreter) and
-    fmikit/python.txt (the user's override, empty)."""
+    """The files under resources/ the binary reads: fmikit/python.txt (the user's override, comments only).
+
+    Nothing of the building machine goes in: the binary finds a Python where the FMU runs, so the same
+    sources give the same bytes (and GUID) whichever interpreter built them."""
     del model_identifier   # the same files for every model; the name is the binary's
-    info = build_interpreter()
-    lines = ["# Interpreter recorded when this FMU was built (fmikit). The binary uses it when the host runs",
-             "# no Python and neither FMIKIT_PYTHON nor python.txt names one."]
-    lines += [f"{k}={info[k]}" for k in ("executable", "libpython", "home", "version")]
-    return {
-        "fmikit/runtime.txt": ("\n".join(lines) + "\n").encode("utf-8"),
-        "fmikit/python.txt": PYTHON_TXT.encode("utf-8"),
-    }
+    return {"fmikit/python.txt": PYTHON_TXT.encode("utf-8")}
