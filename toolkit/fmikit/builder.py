@@ -9,9 +9,9 @@ For one spec the builder
    Python files, which the slave base derives from;
 3. writes modelDescription.xml from the spec (:mod:`fmikit.modeldescription`; the GUID hashes every other
    file of the archive) and the binaries and runtime files given by ``runtime`` (default: the toolkit's
-   FMU binary, :mod:`fmikit.native`);
-4. zips it reproducibly: sorted entries, fixed timestamps and permissions. The same sources, runtime and
-   interpreter give the same bytes.
+   FMU binary, :mod:`fmikit.native`, which records nothing of the building machine);
+4. zips it reproducibly: sorted entries, fixed timestamps and permissions. The same sources and pinned
+   dependencies give the same bytes whichever interpreter (path, installation) runs the build.
 
 A model whose code imports a compiled package (numpy, ...) is refused unless that package is listed in
 ``requires``: it is then not bundled, and must be installed in the interpreter that runs the FMU.
@@ -25,6 +25,8 @@ import zipfile
 from pathlib import Path
 
 from .modeldescription import model_description
+from .native import python_runtime, runtime_sources
+from .native.runtime import RuntimeBuildError
 from .spec import FmuSpec
 
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
@@ -128,10 +130,16 @@ def fmu_entries(spec_ref, runtime=None, requires=()):
     entries.update({f"resources/{name}": path.read_bytes() for name, path in _pythonfmu_sources()})
     entries[f"resources/{spec.model_identifier}.py"] = entry_script(spec, spec_ref, roots).encode()
     entries["resources/slavemodule.txt"] = spec.model_identifier.encode()
-    if runtime is None:
-        from .native import python_runtime as runtime
-    entries.update(runtime(spec.model_identifier))
+    entries.update((runtime or _python_runtime)(spec.model_identifier))
     return entries, spec
+
+
+def _python_runtime(model_identifier):
+    """The toolkit's FMU binary and its resources (:mod:`fmikit.native`), a compiler failure as BuildError."""
+    try:
+        return python_runtime(model_identifier)
+    except RuntimeBuildError as e:
+        raise BuildError(f"the FMU binary could not be compiled: {e}") from e
 
 
 def write_fmu(path, entries):
@@ -162,5 +170,4 @@ def source_files(spec_ref, requires=()):
     module, _spec = load_spec(spec_ref)
     files = [p for _n, p in bundled_sources(module, requires)]
     files += [_HERE / "_bootstrap.py", _HERE / "builder.py", _HERE / "modeldescription.py"]
-    from .native import runtime_sources
     return sorted(set(files) | set(runtime_sources()))

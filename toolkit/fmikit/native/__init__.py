@@ -6,7 +6,9 @@ layer, the generator of a model's C variable table from its modelDescription and
 description; the build is ``fmikit.native.cs.build.build_native_fmu`` (docs/NATIVE.md).
 
 ``python_runtime(model_identifier)`` returns the archive entries (binaries per platform, runtime files)
-that run a bundled slave; ``runtime_sources()`` lists the files they are built from (for staleness).
+that run a bundled slave (raising ``runtime.RuntimeBuildError`` when the binary cannot be compiled);
+``runtime_sources()`` lists the files they are built from (for staleness). This package does not import
+the builder, which uses it.
 The binary is ``fmi2_python.c`` (docs/RUNTIME.md), cross-compiled with zig by :mod:`fmikit.native.runtime`.
 """
 
@@ -23,12 +25,8 @@ _HERE = Path(__file__).resolve().parent
 @functools.lru_cache(maxsize=None)
 def _compiled(source_digest):
     del source_digest   # the cache key: a changed source is compiled again
-    from ..builder import BuildError
     with tempfile.TemporaryDirectory(prefix="fmikit_cc_") as tmp:
-        try:
-            return runtime.compile_runtime(tmp)
-        except runtime.RuntimeBuildError as e:
-            raise BuildError(f"the FMU binary could not be compiled: {e}") from e
+        return runtime.compile_runtime(tmp)
 
 
 def runtime_sources():
