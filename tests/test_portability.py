@@ -1,0 +1,148 @@
+"""The arm's FMUs on "another machine": the C host (tests/c_host/fmi2_host.c) in `env -i`, in a mount
+namespace where the interpreter that built the FMUs is hidden (a tmpfs over its installation and over the
+test's venv), so only the system's Python is left. The FMU binary must find that Python itself
+(docs/RUNTIME.md): python3 on the default search path, or FMIKIT_PYTHON naming the system's libpython in its
+multiarch folder. With no Python at all, fmi2Instantiate is NULL and lists every candidate.
+
+Needs root and `unshare` (util-linux) for the mount namespace, a C compiler and a system python3 with a
+shared libpython (Debian: the libpython3.X package). Under CI=true a missing piece fails instead of skipping.
+"""
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+pytestmark = [pytest.mark.interop, pytest.mark.slow]
+
+HERE = Path(__file__).resolve().parent
+ALL = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
+SYSTEM_PYTHON = "/usr/bin/python3"
+
+
+def need(condition, reason):
+    """Skip when a machine lacks what the test needs; under CI the machine must have it."""
+    if condition:
+        return
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"CI machine: {reason}")
+    pytest.skip(reason)
+
+
+def _system_python():
+    """(libpython, home) of the system's python3, asked of it."""
+    need(os.path.isfile(SYSTEM_PYTHON), f"no system Python at {SYSTEM_PYTHON}")
+    code = ("import os, sys, sysconfig as s; g = s.get_config_var; "
+            "print(os.path.join(g('LIBDIR'), g('INSTSONAME'))); print(sys.base_prefix)")
+    out = subprocess.run([SYSTEM_PYTHON, "-I", "-c", code], capture_output=True, text=True, check=True).stdout
+    lib, home = out.splitlines()
+    need(os.path.isfile(lib), f"the system Python has no shared libpython ({lib} is missing: on Debian "
+                              "`apt-get install libpython3.X`)")
+    return lib, home
+
+
+def _hidden_folders():
+    """The build interpreter's installation and the test's venv: what another machine would not have.
+    A system installation (/usr) cannot be hidden: the system Python is what the test leaves."""
+    folders = []
+    for p in (sys.prefix, sys.base_prefix):
+        p = os.path.realpath(p)
+        if p not in folders and not p.startswith(("/usr", "/bin", "/lib")) and p != "/":
+            folders.append(p)
+    return folders
+
+
+@pytest.fixture(scope="module")
+def host(tmp_path_factory):
+    import fmpy
+    cc = shutil.which("cc") or shutil.which("gcc")
+    need(cc is not None, "no C compiler (cc/gcc) to build the C host")
+    exe = tmp_path_factory.mktemp("portable_host") / "fmi2_host"
+    headers = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([cc, "-O2", "-Wall", "-Werror", f"-I{headers}", "-o", str(exe),
+                    str(HERE / "c_host" / "fmi2_host.c"), "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    return exe
+
+
+@pytest.fixture(scope="module")
+def extracted(fmus, tmp_path_factory):
+    root = tmp_path_factory.mktemp("portable_fmus")
+    dirs = {}
+    for name in ALL:
+        with zipfile.ZipFile(fmus[name]) as z:
+            z.extractall(root / name)
+        dirs[name] = root / name
+    return dirs
+
+
+def elsewhere(args, env, hide_system_bin=False):
+    """Run ``args`` with ``env`` only (as `env -i`) in a mount namespace hiding the build interpreter (and,
+    with hide_system_bin, every folder of the default search path, so that no Python is left)."""
+    need(os.geteuid() == 0, "the mount namespace needs root")
+    unshare, mount = shutil.which("unshare"), shutil.which("mount")
+    need(unshare is not None and mount is not None, "no unshare/mount (util-linux)")
+    hidden = _hidden_folders()
+    if hide_system_bin:   # last: mount itself lives there
+        hidden += [d for d in ("/usr/local/bin", "/usr/bin", "/bin") if os.path.isdir(d) and not os.path.islink(d)]
+    script = " && ".join([f"{mount} -t tmpfs none '{d}'" for d in hidden] +
+                         ["exec " + " ".join(f"'{a}'" for a in args)])
+    p = subprocess.run(["env", "-i"] + [f"{k}={v}" for k, v in env.items()] + [unshare, "-m", "/bin/sh", "-c", script],
+                       capture_output=True, text=True, timeout=300)
+    need("unshare failed" not in p.stderr and "Operation not permitted" not in p.stderr,
+         f"no mount namespace here: {p.stderr.strip()[:300]}")
+    return p
+
+
+def finite_values(stdout):
+    values = [float(v) for v in re.findall(r" \w+=(\S+)", stdout)]
+    assert values and all(math.isfinite(v) for v in values), stdout
+    return values
+
+
+def test_the_hidden_build_interpreter_is_really_gone(host):
+    """The namespace does what the other tests rely on: the build interpreter's files are not there."""
+    p = elsewhere(["/bin/sh", "-c", f"test ! -e '{os.path.realpath(sys.executable)}'"], env={})
+    assert _hidden_folders() and p.returncode == 0, (_hidden_folders(), p.stderr)
+
+
+def test_the_six_fmus_run_with_only_the_system_python3(host, extracted):
+    """env -i (no PATH at all: the default search path) and the build interpreter hidden: the binary asks the
+    system's python3 for its libpython. The paper loop with all six FMUs, every output finite."""
+    _system_python()
+    p = elsewhere([host, "--loop", 0.02, 1e-4, *(extracted[n] for n in ALL)], env={})
+    assert p.returncode == 0, f"exit {p.returncode}\n{p.stdout}\n{p.stderr}"
+    lines = p.stdout.strip().splitlines()
+    assert [line.split(" ", 1)[0] for line in lines] == list(ALL), lines
+    assert all(" 200 steps of 0.0001 s" in line for line in lines), lines
+    finite_values(p.stdout)
+
+
+def test_fmikit_python_names_the_system_multiarch_libpython(host, extracted, tmp_path):
+    """FMIKIT_PYTHON = the system's libpython where the distribution puts it (Debian: lib/<triplet>/), no
+    Python on PATH: the binary finds the home above the library, not two folders up."""
+    lib, home = _system_python()
+    assert Path(lib).parent.parent != Path(home), f"{lib}: not a multiarch layout, the test would prove nothing"
+    (tmp_path / "empty").mkdir()
+    p = elsewhere([host, extracted["RobotArmPlant"], 0.05, 1e-4],
+                  env={"FMIKIT_PYTHON": lib, "PATH": str(tmp_path / "empty")})
+    assert p.returncode == 0, f"exit {p.returncode}\n{p.stdout}\n{p.stderr}"
+    assert p.stdout.startswith("RobotArmPlant (FMI 2.0): 500 steps of 0.0001 s"), p.stdout
+    finite_values(p.stdout)
+
+
+def test_no_python_at_all_is_null_listing_every_candidate(host, extracted):
+    p = elsewhere([host, extracted["ReferenceTrajectory"], 0.01, 1e-3], env={}, hide_system_bin=True)
+    assert p.returncode == 1 and "fmi2Instantiate returned NULL" in p.stderr, (p.returncode, p.stdout, p.stderr)
+    text = p.stderr
+    assert "no usable Python runtime; tried, in order:" in text, text
+    expected = ["the host's Python: none loaded in this process", "FMIKIT_PYTHON: not set",
+                "resources/fmikit/python.txt: names no interpreter",
+                "python3, python on PATH (PATH unset: the default ", "): none found",
+                "Set FMIKIT_PYTHON to a Python executable or libpython, or name one in "]
+    positions = [text.find(e) for e in expected]
+    assert all(i >= 0 for i in positions) and positions == sorted(positions), (expected, text)
