@@ -556,11 +556,15 @@ static int stdlib_at(const char *home, int major, int minor) {
 #endif
 }
 
+/* Where stdlib_at looks, for messages. */
+static const char *stdlib_form(char *buf, size_t size, int major, int minor) {
 #ifdef _WIN32
-#define STDLIB_FORM "Lib\\encodings or python%d%d.zip"
+    snprintf(buf, size, "Lib\\encodings or python%d%d.zip", major, minor);
 #else
-#define STDLIB_FORM "lib/python%d.%d/encodings or lib64/python%d.%d/encodings"
+    snprintf(buf, size, "lib/python%d.%d/encodings or lib64/python%d.%d/encodings", major, minor, major, minor);
 #endif
+    return buf;
+}
 
 /* The file the loader mapped for library handle h, symlinks resolved (POSIX). */
 static int library_file(void *h, char *out, size_t size) {
@@ -597,8 +601,9 @@ static int home_of_library(void *h, const char *named, int major, int minor, cha
             if (stdlib_at(dir, major, minor)) { snprintf(home, home_size, "%s", dir); return 1; }
         }
     }
-    snprintf(why, why_size, "no standard library of Python %d.%d in the folder of %s or above it "
-             "(looked for " STDLIB_FORM ")", major, minor, starts[0], major, minor, major, minor);
+    char form[96];
+    snprintf(why, why_size, "no standard library of Python %d.%d in the folder of %s or above it (looked for %s)",
+             major, minor, starts[0], stdlib_form(form, sizeof form, major, minor));
     return 0;
 }
 
@@ -647,8 +652,9 @@ static int start_runtime(const char *lib, const char *home_hint, const char *exe
     /* starting an interpreter without its standard library aborts the process: check first */
     if (home_hint && home_hint[0]) {
         if (!stdlib_at(home_hint, major, minor)) {
-            snprintf(why, why_size, "no standard library of Python %d.%d under %s (looked for " STDLIB_FORM ")",
-                     major, minor, home_hint, major, minor, major, minor);
+            char form[96];
+            snprintf(why, why_size, "no standard library of Python %d.%d under %s (looked for %s)",
+                     major, minor, home_hint, stdlib_form(form, sizeof form, major, minor));
             close_library(h);
             return 0;
         }
@@ -923,14 +929,15 @@ static int search_path(char *tried, size_t tried_size) {
 #ifdef _WIN32
     static const char *names[] = {"python3.exe", "python.exe", NULL};
     const char list_sep = ';';
-    wchar_t wbuf[32768];
-    DWORD wn = GetEnvironmentVariableW(L"PATH", wbuf, 32768);
+    wchar_t *wbuf = (wchar_t *)malloc(32768 * sizeof(wchar_t));   /* the limit of a variable's size */
+    DWORD wn = wbuf ? GetEnvironmentVariableW(L"PATH", wbuf, 32768) : 0;
     char *path = NULL;
     if (wn > 0 && wn < 32768) {
         int bytes = WideCharToMultiByte(CP_UTF8, 0, wbuf, -1, NULL, 0, NULL, NULL);
         path = bytes > 0 ? (char *)malloc((size_t)bytes) : NULL;
         if (path) WideCharToMultiByte(CP_UTF8, 0, wbuf, -1, path, bytes, NULL, NULL);
     }
+    free(wbuf);
     char shown[400];
     snprintf(shown, sizeof shown, "PATH=%.300s", path ? path : "(unset)");
 #else
@@ -949,8 +956,13 @@ static int search_path(char *tried, size_t tried_size) {
         snprintf(shown, sizeof shown, "PATH unset: the default %.100s", path ? path : "");
     }
 #endif
-    if (!path) { appendf(tried, tried_size, "\n  python3/python on PATH: PATH unreadable"); return 0; }
-    char seen[16][PATH_MAX_LEN];
+    enum { MAX_SEEN = 16 };
+    char (*seen)[PATH_MAX_LEN] = path ? (char (*)[PATH_MAX_LEN])malloc(MAX_SEEN * PATH_MAX_LEN) : NULL;
+    if (!seen) {
+        free(path);
+        appendf(tried, tried_size, "\n  python3/python on PATH: PATH unreadable");
+        return 0;
+    }
     int n_seen = 0, found = 0, ok = 0;
     for (int i = 0; names[i] && !ok; i++) {
         const char *p = path;
@@ -973,7 +985,7 @@ static int search_path(char *tried, size_t tried_size) {
                     int dup = 0;
                     for (int k = 0; k < n_seen; k++) dup |= strcmp(seen[k], id) == 0;
                     if (!dup) {
-                        if (n_seen < 16) snprintf(seen[n_seen++], PATH_MAX_LEN, "%s", id);
+                        if (n_seen < MAX_SEEN) snprintf(seen[n_seen++], PATH_MAX_LEN, "%s", id);
                         found++;
                         char label[64];
                         snprintf(label, sizeof label, "%.*s on PATH", (int)(strlen(names[i]) -
@@ -986,6 +998,7 @@ static int search_path(char *tried, size_t tried_size) {
         }
     }
     if (!found) appendf(tried, tried_size, "\n  python3, python on PATH (%s): none found", shown);
+    free(seen);
     free(path);
     return ok;
 }

@@ -1,0 +1,32 @@
+"""Build FMUs from specs: ``python -m fmikit.build SPEC_REF ... --out DIR``.
+
+SPEC_REF is ``package.module:ATTRIBUTE`` (attribute default ``SPEC``), importable by this interpreter: from
+the current folder (``python -m`` puts it first on the import path) or from an installed package. Each spec
+becomes ``DIR/<ModelIdentifier>.fmu`` (:func:`fmikit.builder.build_fmu`). Exit code 0 when every FMU was built.
+"""
+
+import argparse
+import sys
+
+from .builder import BuildError, build_fmu
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m fmikit.build", description=__doc__.splitlines()[0])
+    ap.add_argument("specs", nargs="+", metavar="SPEC_REF", help="package.module[:ATTRIBUTE] of an FmuSpec")
+    ap.add_argument("--out", required=True, help="output folder (created if missing)")
+    ap.add_argument("--requires", action="append", default=[], metavar="PACKAGE",
+                    help="a compiled package the model imports: not bundled, must be installed where the FMU runs")
+    args = ap.parse_args(argv)
+    for ref in args.specs:
+        try:
+            path = build_fmu(ref, args.out, requires=tuple(args.requires))
+        except BuildError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 1
+        print(f"built {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,173 @@
+"""Build FMUs from specs: ``build_fmu("package.module:SPEC", out_dir)``.
+
+For one spec the builder
+
+1. imports the spec module and finds, with :mod:`modulefinder`, every module it needs that is neither in
+   the standard library nor pythonfmu: those packages (and only those) are bundled under ``resources/``;
+2. generates the entry script ``resources/<ModelIdentifier>.py`` (the bundle loader of
+   ``fmikit/_bootstrap.py`` and ``class <ModelIdentifier>(fmikit.slave.Slave)``), and bundles pythonfmu's
+   Python files, which the slave base derives from;
+3. writes modelDescription.xml from the spec (:mod:`fmikit.modeldescription`; the GUID hashes every other
+   file of the archive) and the binaries and runtime files given by ``runtime`` (default: the toolkit's
+   FMU binary, :mod:`fmikit.native`, which records nothing of the building machine);
+4. zips it reproducibly: sorted entries, fixed timestamps and permissions. The same sources and pinned
+   dependencies give the same bytes whichever interpreter (path, installation) runs the build.
+
+A model whose code imports a compiled package (numpy, ...) is refused unless that package is listed in
+``requires``: it is then not bundled, and must be installed in the interpreter that runs the FMU.
+"""
+
+import importlib
+import modulefinder
+import os
+import sys
+import zipfile
+from pathlib import Path
+
+from .modeldescription import model_description
+from .native import python_runtime, runtime_sources
+from .native.runtime import RuntimeBuildError
+from .spec import FmuSpec
+
+_ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+_HERE = Path(__file__).resolve().parent
+_NEVER_BUNDLED = frozenset(sys.stdlib_module_names) | {"pythonfmu", "__main__"}
+
+
+class BuildError(RuntimeError):
+    """The FMU cannot be built (bad spec reference, unbundlable import, compiler failure)."""
+
+
+def load_spec(ref):
+    """The FmuSpec named by ``"package.module:ATTRIBUTE"`` (attribute default ``SPEC``)."""
+    module_name, _, attr = ref.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as e:
+        raise BuildError(f"spec {ref!r}: cannot import {module_name!r}: {e}") from e
+    spec = getattr(module, attr or "SPEC", None)
+    if not isinstance(spec, FmuSpec):
+        raise BuildError(f"spec {ref!r}: {module_name}.{attr or 'SPEC'} is not an fmikit.spec.FmuSpec "
+                         f"(got {type(spec).__name__})")
+    return module, spec
+
+
+def _package_root(module):
+    """Folder that holds the top-level package (or module) of ``module``."""
+    top = module.__name__.partition(".")[0]
+    path = Path(sys.modules.get(top, module).__file__).resolve()
+    return path.parent.parent if path.name == "__init__.py" else path.parent
+
+
+def bundled_sources(spec_module, requires=()):
+    """[(archive name under resources/, source path)] of every module the FMU's Python code needs."""
+    excludes = sorted(_NEVER_BUNDLED | set(requires))
+    # the folders of the packages already imported (an editable install is found by a meta-path hook,
+    # which modulefinder does not consult), then sys.path
+    search = []
+    for name, mod in list(sys.modules.items()):
+        if "." not in name and name not in _NEVER_BUNDLED and getattr(mod, "__file__", None):
+            folder = str(_package_root(mod))
+            if folder not in search:
+                search.append(folder)
+    finder = modulefinder.ModuleFinder(path=search + sys.path, excludes=excludes)
+    for name in (spec_module.__name__, "fmikit.slave"):
+        finder.import_hook(name)
+    roots = {}
+    for name, mod in finder.modules.items():
+        top = name.partition(".")[0]
+        if top in _NEVER_BUNDLED or top in requires:
+            continue
+        if mod.__file__ is None:
+            continue
+        if not mod.__file__.endswith(".py"):
+            raise BuildError(f"{spec_module.__name__} needs {name} ({mod.__file__}), a compiled module: it cannot "
+                             "be bundled; list its package in requires=(...) and install it where the FMU runs")
+        roots.setdefault(top, set()).add(Path(mod.__file__).resolve())
+    out = []
+    for top, files in roots.items():
+        importlib.import_module(top)
+        base = _package_root(sys.modules[top])
+        for f in sorted(files):
+            rel = f.relative_to(base)
+            for parent in list(rel.parents)[:-1]:   # every package __init__ on the way
+                init = base / parent / "__init__.py"
+                if init.is_file():
+                    out.append(((parent / "__init__.py").as_posix(), init))
+            out.append((rel.as_posix(), f))
+    return sorted(set(out))
+
+
+def entry_script(spec, spec_ref, roots):
+    """Source of the generated entry module ``resources/<ModelIdentifier>.py``."""
+    module_name, _, attr = spec_ref.partition(":")
+    bootstrap = (_HERE / "_bootstrap.py").read_text()
+    return (f'"""FMU entry point of {spec.model_identifier}: generated by fmikit.builder from {spec_ref}; '
+            'do not edit."""\n'
+            + bootstrap
+            + "\n\n_load = _load_bundle(__name__, __file__, " + repr(tuple(sorted(roots))) + ")\n"
+            + f"_spec = getattr(_load({module_name!r}), {attr or 'SPEC'!r})\n"
+            + "_Slave = _load('fmikit.slave').Slave\n\n\n"
+            + f"class {spec.model_identifier}(_Slave):\n"
+            + f"    {spec.description!r}\n"
+            + "    SPEC = _spec\n")
+
+
+def _pythonfmu_sources():
+    import pythonfmu
+    base = Path(pythonfmu.__file__).resolve().parent
+    return [(f"pythonfmu/{p.name}", p) for p in sorted(base.glob("*.py"))]
+
+
+def fmu_entries(spec_ref, runtime=None, requires=()):
+    """{archive name: bytes} of the FMU of ``spec_ref`` (the whole archive but modelDescription.xml) and
+    the spec. ``runtime(model_identifier) -> {archive name: bytes}`` gives the binaries and runtime files."""
+    module, spec = load_spec(spec_ref)
+    sources = bundled_sources(module, requires)
+    # top-level names the bundle loader redirects: packages ("armcore/...") and single modules ("mod.py")
+    roots = {name.partition("/")[0].removesuffix(".py") for name, _ in sources}
+    entries = {f"resources/{name}": path.read_bytes() for name, path in sources}
+    entries.update({f"resources/{name}": path.read_bytes() for name, path in _pythonfmu_sources()})
+    entries[f"resources/{spec.model_identifier}.py"] = entry_script(spec, spec_ref, roots).encode()
+    entries["resources/slavemodule.txt"] = spec.model_identifier.encode()
+    entries.update((runtime or _python_runtime)(spec.model_identifier))
+    return entries, spec
+
+
+def _python_runtime(model_identifier):
+    """The toolkit's FMU binary and its resources (:mod:`fmikit.native`), a compiler failure as BuildError."""
+    try:
+        return python_runtime(model_identifier)
+    except RuntimeBuildError as e:
+        raise BuildError(f"the FMU binary could not be compiled: {e}") from e
+
+
+def write_fmu(path, entries):
+    """Write a reproducible zip archive of {archive name: bytes} to ``path`` (atomically)."""
+    path = Path(path)
+    tmp = path.with_suffix(".fmu.part")
+    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = (0o755 if name.startswith("binaries/") else 0o644) << 16
+            z.writestr(info, entries[name])
+    os.replace(tmp, path)
+    return path
+
+
+def build_fmu(spec_ref, out_dir, runtime=None, requires=(), generation_tool="fmikit"):
+    """Build ``<out_dir>/<ModelIdentifier>.fmu`` from ``spec_ref``; returns its path."""
+    entries, spec = fmu_entries(spec_ref, runtime, requires)
+    entries["modelDescription.xml"] = model_description(spec, sorted(entries.items()), generation_tool)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return write_fmu(out_dir / f"{spec.model_identifier}.fmu", entries)
+
+
+def source_files(spec_ref, requires=()):
+    """Every file whose change changes the FMU of ``spec_ref`` (for staleness checks)."""
+    module, _spec = load_spec(spec_ref)
+    files = [p for _n, p in bundled_sources(module, requires)]
+    files += [_HERE / "_bootstrap.py", _HERE / "builder.py", _HERE / "modeldescription.py"]
+    return sorted(set(files) | set(runtime_sources()))

@@ -1,0 +1,384 @@
+"""Run a campaign on Dask: plan the runs, batch them, collect results into part files, merge one table.
+
+Output folder ``DIR``:
+
+* ``campaign.json``     the scenario's fingerprint and size (a resumed campaign must be the same one)
+* ``parts/runs-*.parquet``  one file per finished batch, written by the client and renamed into place
+  (atomic): a part is there completely or not at all. A resumed campaign skips the runs they hold.
+* ``runs.parquet``      the merged table, one row per run, sorted by run index; no timings, so the same
+  scenario and seed give the same file bit for bit whatever the number of workers.
+* ``timings.parquet``   run, elapsed_s (wall time inside the worker), cpu_s (its process CPU time), worker
+* ``sessions.json``     one entry per invocation: start, wall time, runs run and skipped, workers
+* ``trajectories.parquet``  (when the scenario asks for them) run, time and the decimated variables
+
+A run that fails (FMU error, divergence, metrics error) is a row with status "failed" and its message. A
+batch whose worker is lost is recomputed by Dask on another worker; if Dask gives up on it (KilledWorker)
+its runs are resubmitted one per task, so only a run that kills every worker it lands on is recorded,
+with status "lost"; a resumed campaign retries "lost" runs.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import time
+import uuid
+from pathlib import Path
+
+from . import worker
+from .progress import Progress
+from .schema import Scenario, resolve_system
+
+LOST = "lost"
+META_COLUMNS = ("run", "grid", "sample", "status", "message")
+TIMING_COLUMNS = ("elapsed_s", "cpu_s", "worker")
+
+
+class CampaignError(RuntimeError):
+    """The campaign cannot run (e.g. the output folder holds another campaign)."""
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Plan
+# ----------------------------------------------------------------------------------------------------------
+
+def plan(sc: Scenario, systems):
+    """(common, runs): what every run shares, and one picklable dict per run in run order."""
+    common = {"stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering,
+              "record_every": sc.record_every, "metrics": sc.metrics, "metrics_options": sc.metrics_options,
+              "trajectories": sc.trajectories,
+              "run_info": {"stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering}}
+    specs = {}
+    runs = []
+    for r in range(sc.n_runs):
+        g, sample, s = sc.run_point(r)
+        if g not in specs:
+            specs[g] = resolve_system(sc, g, systems)
+        spec = specs[g]
+        params = {inst: dict(v) for inst, v in sc.parameters.items()}
+        step = sc.step
+        columns = {"step": step}
+        for var, value in sc.grid_point(g) + sc.draw(s):
+            if var.kind == "step":
+                step = value
+                columns["step"] = value
+            elif var.kind == "system":
+                columns[var.key] = value
+            else:
+                if var.kind == "factor":
+                    columns[f"factor.{var.key}"] = value
+                elif var.apply != "value":
+                    columns[f"draw.{var.key}"] = value
+                for t, c in zip(var.targets, var.coefficients or (1.0,) * len(var.targets)):
+                    inst, name = t.split(".", 1)
+                    base = sc.parameters.get(inst, {}).get(name)
+                    x = c * value                      # exact for c = 1
+                    eff = x if var.apply == "value" else base * x if var.apply == "scale" else base + x
+                    params.setdefault(inst, {})[name] = eff
+                    columns[f"param.{t}"] = eff
+        record = spec.record if sc.record is None else sc.record
+        runs.append({"run": r, "grid": g, "sample": sample, "fmus": dict(spec.fmus),
+                     "connections": tuple(spec.connections), "record": list(record) if record else None,
+                     "parameters": params, "step": step, "columns": columns})
+    return common, runs
+
+
+def batches(pending, n_workers, batch_size=None, factor=4, max_size=64):
+    """Guided batching of all runs at once: the longest runs first, batches shrinking towards the end.
+
+    Without ``batch_size``: each batch takes 1/(factor * n_workers) of what is left (1..max_size runs).
+    The runner uses :class:`Batcher` (the same rule, bounded by measured run times); this is its static form.
+    """
+    b = Batcher(pending, n_workers, batch_size, factor=factor, max_size=max_size)
+    out = []
+    while b.left:
+        out.append(b.next())
+    return out
+
+
+def _cost(run):
+    """Relative cost of a run: its number of macro steps."""
+    return 1.0 / run["step"]
+
+
+class Batcher:
+    """Hands out batches of pending runs in waves of samples, longest first within a wave.
+
+    Waves (a quarter of the samples each) make an interrupted campaign hold complete low samples (its
+    runs can be kept as a smaller campaign: ``campaign.samples`` lower); longest first keeps the tail short.
+
+    Size of the next batch: ``batch_size`` if given; else the runs left / (factor * workers) (so the tail
+    is short), at most ``max_size`` and at most what fits in ``target_s`` seconds at the run time measured
+    so far (seconds per macro step, from finished runs), at least 1. Before any measurement: 1 run.
+    """
+
+    def __init__(self, pending, n_workers, batch_size=None, factor=4, max_size=64, target_s=None):
+        wave = max(1, math.ceil((max((r["sample"] for r in pending), default=0) + 1) / 4))
+        self.order = sorted(pending, key=lambda r: (r["sample"] // wave, -_cost(r)))
+        self.i = 0
+        self.n_workers = max(1, n_workers)
+        self.batch_size, self.factor, self.max_size, self.target_s = batch_size, factor, max_size, target_s
+        self.seconds = self.cost = 0.0
+
+    @property
+    def left(self):
+        return len(self.order) - self.i
+
+    def measured(self, runs, results):
+        for run, res in zip(runs, results):
+            e = res.get("elapsed")
+            if e is not None and e == e:
+                self.seconds += e
+                self.cost += _cost(run)
+
+    def next(self):
+        if self.batch_size:
+            size = self.batch_size
+        else:
+            size = min(self.max_size, math.ceil(self.left / (self.factor * self.n_workers)))
+            if self.target_s is not None:
+                if self.cost > 0:
+                    per_run = self.seconds / self.cost * _cost(self.order[self.i])
+                    size = min(size, int(self.target_s / per_run) if per_run > 0 else size)
+                else:
+                    size = 1
+            size = max(1, size)
+        out = self.order[self.i:self.i + size]
+        self.i += len(out)
+        return out
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Store
+# ----------------------------------------------------------------------------------------------------------
+
+class Store:
+    def __init__(self, out_dir, sc: Scenario, n_runs, restart=False):
+        self.dir = Path(out_dir)
+        self.parts = self.dir / "parts"
+        self.n_runs = n_runs
+        self.parts.mkdir(parents=True, exist_ok=True)
+        manifest = self.dir / "campaign.json"
+        meta = {"fingerprint": sc.fingerprint, "runs": n_runs, "scenario": sc.source}
+        if manifest.exists() and not restart:
+            old = json.loads(manifest.read_text())
+            if old.get("fingerprint") != sc.fingerprint:
+                raise CampaignError(f"{self.dir} holds results of another campaign ({old.get('scenario')}); "
+                                    "use another --out or --restart")
+        if restart:
+            for p in self.parts.glob("*.parquet"):
+                p.unlink()
+            for name in ("runs.parquet", "timings.parquet", "trajectories.parquet", "sessions.json"):
+                (self.dir / name).unlink(missing_ok=True)
+        _atomic_write_text(manifest, json.dumps(meta, indent=2) + "\n")
+
+    def _run_parts(self):
+        return sorted(self.parts.glob("runs-*.parquet"))
+
+    def finished(self):
+        """Run indices held by the parts, except runs lost with their worker (retried)."""
+        import pyarrow.parquet as pq
+        done = set()
+        for p in self._run_parts():
+            t = pq.read_table(p, columns=["run", "status"]).to_pydict()
+            done.update(r for r, s in zip(t["run"], t["status"]) if s != LOST and r < self.n_runs)
+        return done
+
+    def write_part(self, runs, results):
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+        uid = f"{min(r['run'] for r in runs):07d}-{uuid.uuid4().hex[:8]}"
+        by_run = {r["run"]: r for r in runs}
+        rows = []
+        trajectories = []
+        for res in results:
+            run = by_run[res["run"]]
+            row = {"run": run["run"], "grid": run["grid"], "sample": run["sample"], "status": res["status"],
+                   "message": res["message"], **run["columns"],
+                   **{f"metric.{k}": v for k, v in res["metrics"].items()},
+                   "elapsed_s": res.get("elapsed", float("nan")), "cpu_s": res.get("cpu", float("nan")),
+                   "worker": res.get("worker", "")}
+            rows.append(row)
+            if res.get("trajectory"):
+                tr = res["trajectory"]
+                n = len(tr["time"])
+                trajectories.append({"run": [run["run"]] * n, **{k: list(map(float, v)) for k, v in tr.items()}})
+        if trajectories:
+            cols = {}
+            for t in trajectories:
+                for k, v in t.items():
+                    cols.setdefault(k, []).extend(v)
+            _atomic_parquet(pa.table(cols), self.parts / f"traj-{uid}.parquet", pq)
+        names = []
+        for row in rows:
+            names += [k for k in row if k not in names]
+        table = pa.table({k: [row.get(k) for row in rows] for k in names})
+        _atomic_parquet(table, self.parts / f"runs-{uid}.parquet", pq)
+
+    def log_session(self, entry):
+        """Append one invocation (start, wall time, runs done) to sessions.json (timings stay out of the table)."""
+        path = self.dir / "sessions.json"
+        sessions = json.loads(path.read_text()) if path.exists() else []
+        sessions.append(entry)
+        _atomic_write_text(path, json.dumps(sessions, indent=1) + "\n")
+
+    def merge(self, runs):
+        """Write runs.parquet, timings.parquet (and trajectories.parquet); return the runs DataFrame."""
+        import pandas as pd
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+        frames, uids = [], []
+        for p in self._run_parts():
+            frames.append(pq.read_table(p).to_pandas())
+            uids.append(p.stem[len("runs-"):])
+        if not frames:
+            raise CampaignError(f"{self.parts} holds no finished run")
+        df = pd.concat(frames, ignore_index=True, sort=False)
+        df = df[df["run"] < len(runs)]          # a campaign extended and then shrunk again keeps its first runs
+        df["_lost"] = df["status"] == LOST
+        df = df.sort_values(["run", "_lost"], kind="stable").drop_duplicates("run", keep="first")
+        df = df.drop(columns="_lost").reset_index(drop=True)
+        missing = sorted(set(r["run"] for r in runs) - set(df["run"]))
+        # column order: fixed, then the varied quantities in scenario order, then metrics in the order the
+        # lowest successful run gives them (independent of which worker finished first)
+        var_cols = list(runs[0]["columns"])
+        ok = df[df["status"] == "ok"]
+        metric_cols = [c for c in df.columns if c.startswith("metric.")]
+        if len(ok):
+            first = ok.iloc[0]
+            order = [c for c in df.columns if c.startswith("metric.") and not pd.isna(first[c])]
+            metric_cols = order + [c for c in metric_cols if c not in order]
+        for c in metric_cols:
+            df[c] = df[c].astype("float64")
+        table_cols = list(META_COLUMNS) + var_cols + metric_cols
+        out = df[table_cols].copy()
+        out["message"] = out["message"].fillna("")
+        _atomic_parquet(pa.Table.from_pandas(out, preserve_index=False), self.dir / "runs.parquet", pq)
+        _atomic_parquet(pa.Table.from_pandas(df[["run", *TIMING_COLUMNS]], preserve_index=False),
+                        self.dir / "timings.parquet", pq)
+        traj = []
+        kept = set(uids)
+        for p in sorted(self.parts.glob("traj-*.parquet")):
+            if p.stem[len("traj-"):] in kept:
+                traj.append(pq.read_table(p).to_pandas())
+        if traj:
+            t = pd.concat(traj, ignore_index=True)
+            t = t[t["run"].isin(set(out["run"]))].sort_values(["run", "time"], kind="stable")
+            t = t.drop_duplicates(["run", "time"], keep="first").reset_index(drop=True)
+            _atomic_parquet(pa.Table.from_pandas(t, preserve_index=False), self.dir / "trajectories.parquet", pq)
+        return out, missing
+
+
+def _atomic_parquet(table, path, pq):
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)
+
+
+def _atomic_write_text(path, text):
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# Execution
+# ----------------------------------------------------------------------------------------------------------
+
+class _Cluster:
+    """A Client on ``scheduler`` or on a LocalCluster of ``workers`` processes (default: cores)."""
+
+    def __init__(self, scheduler=None, workers=None):
+        from distributed import Client, LocalCluster
+        self.cluster = None
+        if scheduler:
+            self.client = Client(scheduler)
+            if workers:
+                self.client.wait_for_workers(workers)
+        else:
+            n = workers or os.cpu_count() or 1
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                        dashboard_address=":0", silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+            self.client.wait_for_workers(n)
+
+    def close(self):
+        try:
+            self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()
+
+
+def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, batch_size=None, restart=False,
+                 progress=True, client=None, stream=None, target_batch_s=5.0):
+    """Run (or resume) the campaign; returns a summary dict.
+
+    ``client``: an existing distributed.Client to use (then ``scheduler``/``workers`` are ignored).
+    ``target_batch_s``: batches are sized to take about this long (from measured run times), so that the
+    scheduling cost per batch (a few ms) is a small fraction and progress is reported often.
+    """
+    from distributed import as_completed
+
+    common, runs = plan(sc, systems)
+    store = Store(out_dir, sc, len(runs), restart=restart)
+    done = store.finished()
+    pending = [r for r in runs if r["run"] not in done]
+    prog = Progress(len(runs), already=len(done), stream=stream, enabled=progress)
+    started = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    t0 = time.perf_counter()
+    n_workers = None
+    if pending:
+        owned = None
+        if client is None:
+            owned = _Cluster(scheduler, workers)
+            client = owned.client
+        try:
+            n_workers = max(1, len(client.scheduler_info().get("workers", {})))
+            futures = {}
+            tag = sc.fingerprint[:8]
+
+            def submit(batch):
+                key = f"campaign-{tag}-{batch[0]['run']}-{uuid.uuid4().hex[:8]}"
+                fut = client.submit(worker.run_batch, common, batch, key=key, pure=False)
+                futures[fut] = batch
+                return fut
+
+            batcher = Batcher(pending, n_workers, batch_size, target_s=target_batch_s)
+            # a few batches in flight per worker; later batches are sized from the run times measured
+            ac = as_completed([submit(batcher.next()) for _ in range(2 * n_workers) if batcher.left])
+            for fut in ac:
+                batch = futures.pop(fut)
+                try:
+                    results = fut.result()
+                except Exception as e:  # noqa: BLE001 - KilledWorker and friends: the worker was lost
+                    if len(batch) > 1:
+                        for r in batch:
+                            ac.add(submit([r]))
+                        continue
+                    msg = " ".join(f"{type(e).__name__}: {e}".split())
+                    results = [{"run": batch[0]["run"], "status": LOST, "message": f"worker lost: {msg}",
+                                "metrics": {}, "elapsed": float("nan"), "worker": ""}]
+                store.write_part(batch, results)
+                batcher.measured(batch, results)
+                while batcher.left and len(futures) < 2 * n_workers:
+                    ac.add(submit(batcher.next()))
+                failed = sum(r["status"] != "ok" for r in results)
+                prog.update(ok=len(results) - failed, failed=failed)
+        except KeyboardInterrupt:
+            for f in futures:
+                f.cancel()
+            raise
+        finally:
+            if owned is not None:
+                owned.close()
+    wall = time.perf_counter() - t0
+    prog.close()
+    table, missing = store.merge(runs)
+    if pending:                                 # a call that only merged finished parts is no session of work
+        store.log_session({"started": started, "wall_s": round(wall, 3), "ran": len(pending),
+                           "skipped": len(done), "workers": n_workers, "runs": len(runs)})
+    return {"runs": len(runs), "skipped": len(done), "ran": len(pending), "wall_s": wall,
+            "workers": n_workers, "failed": int((table["status"] != "ok").sum()), "missing": missing,
+            "table": table, "path": str(Path(out_dir) / "runs.parquet")}

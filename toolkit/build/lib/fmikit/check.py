@@ -1,0 +1,420 @@
+"""FMI 2.0 compliance report of any FMUs (``python -m fmikit.check FMU ...``).
+
+For each FMU, three sources of checks:
+
+1. ``fmpy.validation.validate_fmu`` (schema, ModelStructure, causality/variability/initial, start values).
+2. fmu-manipulation-toolbox's checker (``fmutool -input X.fmu -check``: XSD and semantic checks); reported
+   as failed when fmutool is not installed.
+3. Checks of FMI 2.0 rules and of the model description's claims, which those two miss:
+   * ``descriptions-units``: every variable has a description; every Real declares a unit (on the variable
+     or its declared type) that is defined in UnitDefinitions; no non-Real variable carries a unit
+     (FMI 2.0 allows units on Real only);
+   * ``parameter-bounds``: start values of parameters lie inside [min, max] (and min <= max);
+   * ``dependencies``: through the FMU (fmpy, initialised at the defaults, then every input set to generic
+     operating points with non-zero, distinct offsets from its start value, at three scales), each input is
+     perturbed alone; an output declared independent of it must change at none of the points, one declared
+     dependent must change at one of them at least;
+   * ``default-experiment``: the DefaultExperiment runs from the start values (fmikit's master, step from
+     the DefaultExperiment, inputs at their start values) without an error status and without a
+     non-finite output;
+   * capability flags, each checked when declared true: ``canGetAndSetFMUstate`` (get state, step, set
+     state, step again: identical outputs), ``canSerializeFMUstate`` (serialize/deserialize round trip
+     reproduces the same continuation), ``canHandleVariableCommunicationStepSize`` (steps of varying size
+     return fmi2OK with finite outputs), ``canBeInstantiatedOnlyOncePerProcess="false"`` (two instances
+     alive at once, interleaved, give identical outputs that equal a lone instance's).
+
+The dynamic checks load the FMU into this process. The robustness properties (bad values, crashes, FMU
+state across instances, reset, memory) are :mod:`fmikit.conformance`'s, which isolates them in subprocesses.
+
+Exit code 0 only when every FMU passes every check. ``--json FILE`` also writes the report as JSON.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import subprocess
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+#: communication step of the capability checks (s) and number of steps
+CAP_STEP = 1e-3
+CAP_STEPS = 5
+
+
+class Report:
+    def __init__(self, fmu):
+        self.fmu = Path(fmu)
+        self.items: list[tuple[str, bool, str]] = []
+
+    def add(self, name, ok, message=""):
+        self.items.append((name, bool(ok), message))
+
+    @property
+    def ok(self):
+        return bool(self.items) and all(ok for _, ok, _ in self.items)
+
+    def text(self):
+        lines = [f"== {self.fmu.name}: {'PASS' if self.ok else 'FAIL'}"]
+        for name, ok, msg in self.items:
+            lines.append(f"  {'PASS' if ok else 'FAIL'}  {name}" + (f": {msg}" if msg else ""))
+        return "\n".join(lines)
+
+    def as_dict(self):
+        return {"fmu": str(self.fmu), "ok": self.ok,
+                "checks": [{"name": n, "ok": o, "message": m} for n, o, m in self.items]}
+
+
+# ------------------------------------------------------------------------------------------------------
+# third-party checkers
+# ------------------------------------------------------------------------------------------------------
+
+def fmpy_validation(fmu):
+    from fmpy.validation import validate_fmu
+    try:
+        problems = validate_fmu(str(fmu))
+    except Exception as e:  # noqa: BLE001
+        problems = [f"validate_fmu raised {e!r}"]
+    return not problems, "; ".join(problems) if problems else "no problem"
+
+
+def fmutool_check(fmu):
+    exe = Path(sys.executable).parent / "fmutool"
+    cmd = [str(exe)] if exe.exists() else [shutil.which("fmutool") or "fmutool"]
+    try:
+        p = subprocess.run(cmd + ["-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        return False, f"fmutool could not run: {e}"
+    out = (p.stdout + p.stderr).splitlines()
+    errors = [ln.strip() for ln in out if ln.startswith("ERROR")]
+    if p.returncode != 0 or errors:
+        return False, f"exit {p.returncode}; " + "; ".join(errors or out[-3:])
+    return True, "compliant, no semantic error"
+
+
+# ------------------------------------------------------------------------------------------------------
+# static checks on the model description
+# ------------------------------------------------------------------------------------------------------
+
+def _raw_variables(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    return root
+
+
+def descriptions_and_units(fmu, md):
+    problems = []
+    defined = {u.name for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        if not (v.description or "").strip():
+            problems.append(f"{v.name} ({v.type}) has no description")
+        if v.type == "Real":
+            unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+            if not unit:
+                problems.append(f"Real {v.name} declares no unit")
+            elif unit not in defined:
+                problems.append(f"Real {v.name}: unit '{unit}' is not defined in UnitDefinitions")
+    root = _raw_variables(fmu)
+    for sv in root.iter("ScalarVariable"):
+        for typ in sv:
+            if typ.tag in ("Integer", "Boolean", "String", "Enumeration") and "unit" in typ.attrib:
+                problems.append(f"{typ.tag} {sv.get('name')} carries a unit (FMI 2.0: units on Real only)")
+    n_real = sum(v.type == "Real" for v in md.modelVariables)
+    return not problems, "; ".join(problems) if problems else \
+        f"{len(md.modelVariables)} variables described, {n_real} Reals with defined units"
+
+
+def parameter_bounds(md):
+    problems = []
+    n = 0
+    for v in md.modelVariables:
+        if v.causality != "parameter" or v.type not in ("Real", "Integer"):
+            continue
+        n += 1
+        conv = float if v.type == "Real" else int
+        lo = conv(v.min) if v.min is not None else -math.inf
+        hi = conv(v.max) if v.max is not None else math.inf
+        if v.start is None:
+            problems.append(f"parameter {v.name} has no start value")
+            continue
+        s = conv(v.start)
+        if lo > hi:
+            problems.append(f"parameter {v.name}: min {lo} > max {hi}")
+        if not (lo <= s <= hi):
+            problems.append(f"parameter {v.name}: start {s} outside [{lo}, {hi}]")
+    return not problems, "; ".join(problems) if problems else f"{n} parameters, starts inside [min, max]"
+
+
+# ------------------------------------------------------------------------------------------------------
+# dynamic checks through the FMU
+# ------------------------------------------------------------------------------------------------------
+
+class _Inst:
+    """One instance, initialised at the defaults, its inputs at the operating point."""
+
+    def __init__(self, md, unzipdir, name, op):
+        from fmpy.fmi2 import FMU2Slave
+        self.md = md
+        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
+                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.slave.instantiate(loggingOn=False)
+        self.alive = True
+        self.slave.setupExperiment(startTime=0.0)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+        self.t = 0.0
+        self.in_vrs = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+        self.out_vrs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+        if self.in_vrs:
+            self.slave.setReal(self.in_vrs, list(op))
+
+    def outputs(self):
+        return list(self.slave.getReal(self.out_vrs)) if self.out_vrs else []
+
+    def step(self, h):
+        self.slave.doStep(currentCommunicationPoint=self.t, communicationStepSize=h)
+        self.t += h
+        return self.outputs()
+
+    def close(self):
+        if self.alive:
+            self.alive = False
+            try:
+                self.slave.terminate()
+            finally:
+                self.slave.freeInstance()
+
+
+def operating_point(md):
+    """Generic input values: start value plus a distinct, non-zero offset per input (errors non-zero)."""
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    op = []
+    for i, v in enumerate(inputs):
+        start = float(v.start) if v.start is not None else 0.0
+        offset = (0.13 + 0.071 * i) * (-1) ** i          # 0.13, -0.201, 0.272, ...
+        op.append(start + offset * max(1.0, abs(start)))
+    return op
+
+
+#: operating points of the dependency check: start + offset * scale (a saturating output may hide a
+#: dependency at the largest offsets)
+DEPENDENCY_SCALES = (1.0, 0.1, 0.01)
+
+
+def dependencies(md, inst, op):
+    """Perturb each input alone at each operating point: a declared dependency must show at one of them, an
+    undeclared one at none."""
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    if not inputs:
+        return True, "no inputs: nothing to perturb"
+    declared = {}
+    for u in md.outputs:
+        declared[u.variable.name] = ({v.name for v in inputs} if u.dependencies is None
+                                     else {d.name for d in u.dependencies})
+    in_vrs = [v.valueReference for v in inputs]
+    starts = [float(v.start) if v.start is not None else 0.0 for v in inputs]
+    y_op = inst.outputs()
+    seen, hidden = set(), []
+    for scale in DEPENDENCY_SCALES:
+        point = [s + (x - s) * scale for s, x in zip(starts, op)]
+        inst.slave.setReal(in_vrs, point)
+        y0 = inst.outputs()
+        for j, vin in enumerate(inputs):
+            delta = 1e-3 * max(1.0, abs(point[j]))
+            inst.slave.setReal([vin.valueReference], [point[j] + delta])
+            y1 = inst.outputs()
+            inst.slave.setReal([vin.valueReference], [point[j]])
+            for k, vout in enumerate(outputs):
+                if abs(y1[k] - y0[k]) <= 1e-12 * (1.0 + abs(y0[k])):
+                    continue
+                if vin.name in declared.get(vout.name, {x.name for x in inputs}):
+                    seen.add((vout.name, vin.name))
+                elif (vout.name, vin.name) not in {h[:2] for h in hidden}:
+                    hidden.append((vout.name, vin.name, f"{y0[k]!r} -> {y1[k]!r}"))
+    inst.slave.setReal(in_vrs, list(op))
+    problems = [f"{o} declared independent of {i} but changes ({change})" for o, i, change in hidden]
+    n_dep = 0
+    for vout in outputs:
+        for vin in inputs:
+            if vin.name in declared.get(vout.name, {x.name for x in inputs}):
+                n_dep += 1
+                if (vout.name, vin.name) not in seen:
+                    problems.append(f"{vout.name} declared dependent on {vin.name} but does not change "
+                                    f"at any of {len(DEPENDENCY_SCALES)} operating points")
+    back = inst.outputs()
+    if any(a != b for a, b in zip(back, y_op)):
+        problems.append("outputs differ after restoring the operating point")
+    return not problems, "; ".join(problems) if problems else \
+        f"{len(inputs)} inputs x {len(outputs)} outputs: {n_dep} declared dependencies visible, none hidden"
+
+
+def default_experiment(fmu, md):
+    from fmikit.master import SimulationError, simulate
+    import numpy as np
+    de = md.defaultExperiment
+    start = float(de.startTime) if de and de.startTime is not None else 0.0
+    stop = float(de.stopTime) if de and de.stopTime is not None else start + 1.0
+    step = float(de.stepSize) if de and de.stepSize is not None else (stop - start) / 1000
+    ident = md.coSimulation.modelIdentifier
+    try:
+        r = simulate({ident: fmu}, [], step=step, stop_time=stop, start_time=start, allow_unconnected=True)
+    except SimulationError as e:
+        return False, f"[{start}, {stop}] s step {step} s: {e}"
+    bad = [n for n in r.names if not np.all(np.isfinite(r[n]))]
+    if bad:
+        return False, "non-finite outputs: " + ", ".join(bad)
+    return True, f"[{start}, {stop}] s step {step} s: {len(r)} rows, {len(r.names)} outputs finite"
+
+
+def capabilities(md, unzipdir, op, report, first):
+    cs = md.coSimulation
+    base = first
+    # reference continuation of a lone instance: CAP_STEPS steps from the operating point
+    lone = [base.step(CAP_STEP) for _ in range(CAP_STEPS)]
+
+    if cs.canGetAndSetFMUstate:
+        try:
+            state = base.slave.getFMUstate()
+            t_state = base.t
+            y1 = [base.step(CAP_STEP) for _ in range(CAP_STEPS)]
+            base.slave.setFMUstate(state)
+            base.t = t_state
+            y2 = [base.step(CAP_STEP) for _ in range(CAP_STEPS)]
+            ok = y1 == y2
+            report.add("canGetAndSetFMUstate", ok, "get/step/set/step: identical outputs" if ok else
+                       f"outputs after restoring differ: {y1[-1]} vs {y2[-1]}")
+            if cs.canSerializeFMUstate:
+                data = base.slave.serializeFMUstate(state)
+                state2 = base.slave.deSerializeFMUstate(data)
+                base.slave.setFMUstate(state2)
+                base.t = t_state
+                y3 = [base.step(CAP_STEP) for _ in range(CAP_STEPS)]
+                ok = y3 == y1
+                report.add("canSerializeFMUstate", ok, f"{len(data)}-byte round trip reproduces the continuation"
+                           if ok else f"outputs differ after deserializing: {y1[-1]} vs {y3[-1]}")
+                base.slave.freeFMUstate(state2)
+            base.slave.freeFMUstate(state)
+        except Exception as e:  # noqa: BLE001
+            report.add("canGetAndSetFMUstate", False, f"{e!r}")
+    else:
+        report.add("canGetAndSetFMUstate", True, "not declared (not checked)")
+
+    if cs.canHandleVariableCommunicationStepSize:
+        try:
+            ys = [base.step(h) for h in (1e-3, 2.5e-4, 3e-3, 1e-5, 7.5e-4)]
+            ok = all(math.isfinite(x) for y in ys for x in y)
+            report.add("canHandleVariableCommunicationStepSize", ok,
+                       "steps 1e-3, 2.5e-4, 3e-3, 1e-5, 7.5e-4 s: fmi2OK, finite outputs" if ok
+                       else "non-finite outputs with varying steps")
+        except Exception as e:  # noqa: BLE001
+            report.add("canHandleVariableCommunicationStepSize", False, f"{e!r}")
+    else:
+        report.add("canHandleVariableCommunicationStepSize", True, "not declared (not checked)")
+
+    if not cs.canBeInstantiatedOnlyOncePerProcess:
+        a = b = None
+        try:
+            a = _Inst(md, unzipdir, "check_a", op)
+            b = _Inst(md, unzipdir, "check_b", op)
+            ya, yb = [], []
+            for _ in range(CAP_STEPS):
+                ya.append(a.step(CAP_STEP))
+                yb.append(b.step(CAP_STEP))
+            ok = ya == yb == lone
+            report.add("canBeInstantiatedOnlyOncePerProcess=false", ok,
+                       "two live instances, interleaved: identical to a lone instance" if ok
+                       else f"instances disagree: {ya[-1]} / {yb[-1]} / lone {lone[-1]}")
+        except Exception as e:  # noqa: BLE001
+            report.add("canBeInstantiatedOnlyOncePerProcess=false", False, f"{e!r}")
+        finally:
+            for x in (a, b):
+                if x is not None:
+                    try:
+                        x.close()
+                    except Exception:  # noqa: BLE001
+                        pass
+    else:
+        report.add("canBeInstantiatedOnlyOncePerProcess", True, "declared true (not checked)")
+
+
+def check_fmu(fmu, fmutool_result=None) -> Report:
+    from fmpy import extract, read_model_description
+    fmu = Path(fmu)
+    report = Report(fmu)
+    report.add("fmpy validate_fmu", *fmpy_validation(fmu))
+    report.add("fmutool -check", *(fmutool_result or fmutool_check(fmu)))
+    try:
+        md = read_model_description(str(fmu), validate=False)
+    except Exception as e:  # noqa: BLE001
+        report.add("read model description", False, repr(e))
+        return report
+    report.add("descriptions-units", *descriptions_and_units(fmu, md))
+    report.add("parameter-bounds", *parameter_bounds(md))
+    if md.coSimulation is None:
+        report.add("co-simulation", False, "no CoSimulation element")
+        return report
+    unzipdir = tempfile.mkdtemp(prefix="check_")
+    try:
+        extract(str(fmu), unzipdir)
+        op = operating_point(md)
+        inst = None
+        try:
+            inst = _Inst(md, unzipdir, "check", op)
+            report.add("dependencies", *dependencies(md, inst, op))
+            capabilities(md, unzipdir, op, report, inst)
+        except Exception as e:  # noqa: BLE001
+            report.add("dynamic checks", False, f"{e!r}")
+        finally:
+            if inst is not None:
+                try:
+                    inst.close()
+                except Exception as e:  # noqa: BLE001
+                    report.add("terminate/free", False, repr(e))
+        report.add("default-experiment", *default_experiment(fmu, md))
+    finally:
+        shutil.rmtree(unzipdir, ignore_errors=True)
+    return report
+
+
+def check_all(paths, jobs=6):
+    """Reports of every FMU in ``paths`` (fmutool runs in parallel subprocesses first)."""
+    paths = [Path(p) for p in paths]
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        tool = list(pool.map(fmutool_check, paths))
+    return [check_fmu(p, t) for p, t in zip(paths, tool)]
+
+
+def main(argv=None, default_fmus=None, prog="python -m fmikit.check"):
+    """Console entry: check the FMUs given (or ``default_fmus`` when none is), print the report; exit code."""
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n")[0])
+    ap.add_argument("fmus", nargs="*" if default_fmus is not None else "+",
+                    help="FMU files" + (" (default: %s)" % ", ".join(Path(p).name for p in default_fmus)
+                                        if default_fmus else ""))
+    ap.add_argument("--json", help="also write the report to this JSON file")
+    args = ap.parse_args(argv)
+    paths = [Path(p) for p in args.fmus] or [Path(p) for p in default_fmus or ()]
+    if not paths:
+        print("no FMU to check", file=sys.stderr)
+        return 2
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        print("error: no such FMU file: " + ", ".join(missing), file=sys.stderr)
+        return 2
+    reports = check_all(paths)
+    for r in reports:
+        print(r.text())
+    ok = all(r.ok for r in reports)
+    print(f"{sum(r.ok for r in reports)}/{len(reports)} FMUs pass")
+    if args.json:
+        Path(args.json).write_text(json.dumps([r.as_dict() for r in reports], indent=2))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,188 @@
+"""Co-simulation algorithms: the buffer layout and, per ordering, the transfer plan of a communication point.
+
+Values move through two ctypes buffers built once per Simulation:
+
+* ``S`` (sources): every connected output, grouped by (dependency level, instance), then the other
+  observed variables (one block per instance). Each output is placed by its first consumer (target
+  instance, target value reference), and the instances of a level by their first output's consumer: when
+  one FMU's inputs are fed by several FMUs of a level, its inputs lie contiguous and in value-reference
+  order in ``S``, and fmi2SetReal reads them straight from ``S``.
+* ``I`` (inputs): the inputs whose sources are not contiguous in ``S``, gathered before their fmi2SetReal.
+
+A :class:`Stage` is: one fmi2GetReal per source instance into ``S``, the gathers into ``I``, one
+fmi2SetReal per target instance. The algorithms differ only in how the stages of a step are cut:
+
+* :class:`DependencyOrdering` (``"dependencies"``): one stage per dependency level of the output->input
+  feedthrough (ModelStructure), so every input is set from outputs consistent with the inputs at t_n.
+* :class:`JacobiOrdering` (``"jacobi"``): one stage: every source output is read (on the inputs of the
+  previous communication point), then every input is set.
+
+Initial values at t0 are propagated with the dependency stages in both orderings.
+"""
+from __future__ import annotations
+
+import ctypes
+from ctypes import c_double, c_uint
+from dataclasses import dataclass, field
+
+import numpy as np
+
+_DSIZE = ctypes.sizeof(c_double)
+
+
+@dataclass
+class Call:
+    """One fmi2GetReal/fmi2SetReal of ``inst`` on the value references ``vrs`` with buffer ``buf``."""
+    inst: str
+    function: str
+    vrs: ctypes.Array
+    buf: ctypes.Array
+
+
+@dataclass
+class Stage:
+    reads: list[Call] = field(default_factory=list)
+    #: gathers into I: (dst address, src address, bytes) runs, or (indices into S, out view of I) for np.take
+    moves: list[tuple[int, int, int]] = field(default_factory=list)
+    takes: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    writes: list[Call] = field(default_factory=list)
+
+
+#: a gather of more runs than this is done with one np.take instead of one memmove per run
+MAX_MOVE_RUNS = 4
+
+
+def runs(indices) -> list[list[int]]:
+    """[[position, first index, length], ...]: the maximal runs of consecutive ``indices``."""
+    out: list[list[int]] = []
+    for j, idx in enumerate(indices):
+        if out and out[-1][1] + out[-1][2] == idx:
+            out[-1][2] += 1
+        else:
+            out.append([j, idx, 1])
+    return out
+
+
+class Layout:
+    """Buffers ``S``/``I`` and the groups of value references placed in them (see the module doc).
+
+    observed: refs (inst, name) that observers read; each is found in ``S`` through :meth:`index_of`
+    (a connected input: the value transferred to it; anything else not connected: an extra read).
+    """
+
+    def __init__(self, system, observed):
+        insts = list(system.fmus)
+        vr = system.value_reference
+        levels = system.levels
+        consumers: dict[tuple[str, str], tuple[int, int]] = {}
+        for src, dst in system.connections:
+            key = (insts.index(dst[0]), vr(*dst))
+            consumers[src] = min(consumers.get(src, key), key)
+        sources = sorted({s for s, _ in system.connections},
+                         key=lambda p: (consumers[p], insts.index(p[0]), p[1]))
+        index: dict[tuple[str, str], int] = {}
+        self.max_level = max(levels.values(), default=-1)
+        read_groups = []                         # (level, inst, [outputs]) in S order
+        for lv in range(self.max_level + 1):
+            level_insts = sorted({s[0] for s in sources if levels[s] == lv},
+                                 key=lambda i: min(consumers[s] for s in sources if s[0] == i))
+            for inst in level_insts:
+                outs = [s[1] for s in sources if s[0] == inst and levels[s] == lv]
+                read_groups.append((lv, inst, outs))
+                for o in outs:
+                    index[(inst, o)] = len(index)
+        extra: dict[str, list[str]] = {}         # observed, not connected: one fmi2GetReal per instance
+        for ref in observed:
+            if ref not in index and ref not in system.fed_by and ref[1] not in extra.get(ref[0], []):
+                extra.setdefault(ref[0], []).append(ref[1])
+        extra_groups = []
+        self.extra_refs = {(inst, name) for inst, names in extra.items() for name in names}
+        for inst, names in extra.items():
+            extra_groups.append((inst, names, len(index)))
+            for name in names:
+                index[(inst, name)] = len(index)
+        n_s = len(index)
+        for dst, src in system.fed_by.items():     # a connected input reads as the value transferred to it
+            index.setdefault(dst, index[src])
+        self.index = index
+        self.S = (c_double * max(n_s, 1))()
+        self.S_np = np.frombuffer(self.S, dtype=np.float64)
+
+        # I: connected inputs grouped by (level of their source, target instance), in value-reference order
+        write_groups = []                        # (level, inst, [inputs], [S indices of their sources])
+        for lv in range(self.max_level + 1):
+            for inst in insts:
+                ins = sorted([d[1] for _, d in system.connections if d[0] == inst and levels[system.fed_by[d]] == lv],
+                             key=lambda n: vr(inst, n))
+                if ins:
+                    write_groups.append((lv, inst, ins, [index[system.fed_by[(inst, n)]] for n in ins]))
+        n_i = sum(len(g[2]) for g in write_groups)
+        self.I = (c_double * max(n_i, 1))()
+        self.I_np = np.frombuffer(self.I, dtype=np.float64)
+
+        def vrs(inst, names):
+            return (c_uint * len(names))(*[vr(inst, n) for n in names])
+
+        self._reads = [(lv, Call(inst, "fmi2GetReal", vrs(inst, outs), self._view(self.S, index[(inst, outs[0])],
+                                                                                 len(outs))))
+                       for lv, inst, outs in read_groups]
+        self.extra_reads = [Call(inst, "fmi2GetReal", vrs(inst, names), self._view(self.S, off, len(names)))
+                            for inst, names, off in extra_groups]
+        self._writes = []                        # (level, Call, moves, takes)
+        off = 0
+        for lv, inst, ins, src in write_groups:
+            moves, takes = [], []
+            if src == list(range(src[0], src[0] + len(src))):
+                buf = self._view(self.S, src[0], len(src))       # contiguous in S: no copy
+            else:
+                buf = self._view(self.I, off, len(src))
+                pieces = runs(src)
+                if len(pieces) <= MAX_MOVE_RUNS:
+                    moves = [(ctypes.addressof(self.I) + (off + j) * _DSIZE, ctypes.addressof(self.S) + s * _DSIZE,
+                              n * _DSIZE) for j, s, n in pieces]
+                else:
+                    takes = [(np.array(src, dtype=np.intp), self.I_np[off:off + len(src)])]
+            self._writes.append((lv, Call(inst, "fmi2SetReal", vrs(inst, ins), buf), moves, takes))
+            off += len(src)
+
+    @staticmethod
+    def _view(buf, offset, n):
+        return (c_double * n).from_buffer(buf, offset * _DSIZE)
+
+    def index_of(self, ref: tuple[str, str]) -> int:
+        return self.index[ref]
+
+    def stage(self, levels) -> Stage:
+        """The reads and writes of the given dependency levels as one stage."""
+        st = Stage()
+        st.reads = [c for lv, c in self._reads if lv in levels]
+        for lv, call, moves, takes in self._writes:
+            if lv in levels:
+                st.moves += moves
+                st.takes += takes
+                st.writes.append(call)
+        return st
+
+    def dependency_stages(self) -> list[Stage]:
+        return [self.stage({lv}) for lv in range(self.max_level + 1)]
+
+
+class DependencyOrdering:
+    """Reads and writes level by level: inputs at t_n are set from outputs consistent with them."""
+    name = "dependencies"
+
+    @staticmethod
+    def step_stages(layout: Layout) -> list[Stage]:
+        return layout.dependency_stages()
+
+
+class JacobiOrdering:
+    """All outputs read (on the previous inputs), then all inputs set: one step of delay per feedthrough."""
+    name = "jacobi"
+
+    @staticmethod
+    def step_stages(layout: Layout) -> list[Stage]:
+        return [layout.stage(set(range(layout.max_level + 1)))]
+
+
+ALGORITHMS = {a.name: a for a in (DependencyOrdering, JacobiOrdering)}

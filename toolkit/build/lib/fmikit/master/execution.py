@@ -1,0 +1,484 @@
+"""The execution: lifecycle of the instances, status handling, the step loop, snapshots.
+
+Per-step sequence at communication point n -> n+1 (:meth:`Simulation._steps`, the only step loop):
+    fmi2DoStep(t_n, h) for every instance (in system order);
+    the transfer stages of the algorithm (:mod:`fmikit.master.algorithm`);
+    the observers due at n+1 (:mod:`fmikit.master.observers`).
+
+The loop is plain Python over raw ctypes function pointers with ctypes arguments built once
+(:meth:`fmikit.master.binding.Instance.raw`); a status is checked as a plain int and handled only when
+it is not fmi2OK.
+
+Status handling: fmi2Warning is logged (logger ``fmikit.master``); fmi2Discard/Error/Fatal raise
+:class:`SimulationError` naming the instance, the FMI call and the time, with the rows recorded so far in
+``.result``. On any exception (KeyboardInterrupt included) every instance is terminated where FMI 2.0
+allows it (not after fmi2Error/fmi2Fatal, not before initialization) and freed, except that an
+instance that returned fmi2Fatal is never freed (:data:`fmikit.master.binding.FREE_AFTER_FATAL`).
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+from ctypes import byref, c_char_p, c_double, c_int, c_size_t, c_uint
+from functools import partial
+from typing import Callable, Iterable, Mapping
+
+import numpy as np
+
+from . import native_loop
+from . import parameters as P
+from .algorithm import ALGORITHMS, Layout
+from .binding import Instance, MessageSink, callbacks, log
+from .errors import DISCARD, ERROR, FATAL, WARNING, ConfigurationError, SimulationError, status_name
+from .observers import Observation, Observer, Result, StepHook, TimeSeriesObserver, positive_every
+from .system import System, split_ref
+
+
+def _gather(moves, takes, S_np, _unused) -> int:
+    """Copy source values into the input buffer (memmove runs or one np.take); a step-loop call."""
+    for dst, src, size in moves:
+        ctypes.memmove(dst, src, size)
+    for idx, out in takes:
+        np.take(S_np, idx, out=out, mode="clip")
+    return 0
+
+
+class Snapshot:
+    """Saved state of a whole system (FMU states of every instance + the master's counters)."""
+
+    def __init__(self, n, states, buffers):
+        self.n = n
+        self.states = states      # {inst: fmi2FMUstate}
+        self.buffers = buffers    # copies of the master's value buffers
+        self.freed = False
+
+
+class Simulation:
+    """Fixed-step run of a :class:`System`.
+
+    step, stop_time, start_time: macro step and interval; (stop - start) / step must be an integer N
+        (within 1e-9 relative). Communication points are t_n = start_time + n*step, n = 0..N.
+    ordering: "dependencies" (default) or "jacobi" (:mod:`fmikit.master.algorithm`).
+    record: names "inst.var" of Real variables to record (None: every Real output of every instance).
+    record_every: k; rows at n = 0, k, 2k, ... <= N. ``record``/``record_every`` make the recorder behind
+        :attr:`result` (a :class:`TimeSeriesObserver`).
+    observers: further :class:`Observer` objects (e.g. a decimating recorder next to a full-rate one),
+        called after the recorder at their communication points.
+    step_hook: optional callable(n, t) called at every communication point, after the observers.
+    parameters: {inst: {name: value}} overriding or adding to the system's values for this run (checked
+        like the system's: type, causality, variability, min/max).
+    release_gil: release Python's GIL during each FMI call of the step loop (default False: keep it,
+        which is cheaper; set True for native FMUs whose long computations should let other Python
+        threads run).
+    native_loop: step with the C loop of :mod:`fmikit.master.native_loop` (same calls, results and
+        errors; observers other than the recorder are called from Python between chunks): None (default)
+        uses it when no FMU needs an execution tool (needsExecutionTool="false") and it can be built,
+        True requires it, False uses the Python loop.
+    debug_logging: loggingOn passed to fmi2Instantiate (default True: pythonfmu forwards no log message at
+        all, not even warnings, when it is off). FMU messages go to logger "fmikit.master.fmu" with the
+        instance name; fmi2OK messages at DEBUG level.
+
+    Use as a context manager or call close(); run() closes by default.
+    """
+
+    def __init__(self, system: System, step: float, stop_time: float, start_time: float = 0.0,
+                 ordering: str = "dependencies", record: Iterable[str] | None = None, record_every: int = 1,
+                 step_hook: Callable[[int, float], None] | None = None, debug_logging: bool = True,
+                 release_gil: bool = False, parameters: Mapping | None = None,
+                 observers: Iterable[Observer] = (), native_loop: bool | None = None):
+        self.system = system
+        self.native_loop = native_loop
+        step, stop_time, start_time = float(step), float(stop_time), float(start_time)
+        if not (math.isfinite(step) and step > 0):
+            raise ConfigurationError(f"step must be a positive finite number, got {step!r}")
+        if not (math.isfinite(start_time) and math.isfinite(stop_time) and stop_time > start_time):
+            raise ConfigurationError(f"stop_time ({stop_time!r}) must be greater than start_time ({start_time!r})")
+        ratio = (stop_time - start_time) / step
+        n_steps = round(ratio)
+        if n_steps < 1 or abs(ratio - n_steps) > 1e-9 * n_steps:
+            raise ConfigurationError(f"(stop_time - start_time) / step = {ratio!r} is not an integer: "
+                                     f"step {step!r} does not divide [{start_time!r}, {stop_time!r}]")
+        if ordering not in ALGORITHMS:
+            raise ConfigurationError(f"ordering must be one of {', '.join(map(repr, ALGORITHMS))}, got {ordering!r}")
+        self.h = step
+        self.t0 = start_time
+        self.stop_time = stop_time
+        self.N = n_steps
+        self.ordering = ordering
+        self.algorithm = ALGORITHMS[ordering]
+        self.record_every = positive_every(record_every, "record_every")
+        self.debug_logging = debug_logging
+        self.release_gil = release_gil
+        self.parameters = P.merge(system.parameters, system.check_parameters(parameters))
+
+        self.recorder = TimeSeriesObserver(system, record, record_every, "record_every")
+        self.record_names = self.recorder.names
+        self.observers: list[Observer] = [self.recorder, *observers]
+        if step_hook is not None:
+            self.observers.append(StepHook(step_hook))
+        for obs in self.observers[1:]:
+            if not isinstance(obs, Observer):
+                raise ConfigurationError(f"observer {obs!r} is not a fmikit.master.Observer")
+            positive_every(obs.every, f"observer {type(obs).__name__}.every")
+        reads = {id(o): [split_ref(r, f"observer {type(o).__name__}") for r in o.variables] for o in self.observers}
+        for refs in reads.values():
+            for ref in refs:
+                system._lookup(ref, f"observed variable {ref[0]}.{ref[1]}")
+        self.layout = Layout(system, [ref for refs in reads.values() for ref in refs])
+        self._extra_readers = {key for key, refs in reads.items() if any(r in self.layout.extra_refs for r in refs)}
+        observation = Observation(self.layout.S_np, ctypes.addressof(self.layout.S), self.layout.index,
+                                  self.N, self.t0, self.h)
+        for obs in self.observers:
+            obs.start(observation)
+
+        self.n = 0                      # step counter: current time is t0 + n*h
+        self._instances: dict[str, Instance] = {}
+        self._snapshots: list[Snapshot] = []
+        self._initialized = False
+        self._closed = False
+        self._messages = MessageSink()
+        self._callbacks = None
+        self._due = 0
+
+    # -- binding: the call lists of the step loop, built once after instantiation ------------------------------
+
+    def _bind(self):
+        """Flatten each transfer plan into one tuple of calls ``f(c, v, k, b) -> status`` with their
+        arguments built once: an FMI call through a raw pointer, or a gather of values into ``I``."""
+        inst = self._instances
+        gil = self.release_gil
+
+        def fmi(call):
+            return (inst[call.inst].raw(call.function, gil), inst[call.inst].component, call.vrs,
+                    c_size_t(len(call.vrs)), call.buf, call.inst, call.function)
+
+        def flat(stages):
+            ops = []
+            for st in stages:
+                ops += [fmi(c) for c in st.reads]
+                if st.moves or st.takes:
+                    ops.append((_gather, tuple(st.moves), tuple(st.takes), self.layout.S_np, None, "", "gather"))
+                ops += [fmi(c) for c in st.writes]
+            return tuple(ops)
+
+        self._initial_ops = flat(self.layout.dependency_stages())
+        self._step_ops = flat(self.algorithm.step_stages(self.layout))
+        self._extra_ops = tuple(fmi(c) for c in self.layout.extra_reads)
+        self._dosteps = tuple((i.raw("fmi2DoStep", gil), i.component, name) for name, i in inst.items())
+        self._tc, self._hc = c_double(self.t0), c_double(self.h)
+        # noSetFMUStatePriorToCurrentPoint: true unless every FMU can restore states (snapshots)
+        self._flag = c_int(0 if self.system.can_get_and_set_state else 1)
+        # the step loop calls each op with its arguments bound once (the time by reference, in _tc): a
+        # partial is called in C, cheaper than unpacking a tuple per call; a failing call is named through
+        # the id of its partial
+        self._loop_dosteps = tuple(partial(f, c, self._tc, self._hc, self._flag) for f, c, _ in self._dosteps)
+        self._loop_calls = tuple(partial(*op[:5]) for op in self._step_ops)
+        self._call_names = {id(p): (op[5], op[6]) for p, op in zip(self._loop_calls, self._step_ops)}
+        self._call_names.update({id(p): (name, "fmi2DoStep") for p, (_, _, name) in zip(self._loop_dosteps,
+                                                                                        self._dosteps)})
+        self._native_loop = None
+        if self.native_loop or (self.native_loop is None and native_loop.all_native(self.system)):
+            try:
+                self._native_loop = native_loop.attach(self, _gather)
+            except native_loop.NativeLoopUnavailable:
+                if self.native_loop:
+                    raise
+                log.info("native loop unavailable, using the Python loop", exc_info=True)
+
+    # -- the step loop ---------------------------------------------------------------------------------------
+
+    def _transfer(self, ops, t: float, n: int):
+        """Run a transfer outside the step loop (initialization, observed extras)."""
+        for f, c, v, k, b, inst, fname in ops:
+            st = f(c, v, k, b)
+            if st:
+                self._fail(st, inst, fname, t, n)
+
+    def _steps(self, end: int):
+        """Macro steps from the current point to ``end``: the only step loop (or its C twin)."""
+        if self._native_loop is not None:
+            return native_loop.steps(self, end)
+        n, t0, h, due = self.n, self.t0, self.h, self._due
+        tc = self._tc
+        dosteps, calls, observe = self._loop_dosteps, self._loop_calls, self._observe
+        try:
+            while n < end:
+                tc.value = t0 + n * h
+                for call in dosteps:
+                    st = call()
+                    if st:
+                        self._fail_call(st, call, t0 + n * h, n)
+                n += 1
+                for call in calls:
+                    st = call()
+                    if st:
+                        self._fail_call(st, call, t0 + n * h, n)
+                if n == due:
+                    due = observe(n, t0 + n * h)
+        finally:
+            self.n = n
+
+    def _fail_call(self, status: int, call, t: float, n: int):
+        inst, fname = self._call_names[id(call)]
+        self._fail(status, inst, fname, t, n)
+
+    def _observe(self, n: int, t: float) -> int:
+        """Call the observers due at ``n``; returns the next point at which one is due (N + 1: none)."""
+        extra, nxt = self._extra_ops, self.N + 1
+        for o in self.observers:
+            every = o.every
+            if n % every == 0:
+                if extra and id(o) in self._extra_readers:     # read once, before the first that needs them
+                    self._transfer(extra, t, n)
+                    extra = ()
+                o.observe(n, t)
+            m = (n // every + 1) * every
+            if m < nxt:
+                nxt = m
+        self._due = nxt
+        return nxt
+
+    # -- status handling -------------------------------------------------------------------------------------
+
+    def _fail(self, status: int, inst: str, function: str, t: float, n: int | None = None):
+        """Called only when status != fmi2OK: log a warning, raise SimulationError otherwise."""
+        if n is not None:
+            self.n = n
+        if status == WARNING:
+            log.warning("FMU instance '%s': %s returned fmi2Warning at t=%.12g", inst, function, t)
+            return
+        self._instances[inst].state = {FATAL: "fatal", ERROR: "error", DISCARD: "discarded"}.get(status, "error")
+        said = self._messages.last.get(inst)
+        raise SimulationError(f"FMU instance '{inst}': {function} returned {status_name(status)} at t={t:.12g} "
+                              f"(step {self.n} of {self.N})" + (f": {said}" if said else ""),
+                              result=self.result, instance=inst, function=function, time=t, status=status)
+
+    # -- lifecycle -------------------------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return self.t0 + self.n * self.h
+
+    @property
+    def result(self) -> Result:
+        """Rows recorded so far by the recorder (views into its preallocated arrays)."""
+        return self.recorder.result
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def initialize(self):
+        """Instantiate, set parameters, initialize and propagate initial values (once)."""
+        if self._initialized:
+            return
+        if self._closed:
+            raise RuntimeError("simulation is closed")
+        self._initialized = True
+        self._closing_on_error(self._initialize)
+
+    def _closing_on_error(self, fn, *args):
+        """Run fn; on any exception (Ctrl-C included) attach the rows so far, close everything, re-raise."""
+        try:
+            return fn(*args)
+        except BaseException as e:
+            if not isinstance(e, SimulationError):
+                try:
+                    e.result = self.result
+                except Exception:  # noqa: BLE001 - some exception types refuse attributes
+                    pass
+            self.close()
+            raise
+
+    def _initialize(self):
+        t0, sysm = self.t0, self.system
+        self._callbacks = callbacks(self._messages)
+        for name, path in sysm.fmus.items():
+            self._instances[name] = Instance(name, path, sysm.model_descriptions[name], self._callbacks,
+                                             self.debug_logging, t0, result=self.result)
+        self._bind()
+        for name, i in self._instances.items():
+            st = i.function("fmi2SetupExperiment")(i.component, 0, 0.0, t0, 1, self.stop_time)
+            if st:
+                self._fail(st, name, "fmi2SetupExperiment", t0)
+        self._set_parameters()
+        for name, i in self._instances.items():
+            st = i.function("fmi2EnterInitializationMode")(i.component)
+            i.state = "initializing"
+            if st:
+                self._fail(st, name, "fmi2EnterInitializationMode", t0)
+        self._transfer(self._initial_ops, t0, 0)
+        for name, i in self._instances.items():
+            st = i.function("fmi2ExitInitializationMode")(i.component)
+            i.state = "initialized"
+            if st:
+                self._fail(st, name, "fmi2ExitInitializationMode", t0)
+        self._transfer(self._initial_ops, t0, 0)
+        self.n = 0
+        self._observe(0, t0)
+
+    def _set_parameters(self):
+        for inst, values in self.parameters.items():
+            by_kind: dict[str, list] = {}
+            for name, value in values.items():
+                v = self.system._vars[inst][name]
+                kind = "Integer" if v.type == "Enumeration" else v.type
+                by_kind.setdefault(kind, []).append((v.valueReference, value))
+            i = self._instances[inst]
+            for kind, items in by_kind.items():
+                n = len(items)
+                vrs = (c_uint * n)(*[vr for vr, _ in items])
+                if kind == "Real":
+                    vals = (c_double * n)(*[x for _, x in items])
+                elif kind in ("Integer", "Boolean"):
+                    vals = (c_int * n)(*[int(x) for _, x in items])
+                else:
+                    vals = (c_char_p * n)(*[x.encode("utf-8") for _, x in items])
+                fname = f"fmi2Set{kind}"
+                st = i.function(fname)(i.component, vrs, n, vals)
+                if st:
+                    self._fail(st, inst, fname, self.t0)
+
+    def advance(self, steps: int | None = None) -> Result:
+        """Do `steps` macro steps (default: to stop_time); returns the rows recorded so far.
+
+        On any exception (SimulationError, KeyboardInterrupt, ...) the simulation is closed and the exception
+        carries the partial rows in ``.result``.
+        """
+        self.initialize()
+        if self._closed:
+            raise RuntimeError("simulation is closed")
+        end = self.N if steps is None else min(self.N, self.n + int(steps))
+        self._closing_on_error(self._steps, end)
+        return self.result
+
+    def advance_to(self, time: float) -> Result:
+        """Advance to the communication point nearest to `time`."""
+        return self.advance(round((time - self.t0) / self.h) - self.n)
+
+    def run(self, close: bool = True) -> Result:
+        """Initialize (if needed), run to stop_time and return the result; closes unless close=False."""
+        try:
+            return self.advance()
+        finally:
+            if close:
+                self.close()
+
+    # -- snapshots -------------------------------------------------------------------------------------------
+
+    def _require_state(self):
+        missing = [inst for inst, md in self.system.model_descriptions.items()
+                   if not md.coSimulation.canGetAndSetFMUstate]
+        if missing:
+            raise ConfigurationError("snapshot/restore needs canGetAndSetFMUstate on every FMU; not declared by: "
+                                     + ", ".join(missing))
+        self.initialize()
+        if self._closed:
+            raise RuntimeError("simulation is closed")
+
+    def snapshot(self) -> Snapshot:
+        """Save the state of every instance and the master's counters at the current communication point."""
+        from fmpy.fmi2 import fmi2FMUstate
+        self._require_state()
+        states = {}
+        snap = Snapshot(self.n, states, (bytes(self.layout.S), bytes(self.layout.I)))
+        try:
+            for name, i in self._instances.items():
+                s = fmi2FMUstate()
+                st = i.function("fmi2GetFMUstate")(i.component, byref(s))
+                states[name] = s
+                if st:
+                    self._fail(st, name, "fmi2GetFMUstate", self.time)
+        except BaseException:
+            self.close()
+            raise
+        self._snapshots.append(snap)
+        return snap
+
+    def restore(self, snap: Snapshot):
+        """Restore a snapshot taken from this simulation; what observers saw after it is discarded."""
+        self._require_state()
+        if snap.freed or snap not in self._snapshots:
+            raise ValueError("snapshot was freed or does not belong to this simulation")
+        try:
+            for name, i in self._instances.items():
+                st = i.function("fmi2SetFMUstate")(i.component, snap.states[name])
+                if st:
+                    self._fail(st, name, "fmi2SetFMUstate", self.t0 + snap.n * self.h)
+        except BaseException:
+            self.close()
+            raise
+        self.n = snap.n
+        ctypes.memmove(self.layout.S, snap.buffers[0], len(snap.buffers[0]))
+        ctypes.memmove(self.layout.I, snap.buffers[1], len(snap.buffers[1]))
+        for obs in self.observers:
+            obs.rewind(snap.n)
+        self._due = min([(snap.n // o.every + 1) * o.every for o in self.observers] + [self.N + 1])
+
+    def free_snapshot(self, snap: Snapshot):
+        if snap.freed:
+            return
+        snap.freed = True
+        if snap in self._snapshots:
+            self._snapshots.remove(snap)
+        for name, s in snap.states.items():
+            i = self._instances.get(name)
+            if i is None or i.state in ("fatal", "freed"):
+                continue
+            try:
+                i.function("fmi2FreeFMUstate")(i.component, byref(s))
+            except Exception:  # noqa: BLE001 - cleanup goes on
+                log.exception("FMU instance '%s': fmi2FreeFMUstate failed", name)
+
+    # -- cleanup ---------------------------------------------------------------------------------------------
+
+    def close(self):
+        """Terminate (where allowed) and free every instance. Idempotent."""
+        if self._closed:
+            return
+        self._closed = True
+        for snap in list(self._snapshots):
+            self.free_snapshot(snap)
+        for i in self._instances.values():
+            i.terminate(self.time)
+        for i in self._instances.values():
+            i.free()
+        self._initial_ops = self._step_ops = self._extra_ops = self._dosteps = ()
+        self._native_loop = None
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    @property
+    def extract_dirs(self) -> list[str]:
+        """Folders the FMUs were loaded from (shared per process, :mod:`fmikit.master.binding`)."""
+        return [i.folder for i in self._instances.values()]
+
+    @property
+    def instance_states(self) -> dict[str, str]:
+        return {name: i.state for name, i in self._instances.items()}
+
+
+def simulate(fmus, connections, step: float, stop_time: float, start_time: float = 0.0, parameters=None,
+             ordering: str = "dependencies", record=None, record_every: int = 1, allow_unconnected=False,
+             csv=None) -> Result:
+    """Build the system, run it and return the result (optionally also written to `csv`).
+
+    On SimulationError the partial result is in the exception's ``.result`` (and written to `csv` if given).
+    """
+    system = System(fmus, connections, parameters, allow_unconnected=allow_unconnected)
+    sim = Simulation(system, step, stop_time, start_time=start_time, ordering=ordering, record=record,
+                     record_every=record_every)
+    try:
+        result = sim.run()
+    except BaseException:
+        if csv is not None:
+            sim.result.to_csv(csv)
+        raise
+    if csv is not None:
+        result.to_csv(csv)
+    return result

@@ -1,0 +1,167 @@
+"""modelDescription.xml of an :class:`~fmikit.spec.FmuSpec` (FMI 2.0), written from the spec alone.
+
+Value references follow the spec's variable order (parameters, inputs, outputs), so the XML, the slave's
+value table and a native twin's tables agree by construction. Every Real has its unit (with a
+UnitDefinition), parameters their start and min/max, inputs their start; outputs are
+``initial="calculated"`` and listed in ModelStructure's Outputs (with the declared dependencies) and
+InitialUnknowns (depending on every known, as FMI 2.0 allows in initialization mode).
+
+The GUID is a hash of the document (with an empty guid) and of every file the FMU bundles, so it changes
+exactly when the FMU's content does, and two builds of the same content agree byte for byte.
+"""
+
+import hashlib
+import uuid
+from xml.etree.ElementTree import Element, SubElement, indent, tostring
+
+from .units import base_units
+
+LOG_CATEGORIES = (
+    ("logStatusWarning", "Log messages with fmi2Warning status."),
+    ("logStatusDiscard", "Log messages with fmi2Discard status."),
+    ("logStatusError", "Log messages with fmi2Error status."),
+    ("logStatusFatal", "Log messages with fmi2Fatal status."),
+    ("logAll", "Log all messages."),
+)
+
+
+def _real(x):
+    return repr(float(x))
+
+
+def _root(spec, generation_tool, needs_execution_tool, model_exchange):
+    root = Element("fmiModelDescription", {
+        "fmiVersion": "2.0",
+        "modelName": spec.model_identifier,
+        "guid": "",
+        "description": spec.description,
+        "author": spec.author,
+        "version": spec.version,
+        "copyright": spec.copyright,
+        "license": spec.license,
+        "generationTool": generation_tool,
+        "variableNamingConvention": "structured",
+        "numberOfEventIndicators": "0",
+    })
+    for key in ("author", "copyright", "license", "description"):
+        if not root.get(key):
+            del root.attrib[key]
+    if model_exchange is not None:
+        SubElement(root, "ModelExchange", {
+            "modelIdentifier": spec.model_identifier,
+            "completedIntegratorStepNotNeeded": "true",
+            "canBeInstantiatedOnlyOncePerProcess": "false",
+            "canNotUseMemoryManagementFunctions": "true",
+            "canGetAndSetFMUstate": "true",
+            "canSerializeFMUstate": "true",
+            **model_exchange,
+        })
+    SubElement(root, "CoSimulation", {
+        "modelIdentifier": spec.model_identifier,
+        "needsExecutionTool": "true" if needs_execution_tool else "false",
+        "canHandleVariableCommunicationStepSize": "true",
+        "canInterpolateInputs": "false",
+        "canBeInstantiatedOnlyOncePerProcess": "false",
+        "canNotUseMemoryManagementFunctions": "true",
+        "canGetAndSetFMUstate": "true",
+        "canSerializeFMUstate": "true",
+    })
+    return root
+
+
+def _units(root, spec):
+    used = sorted({v.unit for v in spec.variables if getattr(v, "kind", "real") == "real"})
+    units = SubElement(root, "UnitDefinitions")
+    for u in used:
+        ue = SubElement(units, "Unit", {"name": u})
+        SubElement(ue, "BaseUnit", {k: str(e) for k, e in base_units(u).items()})
+
+
+def _variables(root, spec, state_derivatives):
+    mv = SubElement(root, "ModelVariables")
+    index = {}
+    for vr, v in enumerate(spec.variables):
+        index[v.name] = vr + 1
+        attrs = {"name": v.name, "valueReference": str(vr)}
+        if v.description:
+            attrs["description"] = v.description
+        kind = type(v).__name__
+        if kind == "Parameter":
+            attrs.update(causality="parameter", variability="fixed")
+        elif kind == "Input":
+            attrs.update(causality="input", variability="continuous")
+        else:
+            attrs.update(causality="output", variability="continuous", initial="calculated")
+        sv = SubElement(mv, "ScalarVariable", attrs)
+        if getattr(v, "kind", "real") == "bool":
+            SubElement(sv, "Boolean", {"start": "true" if v.start else "false"})
+            continue
+        typ = {"unit": v.unit}
+        if kind in ("Parameter", "Input"):
+            typ = {"start": _real(v.start), **typ}
+        if kind == "Parameter":
+            if v.min is not None:
+                typ["min"] = _real(v.min)
+            if v.max is not None:
+                typ["max"] = _real(v.max)
+        if kind == "Output" and v.name in state_derivatives:
+            typ["derivative"] = str(index[state_derivatives[v.name]])
+        SubElement(sv, "Real", typ)
+    return index
+
+
+def _structure(root, spec, index, state_derivatives):
+    ms = SubElement(root, "ModelStructure")
+    outputs = SubElement(ms, "Outputs")
+    for o in spec.outputs:
+        deps = spec.output_dependencies(o)
+        attrs = {"index": str(index[o.name]), "dependencies": " ".join(str(index[d]) for d in deps)}
+        if deps:
+            attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
+        SubElement(outputs, "Unknown", attrs)
+    if state_derivatives:
+        ders = SubElement(ms, "Derivatives")
+        for name in state_derivatives:
+            SubElement(ders, "Unknown", {"index": str(index[name])})
+    initial = SubElement(ms, "InitialUnknowns")
+    unknowns = sorted(index[o.name] for o in spec.outputs)
+    for i in unknowns:
+        SubElement(initial, "Unknown", {"index": str(i)})
+
+
+def model_description(spec, bundle=(), generation_tool="fmikit", needs_execution_tool=True,
+                      model_exchange=None, state_derivatives=None):
+    """The modelDescription.xml bytes of ``spec``.
+
+    bundle: iterable of (archive name, bytes) of every other file of the FMU, hashed into the GUID.
+    model_exchange: None (co-simulation only) or extra ModelExchange attributes ({} for the defaults).
+    state_derivatives: {derivative output name: state output name} for a Model Exchange interface
+        (the derivative outputs get ``derivative=``, and ModelStructure lists them under Derivatives).
+    """
+    state_derivatives = dict(state_derivatives or {})
+    root = _root(spec, generation_tool, needs_execution_tool, model_exchange)
+    _units(root, spec)
+    cats = SubElement(root, "LogCategories")
+    for name, desc in LOG_CATEGORIES:
+        SubElement(cats, "Category", {"name": name, "description": desc})
+    if spec.default_experiment is not None:
+        start, stop, step = spec.default_experiment
+        SubElement(root, "DefaultExperiment", {"startTime": _real(start), "stopTime": _real(stop),
+                                               "stepSize": _real(step)})
+    index = _variables(root, spec, state_derivatives)
+    _structure(root, spec, index, state_derivatives)
+    root.set("guid", "{" + str(content_guid(_serialize(root), bundle)) + "}")
+    return _serialize(root)
+
+
+def _serialize(root):
+    indent(root, space="  ")
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8", xml_declaration=False) + b"\n"
+
+
+def content_guid(description_without_guid, bundle=()):
+    """A UUID from the description (guid empty) and the (name, bytes) of every bundled file."""
+    digest = hashlib.sha256(description_without_guid)
+    for name, data in sorted(bundle):
+        digest.update(name.encode("utf-8") + b"\0" + hashlib.sha256(data).digest())
+    return uuid.UUID(bytes=digest.digest()[:16], version=5)

@@ -1,0 +1,168 @@
+"""Build a native FMI 2.0 Co-Simulation FMU from a model description and the model's C sources.
+
+``build_native_fmu(model_description_xml, model_sources, out_path)`` generates the variable table
+(``fmikit/native/model_header.py``), derives the native model description
+(``fmikit/native/description.py``), compiles the layer (``fmi2_cs.c``) with the model sources into one
+shared library per platform with ``python -m ziglang cc`` and zips the FMU.
+
+Compilation: ``-O2 -ffp-contract=off -fno-builtin`` (no fused multiply-add, no libm call replaced by
+inline code or constant folding of a call: the results are those of the C expressions evaluated in
+IEEE double with the system libm), ``-mcpu=baseline`` (runs on every x86-64), no debug info, stripped,
+no build id: the binaries are byte-identical across builds and machines with the same zig. linux64
+links glibc's libm.so.6 dynamically (the libm CPython calls); win64 uses zig's MinGW-w64 runtime, whose
+sin, cos, exp and pow differ from glibc's in the last bit on some arguments, so its binaries get
+``fmikit/native/libm`` (glibc's results, see its README) compiled in: a model calling ``fmikit_sin`` &c.
+(``fmikit_libm.h``) computes the same bits on both platforms.
+
+Archive: sorted entries, fixed timestamps (1980-01-01), fixed permissions.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from fmikit.builder import write_fmu
+from fmikit.native.description import native_model_description
+from fmikit.native.model_header import read_variables, variable_table_header
+
+HERE = Path(__file__).resolve().parent
+LAYER_SOURCES = (HERE / "fmi2_cs.c", HERE / "fmikit_util.c")
+LAYER_HEADERS = (HERE / "fmikit_model.h", HERE / "fmi2_me.c")   # fmi2_me.c: included by fmi2_cs.c
+MODEL_SYMBOL = "fmikit_model_object"
+LIBM = HERE.parent / "libm"
+LIBM_SOURCES = tuple(sorted((LIBM / "src").glob("*.c")))
+LIBM_INCLUDES = (LIBM, LIBM / "shim", LIBM / "musl", LIBM / "glibc")
+#: platforms whose C runtime is not glibc: fmikit/native/libm is compiled into their binaries
+OWN_LIBM = frozenset({"win64"})
+
+#: platform folder -> (zig target, file suffix)
+PLATFORMS = {
+    "linux64": ("x86_64-linux-gnu", ".so"),
+    "win64": ("x86_64-windows-gnu", ".dll"),
+}
+
+CFLAGS = ("-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-builtin", "-mcpu=baseline", "-std=c99",
+          "-Wall", "-Wextra", "-Wno-unused-parameter", "-Werror", "-fvisibility=hidden")
+
+
+class NativeBuildError(RuntimeError):
+    pass
+
+
+def fmi_headers() -> Path:
+    import fmpy
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def zig_cc() -> list[str]:
+    return [sys.executable, "-m", "ziglang", "cc"]
+
+
+def _run(cmd, platform):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise NativeBuildError(f"compilation for {platform} failed ({r.returncode}):\n{' '.join(cmd)}\n"
+                               f"{r.stdout}{r.stderr}")
+
+
+def libm_objects(platform: str, out_dir) -> list[Path]:
+    """fmikit/native/libm compiled for ``platform`` into ``out_dir`` (its own include folders: its shims
+    stand in for glibc's internal headers and must not be seen by other sources)."""
+    target, _suffix = PLATFORMS[platform]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    objects = []
+    for src in LIBM_SOURCES:
+        obj = out_dir / (src.stem + ".o")
+        cmd = zig_cc() + ["-target", target, *CFLAGS, "-c", "-DFMIKIT_OWN_LIBM"]
+        if platform != "win64":
+            cmd += ["-fPIC"]
+        _run(cmd + [f"-I{d}" for d in LIBM_INCLUDES] + ["-o", str(obj), str(src)], platform)
+        objects.append(obj)
+    return objects
+
+
+def compile_shared_library(platform: str, sources, include_dirs, out_file, defines=()) -> Path:
+    """Compile ``sources`` into one shared library for ``platform`` (a key of PLATFORMS); on the
+    platforms of OWN_LIBM with fmikit/native/libm (FMIKIT_OWN_LIBM defined)."""
+    target, _suffix = PLATFORMS[platform]
+    out_file = Path(out_file)
+    cmd = zig_cc() + ["-target", target, *CFLAGS, "-shared"]
+    if platform != "win64":
+        cmd += ["-fPIC", "-Wl,--build-id=none"]
+    objects = []
+    if platform in OWN_LIBM:
+        objects = libm_objects(platform, out_file.parent / f"libm-{platform}")
+        defines = (*defines, "FMIKIT_OWN_LIBM")
+    cmd += ["-s"] + [f"-D{d}" for d in defines] + [f"-I{d}" for d in (*include_dirs, LIBM)]
+    cmd += ["-o", str(out_file)] + [str(s) for s in sources] + [str(o) for o in objects] + ["-lm"]
+    _run(cmd, platform)
+    return out_file
+
+
+def _source_digest_inputs(model_sources, include_dirs) -> dict[str, bytes]:
+    files = {}
+    for p in list(LAYER_SOURCES) + list(LAYER_HEADERS) + [Path(s) for s in model_sources]:
+        files[p.name] = p.read_bytes()
+    for d in include_dirs:
+        for p in sorted(Path(d).glob("*.h")):
+            files.setdefault(p.name, p.read_bytes())
+    for p in sorted(LIBM.rglob("*")):
+        if p.suffix in (".c", ".h"):
+            files["libm/" + p.relative_to(LIBM).as_posix()] = p.read_bytes()
+    return files
+
+
+def libm_notice() -> bytes:
+    """documentation/licenses/libm.txt of an FMU with a binary of OWN_LIBM: what code it contains, under
+    which licenses (glibc's part is LGPL-2.1-or-later: its full text follows), where its sources are."""
+    head = (LIBM / "NOTICE.txt").read_text(encoding="utf-8")
+    return (head + "\n\n" + (LIBM / "COPYRIGHT.musl").read_text(encoding="utf-8") + "\n\n"
+            + (LIBM / "COPYING.LIB").read_text(encoding="utf-8")).encode("utf-8")
+
+
+def build_native_fmu(model_description_xml: str, model_sources, out_path, strict_bounds=None,
+                     include_dirs=None, platforms=("linux64", "win64"), continuous_states=None) -> Path:
+    """Write the native FMU ``out_path`` (its model identifier is the source description's).
+
+    model_sources: the model's C files (one of them defines the ``fmikit_model`` object named
+    FMIKIT_MODEL_SYMBOL and includes "fmikit_variables.h"); include_dirs: folders of their headers
+    (default: the folders of the sources); strict_bounds: {parameter name: (lower_open, upper_open)};
+    continuous_states: [(state variable, unit of its derivative), ...] adds the Model Exchange interface
+    (``model_exchange.py``, ``fmi2_me.c``) over the model's continuous-state hooks.
+    """
+    model_sources = [Path(s).resolve() for s in model_sources]
+    defines = [f"FMIKIT_MODEL_SYMBOL={MODEL_SYMBOL}"]
+    if continuous_states:
+        from fmikit.native.cs.model_exchange import add_model_exchange
+        model_description_xml = add_model_exchange(model_description_xml, continuous_states)
+        defines.append("FMIKIT_MODEL_EXCHANGE")
+    include_dirs = [Path(d).resolve() for d in (include_dirs or sorted({s.parent for s in model_sources}))]
+    xml = native_model_description(model_description_xml, _source_digest_inputs(model_sources, include_dirs))
+    model_identifier, _guid, _vars = read_variables(xml)
+    header = variable_table_header(xml, strict_bounds)
+    out_path = Path(out_path)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    entries = {"modelDescription.xml": xml.encode("utf-8")}
+    with tempfile.TemporaryDirectory(prefix=f"native_{model_identifier}_") as tmp:
+        tmp = Path(tmp)
+        (tmp / "fmikit_variables.h").write_text(header)
+        incs = [tmp, HERE, fmi_headers()] + include_dirs
+        sources = list(LAYER_SOURCES) + model_sources
+
+        def one(platform):
+            suffix = PLATFORMS[platform][1]
+            out = tmp / platform / (model_identifier + suffix)
+            out.parent.mkdir()
+            compile_shared_library(platform, sources, incs, out, defines=defines)
+            return platform, out.read_bytes()
+
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            for platform, data in pool.map(one, platforms):
+                entries[f"binaries/{platform}/{model_identifier}{PLATFORMS[platform][1]}"] = data
+    if OWN_LIBM.intersection(platforms):
+        entries["documentation/licenses/libm.txt"] = libm_notice()
+    return write_fmu(out_path, entries)

@@ -1,0 +1,92 @@
+/*
+ * The C API between the model-agnostic FMI 2.0 layer (fmikit/native/cs/fmi2_cs.c) and one model.
+ *
+ * A native FMU is one shared library built from: the layer, the model's generated variable table
+ * (<ModelIdentifier>_variables.h, written by fmikit/native/model_header.py from the modelDescription)
+ * and the model's C sources, one of which defines the model object
+ *
+ *     const fmikit_model FMIKIT_MODEL_SYMBOL;     (FMIKIT_MODEL_SYMBOL is set with -D at build time)
+ *
+ * Values. The layer owns one table `double values[n_variables]` indexed by value reference (value
+ * references are 0..n-1; Booleans are stored as 0.0/1.0). Parameters and inputs are written there by
+ * fmi2SetReal/fmi2SetBoolean; outputs are written there by the model's `evaluate`.
+ *
+ * Model data. `data_size` bytes of plain old data (no pointers: the layer copies it with memcpy for
+ * fmi2GetFMUstate and serializes it byte for byte), zeroed by the layer before `configure`.
+ *
+ * Call order, as the layer guarantees it:
+ *   configure  at the first need after a parameter changed (fmi2ExitInitializationMode, or fmi2GetReal
+ *              in initialization mode), after the layer has checked every parameter against the
+ *              variable table's bounds; it derives the model's constants and sets its state to the
+ *              start values;
+ *   evaluate   whenever outputs are read and are stale (inputs, parameters or state changed), and
+ *              before `advance` if stale (so a law's rates are those of the inputs held over the step);
+ *   advance    in fmi2DoStep: moves the state from `time` to `time + h` with the inputs in `values`.
+ * Every function returns 0 on success; on failure it writes a one-line reason with fmikit_fail()
+ * and returns non-zero; the layer logs "<instance>: <fmi call>: <reason>" with fmi2Error and
+ * refuses later calls until fmi2Reset. The layer checks every output for finiteness after evaluate.
+ *
+ * Model Exchange hooks (NULL / 0 for a model without continuous states): the layer does not export
+ * the ME functions yet; an ME part can be added beside fmi2_cs.c over these entries and the same
+ * value table (continuous states = the model's state vector, derivatives from the same equations).
+ */
+#ifndef FMIKIT_MODEL_H
+#define FMIKIT_MODEL_H
+
+#include <stddef.h>
+
+enum fmikit_causality { FMIKIT_PARAMETER = 0, FMIKIT_INPUT = 1, FMIKIT_OUTPUT = 2, FMIKIT_LOCAL = 3 };
+enum fmikit_type { FMIKIT_REAL = 0, FMIKIT_BOOLEAN = 1 };
+
+/* One row of the generated variable table. */
+typedef struct {
+    const char *name;
+    unsigned int value_reference;  /* equals the row index */
+    int causality;                 /* enum fmikit_causality */
+    int type;                      /* enum fmikit_type */
+    double start;                  /* 0.0 for outputs (calculated) */
+    int has_min, has_max;
+    double min, max;
+    int min_open, max_open;        /* strict bounds (from the model's specification, not the XML) */
+    const char *unit_suffix;       /* " <unit>" for the error message, "" for unit "1" or none */
+    const char *range_text;        /* allowed range as the message shows it, e.g. "(1.0, 2.0)" */
+} fmikit_variable;
+
+/* Reason of a failed model call (one line). */
+typedef struct {
+    char message[512];
+} fmikit_error;
+
+/* printf-like; returns 1 so a model can write `return fmikit_fail(err, ...)`. */
+int fmikit_fail(fmikit_error *err, const char *format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* Python's repr() of a double (shortest round trip; 'nan', 'inf', '1e-05', '2.0'); buf >= 32 bytes. */
+const char *fmikit_repr(double x, char *buf);
+
+typedef struct {
+    const char *model_identifier;
+    const char *guid;
+    size_t n_variables;
+    const fmikit_variable *variables;
+    size_t data_size;
+    /* an input change makes the outputs stale (direct feedthrough) */
+    int feedthrough;
+    /* refresh the outputs at the end of fmi2DoStep (else at the next fmi2GetReal) */
+    int eager_outputs;
+
+    int (*configure)(void *data, const double *values, fmikit_error *err);
+    int (*evaluate)(void *data, double *values, double time, fmikit_error *err);
+    int (*advance)(void *data, const double *values, double time, double h, fmikit_error *err);
+
+    /* Model Exchange hooks */
+    size_t n_continuous_states;
+    void (*get_continuous_states)(const void *data, double *x);
+    void (*set_continuous_states)(void *data, const double *x);
+    int (*derivatives)(const void *data, const double *values, double time, double *dx, fmikit_error *err);
+} fmikit_model;
+
+#endif
