@@ -146,3 +146,70 @@ def test_no_python_at_all_is_null_listing_every_candidate(host, extracted):
                 "Set FMIKIT_PYTHON to a Python executable or libpython, or name one in "]
     positions = [text.find(e) for e in expected]
     assert all(i >= 0 for i in positions) and positions == sorted(positions), (expected, text)
+
+
+WINE = Path("/usr/lib/wine/wine64")
+
+FAKE_PYTHON2 = '#include <stdio.h>\nint main(void) { printf("version=2.7\\n"); return 0; }\n'
+FAKE_LIBPYTHON = ('__declspec(dllexport) const char *Py_GetVersion(void) { return "3.11.0 (not a Python)"; }\n'
+                  '__declspec(dllexport) int Py_IsInitialized(void) { return 0; }\n')
+
+
+def test_the_win64_search_under_wine(fmus, tmp_path):
+    """The Windows half of the search, in the win64 binary under Wine (no Windows Python exists here): an
+    interpreter on PATH is run and its answer read (a fake python3.exe answering Python 2.7), the py launcher
+    is tried, the PEP 514 registry is read (an entry whose python311.dll is missing), and FMIKIT_PYTHON naming
+    a DLL is loaded and asked for its version and file, whose folders hold no standard library."""
+    need(WINE.exists(), f"Wine is not installed ({WINE} missing; `apt-get install wine64`)")
+    import fmpy
+    headers = Path(fmpy.__file__).parent / "c-code"
+
+    def zig(source_text, out, *flags):
+        src = tmp_path / (out.stem + ".c")
+        src.write_text(source_text)
+        subprocess.run([sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu", *flags, "-o", str(out),
+                        str(src)], check=True, capture_output=True, text=True, cwd=tmp_path)
+
+    probe = tmp_path / "fmi2_probe_win.exe"
+    subprocess.run([sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu", f"-I{headers}", "-o",
+                    str(probe), str(HERE / "c_host" / "fmi2_probe_win.c")], check=True, capture_output=True,
+                   text=True, cwd=tmp_path)
+    (tmp_path / "bin").mkdir()
+    zig(FAKE_PYTHON2, tmp_path / "bin" / "python3.exe")
+    (tmp_path / "fakelib").mkdir()
+    zig(FAKE_LIBPYTHON, tmp_path / "fakelib" / "python311.dll", "-shared")
+    d = tmp_path / "fmu"
+    with zipfile.ZipFile(fmus["RobotArmPlant"]) as z:
+        z.extractall(d)
+    from fmpy import read_model_description
+    guid = read_model_description(str(fmus["RobotArmPlant"])).guid
+
+    def win(path):
+        return "Z:" + str(path).replace("/", "\\")
+
+    env = {"HOME": os.environ.get("HOME", "/root"), "PATH": "/usr/bin:/bin", "WINEDEBUG": "-all",
+           "WINEPREFIX": str(tmp_path / "wineprefix")}
+    key = r"HKCU\Software\Python\PythonCore\3.11\InstallPath"
+    r = subprocess.run([str(WINE), "reg", "add", key, "/ve", "/d", win(tmp_path / "nopython"), "/f"], env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    args = [str(WINE), str(probe), win(d / "binaries" / "win64" / "RobotArmPlant.dll"), guid,
+            "file:///Z:" + str(d / "resources")]
+    p = subprocess.run(args, env={**env, "WINEPATH": win(tmp_path / "bin")}, capture_output=True, text=True,
+                       timeout=300)
+    out = p.stdout
+    assert p.returncode == 0 and "fmi2Instantiate=NULL" in out, (p.returncode, out, p.stderr)
+    expected = ["the host's Python: none running in this process", "FMIKIT_PYTHON: not set",
+                "python.txt: names no interpreter",
+                f"python3 on PATH: {win(tmp_path / 'bin' / 'python3.exe')}: Python 2.7 is too old",
+                "the py launcher (py -3): cannot run it",
+                r"the registry (PEP 514): HKEY_CURRENT_USER\Software\Python\PythonCore\3.11: "
+                + win(tmp_path / "nopython" / "python311.dll") + ": no such file"]
+    positions = [out.find(e) for e in expected]
+    assert all(i >= 0 for i in positions) and positions == sorted(positions), (expected, out)
+
+    fake = win(tmp_path / "fakelib" / "python311.dll")
+    p = subprocess.run(args, env={**env, "FMIKIT_PYTHON": fake}, capture_output=True, text=True, timeout=300)
+    assert "fmi2Instantiate=NULL" in p.stdout, (p.stdout, p.stderr)
+    assert (f"FMIKIT_PYTHON: {fake}: no standard library of Python 3.11 in the folder of {fake} or above it "
+            r"(looked for Lib\encodings or python311.zip)") in p.stdout, p.stdout
