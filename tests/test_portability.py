@@ -18,20 +18,13 @@ from pathlib import Path
 
 import pytest
 
+from fresh_install import need
+from test_interop_c_host import ALL, extracted, host  # noqa: F401 (fixtures: the C host, the extracted FMUs)
+
 pytestmark = [pytest.mark.interop, pytest.mark.slow]
 
 HERE = Path(__file__).resolve().parent
-ALL = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
 SYSTEM_PYTHON = "/usr/bin/python3"
-
-
-def need(condition, reason):
-    """Skip when a machine lacks what the test needs; under CI the machine must have it."""
-    if condition:
-        return
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"CI machine: {reason}")
-    pytest.skip(reason)
 
 
 def _system_python():
@@ -55,29 +48,6 @@ def _hidden_folders():
         if p not in folders and not p.startswith(("/usr", "/bin", "/lib")) and p != "/":
             folders.append(p)
     return folders
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    import fmpy
-    cc = shutil.which("cc") or shutil.which("gcc")
-    need(cc is not None, "no C compiler (cc/gcc) to build the C host")
-    exe = tmp_path_factory.mktemp("portable_host") / "fmi2_host"
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([cc, "-O2", "-Wall", "-Werror", f"-I{headers}", "-o", str(exe),
-                    str(HERE / "c_host" / "fmi2_host.c"), "-ldl", "-lm"], check=True, capture_output=True, text=True)
-    return exe
-
-
-@pytest.fixture(scope="module")
-def extracted(fmus, tmp_path_factory):
-    root = tmp_path_factory.mktemp("portable_fmus")
-    dirs = {}
-    for name in ALL:
-        with zipfile.ZipFile(fmus[name]) as z:
-            z.extractall(root / name)
-        dirs[name] = root / name
-    return dirs
 
 
 def elsewhere(args, env, hide_system_bin=False):
