@@ -18,20 +18,13 @@ from pathlib import Path
 
 import pytest
 
+from fresh_install import need
+from test_interop_c_host import ALL, extracted, host  # noqa: F401 (fixtures: the C host, the extracted FMUs)
+
 pytestmark = [pytest.mark.interop, pytest.mark.slow]
 
 HERE = Path(__file__).resolve().parent
-ALL = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
 SYSTEM_PYTHON = "/usr/bin/python3"
-
-
-def need(condition, reason):
-    """Skip when a machine lacks what the test needs; under CI the machine must have it."""
-    if condition:
-        return
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"CI machine: {reason}")
-    pytest.skip(reason)
 
 
 def _system_python():
@@ -55,29 +48,6 @@ def _hidden_folders():
         if p not in folders and not p.startswith(("/usr", "/bin", "/lib")) and p != "/":
             folders.append(p)
     return folders
-
-
-@pytest.fixture(scope="module")
-def host(tmp_path_factory):
-    import fmpy
-    cc = shutil.which("cc") or shutil.which("gcc")
-    need(cc is not None, "no C compiler (cc/gcc) to build the C host")
-    exe = tmp_path_factory.mktemp("portable_host") / "fmi2_host"
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([cc, "-O2", "-Wall", "-Werror", f"-I{headers}", "-o", str(exe),
-                    str(HERE / "c_host" / "fmi2_host.c"), "-ldl", "-lm"], check=True, capture_output=True, text=True)
-    return exe
-
-
-@pytest.fixture(scope="module")
-def extracted(fmus, tmp_path_factory):
-    root = tmp_path_factory.mktemp("portable_fmus")
-    dirs = {}
-    for name in ALL:
-        with zipfile.ZipFile(fmus[name]) as z:
-            z.extractall(root / name)
-        dirs[name] = root / name
-    return dirs
 
 
 def elsewhere(args, env, hide_system_bin=False):
@@ -146,3 +116,70 @@ def test_no_python_at_all_is_null_listing_every_candidate(host, extracted):
                 "Set FMIKIT_PYTHON to a Python executable or libpython, or name one in "]
     positions = [text.find(e) for e in expected]
     assert all(i >= 0 for i in positions) and positions == sorted(positions), (expected, text)
+
+
+WINE = Path("/usr/lib/wine/wine64")
+
+FAKE_PYTHON2 = '#include <stdio.h>\nint main(void) { printf("version=2.7\\n"); return 0; }\n'
+FAKE_LIBPYTHON = ('__declspec(dllexport) const char *Py_GetVersion(void) { return "3.11.0 (not a Python)"; }\n'
+                  '__declspec(dllexport) int Py_IsInitialized(void) { return 0; }\n')
+
+
+def test_the_win64_search_under_wine(fmus, tmp_path):
+    """The Windows half of the search, in the win64 binary under Wine (no Windows Python exists here): an
+    interpreter on PATH is run and its answer read (a fake python3.exe answering Python 2.7), the py launcher
+    is tried, the PEP 514 registry is read (an entry whose python311.dll is missing), and FMIKIT_PYTHON naming
+    a DLL is loaded and asked for its version and file, whose folders hold no standard library."""
+    need(WINE.exists(), f"Wine is not installed ({WINE} missing; `apt-get install wine64`)")
+    import fmpy
+    headers = Path(fmpy.__file__).parent / "c-code"
+
+    def zig(source_text, out, *flags):
+        src = tmp_path / (out.stem + ".c")
+        src.write_text(source_text)
+        subprocess.run([sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu", *flags, "-o", str(out),
+                        str(src)], check=True, capture_output=True, text=True, cwd=tmp_path)
+
+    probe = tmp_path / "fmi2_probe_win.exe"
+    subprocess.run([sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu", f"-I{headers}", "-o",
+                    str(probe), str(HERE / "c_host" / "fmi2_probe_win.c")], check=True, capture_output=True,
+                   text=True, cwd=tmp_path)
+    (tmp_path / "bin").mkdir()
+    zig(FAKE_PYTHON2, tmp_path / "bin" / "python3.exe")
+    (tmp_path / "fakelib").mkdir()
+    zig(FAKE_LIBPYTHON, tmp_path / "fakelib" / "python311.dll", "-shared")
+    d = tmp_path / "fmu"
+    with zipfile.ZipFile(fmus["RobotArmPlant"]) as z:
+        z.extractall(d)
+    from fmpy import read_model_description
+    guid = read_model_description(str(fmus["RobotArmPlant"])).guid
+
+    def win(path):
+        return "Z:" + str(path).replace("/", "\\")
+
+    env = {"HOME": os.environ.get("HOME", "/root"), "PATH": "/usr/bin:/bin", "WINEDEBUG": "-all",
+           "WINEPREFIX": str(tmp_path / "wineprefix")}
+    key = r"HKCU\Software\Python\PythonCore\3.11\InstallPath"
+    r = subprocess.run([str(WINE), "reg", "add", key, "/ve", "/d", win(tmp_path / "nopython"), "/f"], env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    args = [str(WINE), str(probe), win(d / "binaries" / "win64" / "RobotArmPlant.dll"), guid,
+            "file:///Z:" + str(d / "resources")]
+    p = subprocess.run(args, env={**env, "WINEPATH": win(tmp_path / "bin")}, capture_output=True, text=True,
+                       timeout=300)
+    out = p.stdout
+    assert p.returncode == 0 and "fmi2Instantiate=NULL" in out, (p.returncode, out, p.stderr)
+    expected = ["the host's Python: none running in this process", "FMIKIT_PYTHON: not set",
+                "python.txt: names no interpreter",
+                f"python3 on PATH: {win(tmp_path / 'bin' / 'python3.exe')}: Python 2.7 is too old",
+                "the py launcher (py -3): cannot run it",
+                r"the registry (PEP 514): HKEY_CURRENT_USER\Software\Python\PythonCore\3.11: "
+                + win(tmp_path / "nopython" / "python311.dll") + ": no such file"]
+    positions = [out.find(e) for e in expected]
+    assert all(i >= 0 for i in positions) and positions == sorted(positions), (expected, out)
+
+    fake = win(tmp_path / "fakelib" / "python311.dll")
+    p = subprocess.run(args, env={**env, "FMIKIT_PYTHON": fake}, capture_output=True, text=True, timeout=300)
+    assert "fmi2Instantiate=NULL" in p.stdout, (p.stdout, p.stderr)
+    assert (f"FMIKIT_PYTHON: {fake}: no standard library of Python 3.11 in the folder of {fake} or above it "
+            r"(looked for Lib\encodings or python311.zip)") in p.stdout, p.stdout
