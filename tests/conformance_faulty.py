@@ -29,9 +29,20 @@ class Integrator:
             self.y = float(state)
 
 
-def _spec(name, **faults):
-    return FmuSpec(name, model=lambda p: Integrator(p["k"], **faults), description=f"faulty integrator ({name})",
-                   parameters=[Parameter("k", 1.0, "1/s", "gain", min=0.0, max=10.0)],
+class _Unchecked(Parameter):
+    """A parameter that accepts any number: the toolkit checks every declared range before the model
+    sees a value, so an FMU that does not is made by replacing that check."""
+
+    __slots__ = ()
+
+    def check(self, value, owner=""):
+        return float(value)
+
+
+def _spec(name, check=True, **faults):
+    k = (Parameter if check else _Unchecked)("k", 1.0, "1/s", "gain", min=0.0, max=10.0)
+    return FmuSpec(name, model=lambda p: Integrator(p["k"], check, **faults), description=f"faulty integrator ({name})",
+                   parameters=[k],
                    inputs=[Input("u", "1", "input")], outputs=[Output("y", "1", "integral of k u", depends=())])
 
 

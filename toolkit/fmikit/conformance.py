@@ -144,6 +144,12 @@ class Library:
         self.depends = {u.variable.name: (set(self.inputs) if u.dependencies is None
                                           else {d.name for d in u.dependencies}) for u in self.md.outputs}
         self.parameters = [v for v in reals if v.causality == "parameter" and v.variability in ("fixed", "tunable")]
+        #: the parameters whose bounds the suite checks: the Real ones, and the Integer and Enumeration ones
+        #: with a min or max (their own, or their type's: an Enumeration's items)
+        self.bounded = self.parameters + [
+            v for v in self.md.modelVariables
+            if v.type in ("Integer", "Enumeration") and v.causality == "parameter"
+            and v.variability in ("fixed", "tunable") and _bounds(v) != (None, None)]
         self._loader = binding.library(self.md, self.unzipdir, "conformance")
         self.f = self._loader._functions
         self._count = 0
@@ -324,7 +330,24 @@ def _numbers_in(text):
 # the checks: each takes a Library (and the options), returns a one-line summary or raises Failure
 # ------------------------------------------------------------------------------------------------------
 
+def _bounds(v):
+    """(min, max) of a variable as numbers (None: unbounded), from the variable or its declared type."""
+    def one(which):
+        x = getattr(v, which, None)
+        if x is None and v.declaredType is not None:
+            x = getattr(v.declaredType, which, None)
+            if x is None and v.type == "Enumeration" and v.declaredType.items:
+                values = [int(i.value) for i in v.declaredType.items]
+                x = min(values) if which == "min" else max(values)
+        return None if x is None else (float(x) if v.type == "Real" else int(x))
+    return one("min"), one("max")
+
+
 def _invalid_values(v):
+    if v.type != "Real":      # an integer just outside each bound, and far outside (within fmi2Integer)
+        lo, hi = _bounds(v)
+        vals = [x for x in (lo - 1, lo - 1000) if lo is not None and x >= -2 ** 31] if lo is not None else []
+        return vals + ([x for x in (hi + 1, hi + 1000) if x < 2 ** 31] if hi is not None else [])
     vals = [math.nan, math.inf, -math.inf]
     if v.min is not None:
         lo = float(v.min)
@@ -336,10 +359,10 @@ def _invalid_values(v):
 
 
 def check_parameter_bounds(lib, options):
-    if not lib.parameters:
+    if not lib.bounded:
         return "no Real parameter: nothing to check"
     n = 0
-    for v in lib.parameters:
+    for v in lib.bounded:
         for bad in _invalid_values(v):
             inst = lib.instantiate("bad_param")
             expect(inst is not None, "fmi2Instantiate returned NULL")
@@ -361,7 +384,8 @@ def check_parameter_bounds(lib, options):
                 expect(v.name in text and any(s in text for s in _spellings(bad)),
                        f"{label}: the message does not name the variable and the value: {text!r}")
                 if math.isfinite(bad):
-                    bound = float(v.min) if v.min is not None and bad < float(v.min) else float(v.max)
+                    lo, hi = _bounds(v)
+                    bound = lo if lo is not None and bad < lo else hi
                     expect(bound in _numbers_in(text),
                            f"{label}: the message does not state the violated bound {bound!r}: {text!r}")
                 st = inst.step(0.0, H)
@@ -374,10 +398,11 @@ def check_parameter_bounds(lib, options):
                 inst.free()
             n += 1
     # a good instance beside a bad one
-    v = lib.parameters[0]
+    v = lib.bounded[0]
     good, bad = lib.instantiate("good"), lib.instantiate("bad")
     try:
-        expect(bad.initialize({v.name: math.nan}) == ERROR, f"{v.name} = nan accepted")
+        worst = _invalid_values(v)[0]
+        expect(bad.initialize({v.name: worst}) == ERROR, f"{v.name} = {worst!r} accepted")
         st = good.initialize()
         expect(st == OK, f"initialization at the start values returned {_status(st)}: {good.messages()}")
         expect(good.step(0.0, H) == OK, f"the good instance cannot step: {good.messages()}")
@@ -386,7 +411,8 @@ def check_parameter_bounds(lib, options):
     finally:
         good.free()
         bad.free()
-    return f"{n} invalid values of {len(lib.parameters)} Real parameters: fmi2Error with a message naming them"
+    kinds = "Real" if len(lib.bounded) == len(lib.parameters) else "Real, Integer and Enumeration"
+    return f"{n} invalid values of {len(lib.bounded)} {kinds} parameters: fmi2Error with a message naming them"
 
 
 def check_non_finite_inputs(lib, options):
