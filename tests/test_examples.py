@@ -166,13 +166,22 @@ def test_anti_windup_holds_the_integral_while_saturated(fmus):
 
 def test_master_refuses_a_parameter_outside_the_declared_bounds_before_running(fmus):
     from fmikit.master import ConfigurationError
-    with pytest.raises(ConfigurationError, match=r"motor\.R = -1\.0 (Ohm )?is outside the allowed range \[0\.0, "):
+    with pytest.raises(ConfigurationError, match=r"^parameter motor\.R = -1\.0 Ohm is outside the allowed range \(0\.0, \+inf\)"):
         System({"motor": fmus["DCMotor"]}, [], parameters={"motor": {"R": -1.0}}, allow_unconnected=True)
 
 
-def test_a_strict_bound_is_refused_by_the_fmu_at_initialization(fmus):
-    """R = 0 is inside the XML's inclusive [0, inf) but not allowed (R > 0): the model says so."""
-    from fmikit.master import SimulationError
-    with pytest.raises(SimulationError, match=r"R = 0\.0 is outside the allowed range \(0\.0, \+inf\)"):
+def test_a_strict_bound_is_refused_by_the_master_and_by_the_fmu(fmus):
+    """R = 0 is inside the XML's inclusive [0, inf) but not allowed (R > 0, the spec's open end): the
+    master refuses it before running, and the FMU itself at initialization (the core has no check)."""
+    from fmikit.conformance import ERROR, Library
+    from fmikit.master import ConfigurationError
+    with pytest.raises(ConfigurationError, match=r"R = 0\.0 Ohm is outside the allowed range \(0\.0, \+inf\)"):
         simulate({"motor": fmus["DCMotor"]}, [], step=H, stop_time=0.01, allow_unconnected=True,
                  parameters={"motor": {"R": 0.0}})
+    inst = Library(fmus["DCMotor"]).instantiate("motor")
+    try:
+        mark = inst.mark()
+        assert inst.initialize({"R": 0.0}) == ERROR
+        assert inst.messages(mark, ERROR)[0].endswith("R = 0.0 Ohm is outside the allowed range (0.0, +inf)")
+    finally:
+        inst.free()

@@ -120,6 +120,12 @@ def test_the_master_connects_and_records_every_type(typed_fmu):
     assert list(r["b.y"]) == pytest.approx([H * H * 1.5 * k * (k - 1) / 2 for k in range(n)], rel=1e-12, abs=1e-15)
 
 
+def test_the_master_takes_an_enumeration_item_by_name(typed_fmu):
+    system = System({"b": typed_fmu}, [], parameters={"b": {"gear": "reverse", "gear_in": "park"}},
+                    allow_unconnected=True)
+    assert system.parameters == {"b": {"gear": 2, "gear_in": 1}}
+
+
 def _initialized(lib, **values):
     inst = lib.instantiate("typed")
     assert inst is not None
@@ -210,7 +216,8 @@ def test_a_call_of_the_wrong_type_is_an_error(lib):
     ({"rate": math.nan}, "parameter b.rate = nan 1/s is outside the allowed range (0.0, 10.0] (min/max of TypedModel)"),
     ({"u": math.inf}, "parameter b.u = inf m is outside the allowed range [-100.0, 100.0] (min/max of TypedModel)"),
     ({"n_max": 0}, "parameter b.n_max = 0 is outside the allowed range [1, 100] (min/max of TypedModel)"),
-    ({"gear": 4}, "parameter b.gear = 4 is outside the allowed range [1, 3] (min/max of TypedModel)"),
+    ({"gear": 4}, "parameter b.gear = 4 is not an item of Gear (park=1, reverse=2, drive=3) of TypedModel"),
+    ({"gear": "neutral"}, "parameter b.gear: value 'neutral' is not a valid Enumeration"),
 ])
 def test_the_master_refuses_a_bound_violation_before_anything_runs(typed_fmu, values, message):
     with pytest.raises(ConfigurationError) as info:
@@ -242,3 +249,19 @@ def test_a_spec_that_contradicts_itself_is_refused():
         Parameter("s", "x", kind="string", min=0)
     with pytest.raises(SpecError, match="needs enumeration"):
         Parameter("g", 1, kind="enumeration")
+
+
+def test_the_native_variable_table_takes_the_open_ends_from_the_spec():
+    from fmikit.modeldescription import model_description
+    from fmikit.native.model_header import variable_table_header
+    from fmikit.spec import FmuSpec, Output
+    spec = FmuSpec("OpenEnds", model=dict, outputs=[Output("y")],
+                   parameters=[Parameter("m", 1.0, "kg", "mass", min=0.0, min_open=True),
+                               Parameter("r", 1.5, "1", "exponent", min=1.0, max=2.0, min_open=True, max_open=True),
+                               Parameter("c", 0.0, "1", "closed", min=0.0, max=1.0)])
+    rows = {line.split(",")[0].strip(' {"'): line for line in variable_table_header(model_description(spec)).splitlines()
+            if line.startswith("    {")}
+    # open flags, unit suffix and range text as the one formatter writes them
+    assert rows["m"].endswith('1, 0, " kg", "(0.0, +inf)"},')
+    assert rows["r"].endswith('1, 1, "", "(1.0, 2.0)"},')
+    assert rows["c"].endswith('0, 0, "", "[0.0, 1.0]"},')

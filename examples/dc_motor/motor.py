@@ -9,9 +9,6 @@ MAX_SUBSTEP = 1e-3   # s: RK4 error ~ (MAX_SUBSTEP / time constant)^5 per subste
 
 class DCMotor:
     def __init__(self, R, L, k_t, k_e, J, b):
-        for name, x in (("R", R), ("L", L), ("k_t", k_t), ("k_e", k_e), ("J", J), ("b", b)):
-            if not (math.isfinite(x) and (x > 0 or (x == 0 and name == "b"))):   # b = 0: no friction
-                raise ValueError(f"{name} = {x!r} is outside the allowed range {'[' if name == 'b' else '('}0.0, +inf)")
         self.R, self.L, self.k_t, self.k_e, self.J, self.b = R, L, k_t, k_e, J, b
         self.i = self.w = 0.0                      # armature current (A), shaft speed (rad/s)
 
@@ -43,12 +40,12 @@ SPEC = FmuSpec(
     "DCMotor",
     description="DC motor: armature voltage and load torque in, shaft speed and armature current out (RK4)",
     model=lambda p: DCMotor(**p),
-    parameters=[Parameter("R", 1.0, "Ohm", "armature resistance (> 0)", min=0.0),
-                Parameter("L", 0.5, "V.s/A", "armature inductance (> 0)", min=0.0),
-                Parameter("k_t", 0.01, "N.m/A", "torque constant (> 0)", min=0.0),
-                Parameter("k_e", 0.01, "V.s/rad", "back-EMF constant (> 0)", min=0.0),
-                Parameter("J", 0.01, "kg.m2", "rotor inertia (> 0)", min=0.0),
-                Parameter("b", 0.1, "N.m.s/rad", "viscous friction coefficient", min=0.0)],
+    parameters=[Parameter("R", 1.0, "Ohm", "armature resistance (> 0)", min=0.0, min_open=True),
+                Parameter("L", 0.5, "V.s/A", "armature inductance (> 0)", min=0.0, min_open=True),
+                Parameter("k_t", 0.01, "N.m/A", "torque constant (> 0)", min=0.0, min_open=True),
+                Parameter("k_e", 0.01, "V.s/rad", "back-EMF constant (> 0)", min=0.0, min_open=True),
+                Parameter("J", 0.01, "kg.m2", "rotor inertia (> 0)", min=0.0, min_open=True),
+                Parameter("b", 0.1, "N.m.s/rad", "viscous friction coefficient (0: none)", min=0.0)],
     inputs=[Input("voltage", "V", "armature voltage"),
             Input("load_torque", "N.m", "load torque opposing the rotation")],
     outputs=[Output("speed", "rad/s", "shaft angular speed", depends=()),

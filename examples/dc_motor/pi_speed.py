@@ -1,18 +1,14 @@
 """PI speed controller FMU: voltage = clamp(kp e + integral, v_min, v_max), e = speed_ref - speed; the
 integral (ki e, forward Euler over each step) is held while the output is saturated and e would drive
 it further into saturation (conditional-integration anti-windup)."""
-import math
 
 from fmikit.spec import FmuSpec, Input, Output, Parameter
 
 
 class PISpeedController:
     def __init__(self, kp, ki, v_min, v_max):
-        for name, x in (("kp", kp), ("ki", ki)):
-            if not (math.isfinite(x) and x >= 0):
-                raise ValueError(f"{name} = {x!r} is outside the allowed range [0.0, +inf)")
-        if not (math.isfinite(v_min) and math.isfinite(v_max) and v_min < v_max):
-            raise ValueError(f"v_min = {v_min!r}, v_max = {v_max!r}: both must be finite with v_min < v_max")
+        if not v_min < v_max:     # a relation: the bounds of each are the spec's
+            raise ValueError(f"v_min = {v_min!r}, v_max = {v_max!r}: v_min must be below v_max")
         self.kp, self.ki, self.v_min, self.v_max = kp, ki, v_min, v_max
         self.integral = 0.0                         # integral term (V)
 

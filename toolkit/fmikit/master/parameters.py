@@ -9,8 +9,8 @@ A value is accepted when, before anything runs:
 
 * the variable exists and has causality ``parameter`` or ``input``, is not ``constant`` and not
   ``initial="calculated"`` (FMI 2.0: only those may be set before initialization);
-* it has the variable's type (Real: a number, not a bool; Integer/Enumeration: an integral number;
-  Boolean: true/false or 0/1; String: a str); a Real is not NaN;
+* it has the variable's type (Real: a number, not a bool; Integer: an integral number; Enumeration: an
+  item's value or name; Boolean: true/false or 0/1; String: a str);
 * it lies within the variable's ``min``/``max`` (taken from the variable or its declared type; inclusive,
   as FMI 2.0 defines them, unless the FMU's fmikit annotation declares an end open), and a Real is
   finite.
@@ -107,6 +107,10 @@ def check_value(var, value, label: str, model_identifier: str, open_ends=(False,
     if var.variability == "constant" or var.initial == "calculated":
         raise ConfigurationError(f"{label}: variability '{var.variability}', initial '{var.initial}' cannot be set")
     typed = _coerce(var, value, label)
+    items = _items(var) if var.type == "Enumeration" else ()
+    if items and typed not in {int(i.value) for i in items}:
+        raise ConfigurationError(f"{label} = {typed!r} is not an item of {var.declaredType.name} ("
+                                 + ", ".join(f"{i.name}={i.value}" for i in items) + f") of {model_identifier}")
     if var.type in ("Real", "Integer", "Enumeration"):
         conv = float if var.type == "Real" else int
         low, high = (_bound(var, which, conv) for which in ("min", "max"))
@@ -118,6 +122,10 @@ def check_value(var, value, label: str, model_identifier: str, open_ends=(False,
             unit = _unit(var) if var.type == "Real" else None
             raise ConfigurationError(f"{out_of_range(label, typed, unit, allowed)} ({which} of {model_identifier})")
     return typed
+
+
+def _items(var):
+    return tuple(getattr(var.declaredType, "items", None) or ()) if var.declaredType is not None else ()
 
 
 def _unit(var):
@@ -139,7 +147,11 @@ def _coerce(var, value, label):
             if not isinstance(value, (bool, str)):
                 return float(value)
         elif var.type in ("Integer", "Enumeration"):
-            if not isinstance(value, (bool, str)) and int(value) == value:
+            if var.type == "Enumeration" and isinstance(value, str):
+                items = {i.name: int(i.value) for i in _items(var)}
+                if value in items:       # an item by its name
+                    return items[value]
+            elif not isinstance(value, (bool, str)) and int(value) == value:
                 return int(value)
         elif var.type == "Boolean":
             if value in (0, 1, True, False) and not isinstance(value, str):
