@@ -213,6 +213,20 @@ def operating_point(md):
     return op
 
 
+def _other_value(v, x):
+    """Another value the input ``v`` allows than ``x`` (None: none found)."""
+    if v.type == "Boolean":
+        return not x
+    if v.type == "String":
+        return x + "_"
+    if v.type == "Enumeration":
+        values = sorted(int(i.value) for i in v.declaredType.items) if v.declaredType is not None else []
+        others = [y for y in values if y != x]
+        return others[0] if others else None
+    hi = getattr(v, "max", None)
+    return x + 1 if hi is None or x + 1 <= int(hi) else x - 1
+
+
 def _changed(a, b):
     """An output changed: beyond rounding for a Real, any change for the other types."""
     if isinstance(a, float) and isinstance(b, float):
@@ -228,13 +242,14 @@ DEPENDENCY_SCALES = (1.0, 0.1, 0.01)
 def dependencies(md, inst, op):
     """Perturb each input alone at each operating point: a declared dependency must show at one of them, an
     undeclared one at none."""
+    all_inputs = [v for v in md.modelVariables if v.causality == "input"]
     inputs = _real_inputs(md)
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    if not inputs:
-        return True, "no Real inputs: nothing to perturb"
+    if not all_inputs:
+        return True, "no inputs: nothing to perturb"
     declared = {}
     for u in md.outputs:
-        declared[u.variable.name] = ({v.name for v in inputs} if u.dependencies is None
+        declared[u.variable.name] = ({v.name for v in all_inputs} if u.dependencies is None
                                      else {d.name for d in u.dependencies})
     in_vrs = [v.valueReference for v in inputs]
     starts = [float(v.start) if v.start is not None else 0.0 for v in inputs]
@@ -252,11 +267,30 @@ def dependencies(md, inst, op):
             for k, vout in enumerate(outputs):
                 if not _changed(y0[k], y1[k]):
                     continue
-                if vin.name in declared.get(vout.name, {x.name for x in inputs}):
+                if vin.name in declared.get(vout.name, {x.name for x in all_inputs}):
                     seen.add((vout.name, vin.name))
                 elif (vout.name, vin.name) not in {h[:2] for h in hidden}:
                     hidden.append((vout.name, vin.name, f"{y0[k]!r} -> {y1[k]!r}"))
-    inst.slave.setReal(in_vrs, list(op))
+    if in_vrs:
+        inst.slave.setReal(in_vrs, list(op))
+    # the other inputs, at the operating point: each moved to another allowed value and back
+    y0 = inst.outputs()
+    for vin in all_inputs:
+        if vin.type == "Real":
+            continue
+        st, (x0,) = inst.inst.get([vin])
+        x1 = _other_value(vin, x0)
+        if st > binding.WARNING or x1 is None or inst.inst.set([vin], [x1]) > binding.WARNING:
+            continue
+        y1 = inst.outputs()
+        inst.inst.set([vin], [x0])
+        for k, vout in enumerate(outputs):
+            if _changed(y0[k], y1[k]):
+                if vin.name in declared.get(vout.name, set()):
+                    seen.add((vout.name, vin.name))
+                else:
+                    hidden.append((vout.name, vin.name, f"{y0[k]!r} -> {y1[k]!r}"))
+    inputs = all_inputs
     problems = [f"{o} declared independent of {i} but changes ({change})" for o, i, change in hidden]
     n_dep = 0
     for vout in outputs:
