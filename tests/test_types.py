@@ -126,6 +126,22 @@ def test_the_master_takes_an_enumeration_item_by_name(typed_fmu):
     assert system.parameters == {"b": {"gear": 2, "gear_in": 1}}
 
 
+def test_an_ssp_of_every_type_validates_and_runs(typed_fmu, tmp_path):
+    from fmikit.ssp import export_ssp, run_ssp, validate_ssd
+    conn = [("a.y", "b.u"), ("a.count_out", "b.count_in"), ("a.switch_out", "b.switch"), ("a.tag_out", "b.tag"),
+            ("a.gear_out", "b.gear_in")]
+    path = export_ssp(tmp_path / "typed.ssp", {"a": typed_fmu, "b": typed_fmu}, conn,
+                      parameters={"a.label": "A", "b.gear": 2, "b.n_max": 9, "b.enabled": False}, stop_time=1.0)
+    assert validate_ssd(path) == []
+    r = run_ssp(path, H, 1.0, record=["b.count_out", "b.switch_out", "b.tag_out", "b.gear_out"],
+                allow_unconnected=True)
+    n = len(r)
+    # a's inputs at their start values: count_in 0, switch false, tag "a", gear_in park (1)
+    assert list(r["b.count_out"]) == [2 * k for k in range(n)]
+    assert set(r["b.switch_out"]) == {0.0} and set(r["b.gear_out"]) == {1.0}
+    assert r["b.tag_out"] == ["typed:A:a"] * n
+
+
 def _initialized(lib, **values):
     inst = lib.instantiate("typed")
     assert inst is not None

@@ -20,20 +20,38 @@ SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 
 
+def _item_name(var, value):
+    """The name of the Enumeration item of ``var`` with ``value`` (an item name is kept as it is)."""
+    for i in var.declaredType.items:
+        if str(value) in (i.name, str(i.value)):
+            return i.name
+    raise ValueError(f"{var.name} = {value!r} is not an item of {var.declaredType.name}")
+
+
 def _default_parameters(fmu):
-    """{name: (type, value, unit)} of every parameter at its start value (its start values)."""
+    """{name: (type, value, unit, variable)} of every parameter at its start value (its start values)."""
     from fmpy import read_model_description
     md = read_model_description(str(fmu), validate=False)
     out = {}
     for v in md.modelVariables:
         if v.causality == "parameter" and v.start is not None:
             if v.type == "Real":
-                out[v.name] = ("Real", float(v.start), v.unit)
+                out[v.name] = ("Real", float(v.start), v.unit, v)
             elif v.type == "Boolean":
-                out[v.name] = ("Boolean", str(v.start).lower() in ("true", "1"), None)
+                out[v.name] = ("Boolean", str(v.start).lower() in ("true", "1"), None, v)
             elif v.type == "Integer":
-                out[v.name] = ("Integer", int(v.start), None)
+                out[v.name] = ("Integer", int(v.start), None, v)
+            elif v.type == "String":
+                out[v.name] = ("String", v.start, None, v)
+            elif v.type == "Enumeration":
+                out[v.name] = ("Enumeration", _item_name(v, v.start), None, v)
     return md, out
+
+
+def _enumeration_types(md):
+    """{type name: [(item name, value)]} of the Enumeration types the variables of ``md`` use."""
+    return {v.declaredType.name: [(i.name, int(i.value)) for i in v.declaredType.items]
+            for v in md.modelVariables if v.type == "Enumeration" and v.declaredType is not None}
 
 
 # ------------------------------------------------------------------------------------------------------
@@ -56,27 +74,32 @@ def export_ssp(out, fmus, connections, parameters=None, start_time=0.0, stop_tim
                       {"version": "1.0", "name": name, "generationTool": generation_tool})
     system = ET.SubElement(root, d + "System", {"name": name, **({"description": description} if description else {})})
     elements = ET.SubElement(system, d + "Elements")
-    units = {}
+    units, enumerations = {}, {}
     for inst, path in fmus.items():
         md, params = _default_parameters(path)
         for u in md.unitDefinitions:
             units[u.name] = u
+        enumerations.update(_enumeration_types(md))
         comp = ET.SubElement(elements, d + "Component",
                              {"name": inst, "type": "application/x-fmu-sharedlibrary",
                               "source": f"resources/{Path(path).name}"})
         conns = ET.SubElement(comp, d + "Connectors")
         for var in md.modelVariables:
-            if var.causality not in ("input", "output") or var.type != "Real":
+            if var.causality not in ("input", "output"):
                 continue
             cn = ET.SubElement(conns, d + "Connector", {"name": var.name, "kind": var.causality})
-            attrs = {"unit": var.unit} if var.unit else {}
-            ET.SubElement(cn, c + "Real", attrs)
+            if var.type == "Real":
+                ET.SubElement(cn, c + "Real", {"unit": var.unit} if var.unit else {})
+            elif var.type == "Enumeration":
+                ET.SubElement(cn, c + "Enumeration", {"name": var.declaredType.name})
+            else:
+                ET.SubElement(cn, c + var.type)
         bindings = ET.SubElement(comp, d + "ParameterBindings")
         binding = ET.SubElement(bindings, d + "ParameterBinding")
         values = ET.SubElement(binding, d + "ParameterValues")
         pset = ET.SubElement(values, v + "ParameterSet", {"version": "1.0", "name": f"{inst}_parameters"})
         plist = ET.SubElement(pset, v + "Parameters")
-        for name, (typ, value, unit) in params.items():
+        for name, (typ, value, unit, var) in params.items():
             value = overrides.pop(f"{inst}.{name}", value)
             p = ET.SubElement(plist, v + "Parameter", {"name": name})
             if typ == "Real":
@@ -86,6 +109,10 @@ def export_ssp(out, fmus, connections, parameters=None, start_time=0.0, stop_tim
                 ET.SubElement(p, v + "Real", attrs)
             elif typ == "Boolean":
                 ET.SubElement(p, v + "Boolean", {"value": "true" if value else "false"})
+            elif typ == "String":
+                ET.SubElement(p, v + "String", {"value": str(value)})
+            elif typ == "Enumeration":     # SSV writes an Enumeration value as its item's name
+                ET.SubElement(p, v + "Enumeration", {"value": _item_name(var, value)})
             else:
                 ET.SubElement(p, v + "Integer", {"value": str(int(value))})
         if not len(plist):
@@ -97,6 +124,12 @@ def export_ssp(out, fmus, connections, parameters=None, start_time=0.0, stop_tim
         (se, sc), (de, dc) = src.split(".", 1), dst.split(".", 1)
         ET.SubElement(connection_list, d + "Connection", {"startElement": se, "startConnector": sc,
                                                       "endElement": de, "endConnector": dc})
+    if enumerations:
+        ee = ET.SubElement(root, d + "Enumerations")
+        for name in sorted(enumerations):
+            en = ET.SubElement(ee, c + "Enumeration", {"name": name})
+            for item, value in enumerations[name]:
+                ET.SubElement(en, c + "Item", {"name": item, "value": str(value)})
     if units:
         ue = ET.SubElement(root, d + "Units")
         for name in sorted(units):
@@ -120,7 +153,7 @@ def export_ssp(out, fmus, connections, parameters=None, start_time=0.0, stop_tim
     xml = ET.tostring(root, encoding="utf-8", xml_declaration=True)
     with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", xml)
-        for path in fmus.values():
+        for path in dict.fromkeys(str(p) for p in fmus.values()):    # an FMU used twice is stored once
             z.write(path, f"resources/{Path(path).name}")
     return out
 
@@ -180,20 +213,21 @@ def read_ssp(path):
     return fmus, connections, parameters, times, tmp
 
 
-def load_ssp(path):
-    """A fmikit.master.System of the SSP (its FMUs extracted to a folder removed by the caller: .ssp_dir)."""
+def load_ssp(path, allow_unconnected=False):
+    """A fmikit.master.System of the SSP (its FMUs extracted to a folder removed by the caller: .ssp_dir);
+    ``allow_unconnected`` as for System."""
     from fmikit.master import System
     fmus, connections, parameters, times, tmp = read_ssp(path)
-    system = System(fmus, connections, parameters)
+    system = System(fmus, connections, parameters, allow_unconnected=allow_unconnected)
     system.ssp_dir = tmp
     system.ssp_times = times
     return system
 
 
-def run_ssp(path, step, stop_time, ordering="dependencies", record=None):
+def run_ssp(path, step, stop_time, ordering="dependencies", record=None, allow_unconnected=False):
     """Run an .ssp file in fmikit's master; returns its Result."""
     from fmikit.master import Simulation
-    system = load_ssp(path)
+    system = load_ssp(path, allow_unconnected)
     try:
         return Simulation(system, step, stop_time, ordering=ordering, record=record).run()
     finally:
