@@ -435,6 +435,7 @@ def check_non_finite_inputs(lib, options):
                 expect(st == OK and vals == before,
                        f"input {name} = {bad!r}: after the rejection the outputs are {_status(st)} {vals}, "
                        f"expected the previous {before}")
+        n_bounded = _check_input_bounds(lib, inst)
         st = inst.set(**{lib.inputs[0]: float(lib.start(lib.inputs[0]) or 0.0), lib.inputs[-1]: math.nan})
         expect(st == ERROR, f"a call setting a finite and a NaN input returned {_status(st)}")
         st = inst.step(0.0, H)
@@ -444,7 +445,31 @@ def check_non_finite_inputs(lib, options):
         inst.terminate()
     finally:
         inst.free()
-    return f"{len(lib.inputs)} inputs x (nan, inf, -inf): fmi2Error naming them, previous values kept, steps go on"
+    bounded = f"; {n_bounded} inputs outside their min/max refused the same way" if n_bounded else ""
+    return (f"{len(lib.inputs)} inputs x (nan, inf, -inf): fmi2Error naming them, previous values kept, steps "
+            f"go on{bounded}")
+
+
+def _check_input_bounds(lib, inst):
+    """Every input with a min or max (Real, Integer, Enumeration), set just and far outside them: fmi2Error
+    naming it and the value, its previous value kept. Returns how many inputs were checked."""
+    bounded = [v for v in lib.md.modelVariables if v.causality == "input" and v.type in ("Real", "Integer",
+                                                                                          "Enumeration")
+               and _bounds(v) != (None, None)]
+    for v in bounded:
+        st, before = inst.get(v.name)
+        expect(st == OK, f"reading input {v.name} returned {_status(st)}")
+        for bad in [x for x in _invalid_values(v) if math.isfinite(x)]:
+            mark = inst.mark()
+            st = inst.set(**{v.name: bad})
+            expect(st == ERROR, f"input {v.name} = {bad!r} outside {_bounds(v)}: fmi2Set{v.type} returned "
+                                f"{_status(st)}, expected fmi2Error")
+            msgs = inst.messages(mark, ERROR)
+            expect(msgs and v.name in msgs[0] and any(sp in msgs[0] for sp in _spellings(bad)),
+                   f"input {v.name} = {bad!r}: no error message naming the input and the value: {msgs}")
+            expect(inst.get(v.name) == (OK, before),
+                   f"input {v.name} = {bad!r}: the previous value {before} was not kept: {inst.get(v.name)}")
+    return len(bounded)
 
 
 def check_extreme_inputs(lib, options):
