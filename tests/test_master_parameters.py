@@ -133,6 +133,8 @@ def test_normalize_and_merge():
     ("plant.disturbance_on=False", ("plant", "disturbance_on", False)),
     ("plant.n=3", ("plant", "n", 3)),
     ("controller.k=1e5", ("controller", "k", 1e5)),
+    ("b.gear='drive'", ("b", "gear", "drive")),
+    ('b.label="1.5"', ("b", "label", "1.5")),
 ])
 def test_parse_assignment(text, expected):
     got = parse_assignment(text)
@@ -143,7 +145,8 @@ def test_parse_assignment(text, expected):
     ("m1=0.6", "not of the form INST.NAME=VALUE"),
     ("plant.m1", "not of the form INST.NAME=VALUE"),
     (".m1=1", "not of the form INST.NAME=VALUE"),
-    ("plant.m1=abc", "value 'abc' is not a number or true/false"),
+    ("plant.m1=abc", "value 'abc' is not a number, true/false or a quoted text"),
+    ("plant.m1='abc", "value \"'abc\" is not a number"),
 ])
 def test_parse_assignment_errors(text, match):
     with pytest.raises(ValueError, match=match):

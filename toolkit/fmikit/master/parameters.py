@@ -60,7 +60,8 @@ def merge(base: Mapping, override: Mapping | None) -> Parameters:
 
 
 def parse_assignment(text: str) -> tuple[str, str, object]:
-    """``"INST.NAME=VALUE"`` -> (inst, name, value); VALUE is true/false, an int or a float.
+    """``"INST.NAME=VALUE"`` -> (inst, name, value); VALUE is true/false, an int, a float, or a text in
+    quotes (``'drive'`` or ``"drive"``: a String, or an Enumeration item by name).
 
     Raises ValueError with a one-line message; the master checks the instance, name and value later.
     """
@@ -70,6 +71,8 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
     inst, _, name = ref.partition(".")
     if not inst or not name:
         raise ValueError(f"parameter {text!r} is not of the form INST.NAME=VALUE")
+    if len(raw) >= 2 and raw[0] == raw[-1] and raw[0] in "'\"":
+        return inst, name, raw[1:-1]
     low = raw.lower()
     if low in ("true", "false"):
         return inst, name, low == "true"
@@ -78,7 +81,7 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
             return inst, name, conv(raw)
         except ValueError:
             pass
-    raise ValueError(f"parameter {text!r}: value {raw!r} is not a number or true/false")
+    raise ValueError(f"parameter {text!r}: value {raw!r} is not a number, true/false or a quoted text")
 
 
 def check(parameters: Mapping | None, lookup: Callable, model_identifiers: Mapping[str, str],
