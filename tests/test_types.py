@@ -43,7 +43,7 @@ def test_the_model_description_has_each_type_with_the_fmi_table_attributes(typed
         "x_start": ("Real", "parameter", "fixed", "exact"), "rate": ("Real", "parameter", "tunable", "exact"),
         "n_max": ("Integer", "parameter", "fixed", "exact"), "enabled": ("Boolean", "parameter", "fixed", "exact"),
         "label": ("String", "parameter", "fixed", "exact"), "gear": ("Enumeration", "parameter", "fixed", "exact"),
-        "doubled_rate": ("Real", "calculatedParameter", "fixed", "calculated"),
+        "doubled_rate": ("Real", "calculatedParameter", "tunable", "calculated"),
         "u": ("Real", "input", "continuous", None), "count_in": ("Integer", "input", "discrete", None),
         "switch": ("Boolean", "input", "discrete", None), "tag": ("String", "input", "discrete", None),
         "gear_in": ("Enumeration", "input", "discrete", None),

@@ -53,7 +53,7 @@ SPEC = FmuSpec(
         Parameter("gear", "drive", description="an Enumeration parameter", kind="enumeration",
                   enumeration=GEAR),
     ],
-    calculated_parameters=[CalculatedParameter("doubled_rate", "1/s", "2 rate")],
+    calculated_parameters=[CalculatedParameter("doubled_rate", "1/s", "2 rate", tunable=True)],
     inputs=[
         Input("u", "m", "a Real input", min=-100.0, max=100.0),
         Input("count_in", description="an Integer input", kind="integer", min=0, max=1000),

@@ -291,13 +291,16 @@ class Parameter(_Variable):
 
 class CalculatedParameter(_Variable):
     """A parameter the model computes from the parameters (FMI causality ``calculatedParameter``,
-    ``initial="calculated"``): its value is ``spec.calculate(model)[k]`` after the model is made."""
+    ``initial="calculated"``): its value is ``spec.calculate(model)[k]`` after the model is made, and again
+    after a tunable parameter changed. ``tunable=True`` when it depends on a tunable parameter (its value
+    then changes between steps; a fixed one must not)."""
 
-    __slots__ = ()
+    __slots__ = ("tunable",)
     _what = "calculated parameter"
 
-    def __init__(self, name, unit="1", description="", kind="real", enumeration=None):
+    def __init__(self, name, unit="1", description="", kind="real", enumeration=None, tunable=False):
         self._init(name, None, unit, description, None, None, kind, False, False, enumeration)
+        self.tunable = bool(tunable)
 
     @property
     def causality(self):
@@ -369,10 +372,8 @@ def validated(parameters, values, owner=""):
 def variability(v):
     """The FMI 2.0 variability of a spec variable (FMI 2.0 Table: Real outputs, inputs and locals are
     continuous, other types discrete; parameters fixed or tunable)."""
-    if isinstance(v, Parameter):
+    if isinstance(v, (Parameter, CalculatedParameter)):
         return "tunable" if v.tunable else "fixed"
-    if isinstance(v, CalculatedParameter):
-        return "fixed"
     return "continuous" if v.kind == "real" else "discrete"
 
 
