@@ -81,6 +81,19 @@ def test_fmikit_check_passes(typed_fmu):
     assert report.ok, report.text()
 
 
+def test_fmikit_check_reads_the_open_ends(typed_fmu):
+    import zipfile
+    from fmpy import read_model_description
+    from fmikit.check import parameter_bounds
+    from fmikit.modeldescription import open_bounds_of
+    md = read_model_description(str(typed_fmu))
+    ends = open_bounds_of(zipfile.ZipFile(typed_fmu).read("modelDescription.xml"))
+    assert ends == {"rate": (True, False)}
+    assert parameter_bounds(md, ends)[0]
+    next(v for v in md.modelVariables if v.name == "rate").start = "0.0"     # on the open end
+    assert parameter_bounds(md, ends) == (False, "start value: " + out_of_range("rate", 0.0, "1/s", "(0.0, 10.0]"))
+
+
 def test_fmpy_simulates_every_type(typed_fmu):
     import fmpy
     r = fmpy.simulate_fmu(str(typed_fmu), start_values={**INPUTS_A, "rate": 2.0}, output_interval=H,

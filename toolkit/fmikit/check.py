@@ -42,6 +42,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from . import binding
+from .modeldescription import open_bounds_of
+from .spec import in_range, out_of_range, range_text
 
 #: communication step of the capability checks (s) and number of steps
 CAP_STEP = 1e-3
@@ -130,7 +132,10 @@ def descriptions_and_units(fmu, md):
         f"{len(md.modelVariables)} variables described, {n_real} Reals with defined units"
 
 
-def parameter_bounds(md):
+def parameter_bounds(md, open_ends=None):
+    """Start values of the Real and Integer parameters inside their bounds (``open_ends``: {name:
+    (min_open, max_open)}, the fmikit annotation; FMI 2.0's bounds are inclusive)."""
+    open_ends = open_ends or {}
     problems = []
     n = 0
     for v in md.modelVariables:
@@ -138,16 +143,18 @@ def parameter_bounds(md):
             continue
         n += 1
         conv = float if v.type == "Real" else int
-        lo = conv(v.min) if v.min is not None else -math.inf
-        hi = conv(v.max) if v.max is not None else math.inf
+        lo = conv(v.min) if v.min is not None else None
+        hi = conv(v.max) if v.max is not None else None
         if v.start is None:
             problems.append(f"parameter {v.name} has no start value")
             continue
         s = conv(v.start)
-        if lo > hi:
+        if lo is not None and hi is not None and lo > hi:
             problems.append(f"parameter {v.name}: min {lo} > max {hi}")
-        if not (lo <= s <= hi):
-            problems.append(f"parameter {v.name}: start {s} outside [{lo}, {hi}]")
+        ends = open_ends.get(v.name, (False, False))
+        if not in_range(s, lo, hi, *ends):
+            allowed = range_text(lo, hi, *ends, kind="real" if v.type == "Real" else "integer")
+            problems.append(f"start value: {out_of_range(v.name, s, v.unit if v.type == 'Real' else None, allowed)}")
     return not problems, "; ".join(problems) if problems else f"{n} parameters, starts inside [min, max]"
 
 
@@ -408,7 +415,9 @@ def check_fmu(fmu, fmutool_result=None) -> Report:
         report.add("read model description", False, repr(e))
         return report
     report.add("descriptions-units", *descriptions_and_units(fmu, md))
-    report.add("parameter-bounds", *parameter_bounds(md))
+    with zipfile.ZipFile(fmu) as z:
+        ends = open_bounds_of(z.read("modelDescription.xml"))
+    report.add("parameter-bounds", *parameter_bounds(md, ends))
     if md.coSimulation is None:
         report.add("co-simulation", False, "no CoSimulation element")
         return report
