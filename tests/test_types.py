@@ -43,7 +43,7 @@ def test_the_model_description_has_each_type_with_the_fmi_table_attributes(typed
         "x_start": ("Real", "parameter", "fixed", "exact"), "rate": ("Real", "parameter", "tunable", "exact"),
         "n_max": ("Integer", "parameter", "fixed", "exact"), "enabled": ("Boolean", "parameter", "fixed", "exact"),
         "label": ("String", "parameter", "fixed", "exact"), "gear": ("Enumeration", "parameter", "fixed", "exact"),
-        "doubled_rate": ("Real", "calculatedParameter", "fixed", "calculated"),
+        "doubled_rate": ("Real", "calculatedParameter", "tunable", "calculated"),
         "u": ("Real", "input", "continuous", None), "count_in": ("Integer", "input", "discrete", None),
         "switch": ("Boolean", "input", "discrete", None), "tag": ("String", "input", "discrete", None),
         "gear_in": ("Enumeration", "input", "discrete", None),
@@ -79,6 +79,19 @@ def test_fmikit_check_passes(typed_fmu):
     from fmikit.check import check_fmu
     report = check_fmu(typed_fmu)
     assert report.ok, report.text()
+
+
+def test_fmikit_check_reads_the_open_ends(typed_fmu):
+    import zipfile
+    from fmpy import read_model_description
+    from fmikit.check import parameter_bounds
+    from fmikit.modeldescription import open_bounds_of
+    md = read_model_description(str(typed_fmu))
+    ends = open_bounds_of(zipfile.ZipFile(typed_fmu).read("modelDescription.xml"))
+    assert ends == {"rate": (True, False)}
+    assert parameter_bounds(md, ends)[0]
+    next(v for v in md.modelVariables if v.name == "rate").start = "0.0"     # on the open end
+    assert parameter_bounds(md, ends) == (False, "start value: " + out_of_range("rate", 0.0, "1/s", "(0.0, 10.0]"))
 
 
 def test_fmpy_simulates_every_type(typed_fmu):
@@ -118,6 +131,28 @@ def test_the_master_connects_and_records_every_type(typed_fmu):
     assert r["b.tag"] == ["A:x"] * n and r["b.tag_out"] == ["B:A:x"] * n
     # b integrates a.y = 1.5 t (held over each step): x_b(n h) = h^2 * 1.5 * sum_{k<n} k
     assert list(r["b.y"]) == pytest.approx([H * H * 1.5 * k * (k - 1) / 2 for k in range(n)], rel=1e-12, abs=1e-15)
+
+
+def test_the_master_takes_an_enumeration_item_by_name(typed_fmu):
+    system = System({"b": typed_fmu}, [], parameters={"b": {"gear": "reverse", "gear_in": "park"}},
+                    allow_unconnected=True)
+    assert system.parameters == {"b": {"gear": 2, "gear_in": 1}}
+
+
+def test_an_ssp_of_every_type_validates_and_runs(typed_fmu, tmp_path):
+    from fmikit.ssp import export_ssp, run_ssp, validate_ssd
+    conn = [("a.y", "b.u"), ("a.count_out", "b.count_in"), ("a.switch_out", "b.switch"), ("a.tag_out", "b.tag"),
+            ("a.gear_out", "b.gear_in")]
+    path = export_ssp(tmp_path / "typed.ssp", {"a": typed_fmu, "b": typed_fmu}, conn,
+                      parameters={"a.label": "A", "b.gear": 2, "b.n_max": 9, "b.enabled": False}, stop_time=1.0)
+    assert validate_ssd(path) == []
+    r = run_ssp(path, H, 1.0, record=["b.count_out", "b.switch_out", "b.tag_out", "b.gear_out"],
+                allow_unconnected=True)
+    n = len(r)
+    # a's inputs at their start values: count_in 0, switch false, tag "a", gear_in park (1)
+    assert list(r["b.count_out"]) == [2 * k for k in range(n)]
+    assert set(r["b.switch_out"]) == {0.0} and set(r["b.gear_out"]) == {1.0}
+    assert r["b.tag_out"] == ["typed:A:a"] * n
 
 
 def _initialized(lib, **values):
@@ -210,7 +245,8 @@ def test_a_call_of_the_wrong_type_is_an_error(lib):
     ({"rate": math.nan}, "parameter b.rate = nan 1/s is outside the allowed range (0.0, 10.0] (min/max of TypedModel)"),
     ({"u": math.inf}, "parameter b.u = inf m is outside the allowed range [-100.0, 100.0] (min/max of TypedModel)"),
     ({"n_max": 0}, "parameter b.n_max = 0 is outside the allowed range [1, 100] (min/max of TypedModel)"),
-    ({"gear": 4}, "parameter b.gear = 4 is outside the allowed range [1, 3] (min/max of TypedModel)"),
+    ({"gear": 4}, "parameter b.gear = 4 is not an item of Gear (park=1, reverse=2, drive=3) of TypedModel"),
+    ({"gear": "neutral"}, "parameter b.gear: value 'neutral' is not a valid Enumeration"),
 ])
 def test_the_master_refuses_a_bound_violation_before_anything_runs(typed_fmu, values, message):
     with pytest.raises(ConfigurationError) as info:
@@ -242,3 +278,19 @@ def test_a_spec_that_contradicts_itself_is_refused():
         Parameter("s", "x", kind="string", min=0)
     with pytest.raises(SpecError, match="needs enumeration"):
         Parameter("g", 1, kind="enumeration")
+
+
+def test_the_native_variable_table_takes_the_open_ends_from_the_spec():
+    from fmikit.modeldescription import model_description
+    from fmikit.native.model_header import variable_table_header
+    from fmikit.spec import FmuSpec, Output
+    spec = FmuSpec("OpenEnds", model=dict, outputs=[Output("y")],
+                   parameters=[Parameter("m", 1.0, "kg", "mass", min=0.0, min_open=True),
+                               Parameter("r", 1.5, "1", "exponent", min=1.0, max=2.0, min_open=True, max_open=True),
+                               Parameter("c", 0.0, "1", "closed", min=0.0, max=1.0)])
+    rows = {line.split(",")[0].strip(' {"'): line for line in variable_table_header(model_description(spec)).splitlines()
+            if line.startswith("    {")}
+    # open flags, unit suffix and range text as the one formatter writes them
+    assert rows["m"].endswith('1, 0, " kg", "(0.0, +inf)"},')
+    assert rows["r"].endswith('1, 1, "", "(1.0, 2.0)"},')
+    assert rows["c"].endswith('0, 0, "", "[0.0, 1.0]"},')

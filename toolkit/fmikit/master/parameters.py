@@ -9,8 +9,8 @@ A value is accepted when, before anything runs:
 
 * the variable exists and has causality ``parameter`` or ``input``, is not ``constant`` and not
   ``initial="calculated"`` (FMI 2.0: only those may be set before initialization);
-* it has the variable's type (Real: a number, not a bool; Integer/Enumeration: an integral number;
-  Boolean: true/false or 0/1; String: a str); a Real is not NaN;
+* it has the variable's type (Real: a number, not a bool; Integer: an integral number; Enumeration: an
+  item's value or name; Boolean: true/false or 0/1; String: a str);
 * it lies within the variable's ``min``/``max`` (taken from the variable or its declared type; inclusive,
   as FMI 2.0 defines them, unless the FMU's fmikit annotation declares an end open), and a Real is
   finite.
@@ -60,7 +60,8 @@ def merge(base: Mapping, override: Mapping | None) -> Parameters:
 
 
 def parse_assignment(text: str) -> tuple[str, str, object]:
-    """``"INST.NAME=VALUE"`` -> (inst, name, value); VALUE is true/false, an int or a float.
+    """``"INST.NAME=VALUE"`` -> (inst, name, value); VALUE is true/false, an int, a float, or a text in
+    quotes (``'drive'`` or ``"drive"``: a String, or an Enumeration item by name).
 
     Raises ValueError with a one-line message; the master checks the instance, name and value later.
     """
@@ -70,6 +71,8 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
     inst, _, name = ref.partition(".")
     if not inst or not name:
         raise ValueError(f"parameter {text!r} is not of the form INST.NAME=VALUE")
+    if len(raw) >= 2 and raw[0] == raw[-1] and raw[0] in "'\"":
+        return inst, name, raw[1:-1]
     low = raw.lower()
     if low in ("true", "false"):
         return inst, name, low == "true"
@@ -78,7 +81,7 @@ def parse_assignment(text: str) -> tuple[str, str, object]:
             return inst, name, conv(raw)
         except ValueError:
             pass
-    raise ValueError(f"parameter {text!r}: value {raw!r} is not a number or true/false")
+    raise ValueError(f"parameter {text!r}: value {raw!r} is not a number, true/false or a quoted text")
 
 
 def check(parameters: Mapping | None, lookup: Callable, model_identifiers: Mapping[str, str],
@@ -107,6 +110,10 @@ def check_value(var, value, label: str, model_identifier: str, open_ends=(False,
     if var.variability == "constant" or var.initial == "calculated":
         raise ConfigurationError(f"{label}: variability '{var.variability}', initial '{var.initial}' cannot be set")
     typed = _coerce(var, value, label)
+    items = _items(var) if var.type == "Enumeration" else ()
+    if items and typed not in {int(i.value) for i in items}:
+        raise ConfigurationError(f"{label} = {typed!r} is not an item of {var.declaredType.name} ("
+                                 + ", ".join(f"{i.name}={i.value}" for i in items) + f") of {model_identifier}")
     if var.type in ("Real", "Integer", "Enumeration"):
         conv = float if var.type == "Real" else int
         low, high = (_bound(var, which, conv) for which in ("min", "max"))
@@ -118,6 +125,10 @@ def check_value(var, value, label: str, model_identifier: str, open_ends=(False,
             unit = _unit(var) if var.type == "Real" else None
             raise ConfigurationError(f"{out_of_range(label, typed, unit, allowed)} ({which} of {model_identifier})")
     return typed
+
+
+def _items(var):
+    return tuple(getattr(var.declaredType, "items", None) or ()) if var.declaredType is not None else ()
 
 
 def _unit(var):
@@ -139,7 +150,11 @@ def _coerce(var, value, label):
             if not isinstance(value, (bool, str)):
                 return float(value)
         elif var.type in ("Integer", "Enumeration"):
-            if not isinstance(value, (bool, str)) and int(value) == value:
+            if var.type == "Enumeration" and isinstance(value, str):
+                items = {i.name: int(i.value) for i in _items(var)}
+                if value in items:       # an item by its name
+                    return items[value]
+            elif not isinstance(value, (bool, str)) and int(value) == value:
                 return int(value)
         elif var.type == "Boolean":
             if value in (0, 1, True, False) and not isinstance(value, str):
