@@ -2,7 +2,8 @@
 
 Without options: the four controllers from the paper's initial state for 10 s at the default step
 (5e-5 s), dependencies ordering, one process per controller (as many at a time as there are cores).
-Builds any FMU of fmus/ that is missing or stale first. Prints the Table 3 comparison and the
+Builds any FMU of fmus/ that is missing or stale first, with this machine's binary only (FMUs for other
+machines: ``python cosim/build.py``, every platform). Prints the Table 3 comparison and the
 Section 4.2 claims; writes into results/ (``--out``): <key>.csv per controller, metrics.json and
 Figs. 1-7 (PNG). ``--steps h1,h2,..`` reruns the study at each step into <out>/h=<step>/ and writes
 steps.csv, steps.md and the figures steps_metrics.png, steps_torques.png.
@@ -238,7 +239,7 @@ def _main(args):
             native_build.build(needed, quiet=not args.debug)
             fmu_dir = native_build.native_dir(study.FMU_DIR)
         else:
-            build.build(needed, quiet=not args.debug)
+            build.build(needed, quiet=not args.debug, platforms="host")   # run here only
             fmu_dir = study.FMU_DIR
     else:
         fmu_dir = Path(args.fmu_dir)

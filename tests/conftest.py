@@ -1,5 +1,12 @@
-"""Shared fixtures: the six product FMUs, built once per session if stale."""
+"""Shared fixtures (the six product FMUs, built once per session if stale) and the one way a test finds
+an external tool (Wine, valgrind, zig's C compiler).
+
+Under ``CI=true`` nothing skips: a test that would skip (a missing tool, a missing package) fails instead,
+naming what is missing, so a green CI run has run every test (.ci/run installs every tool).
+"""
+import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -11,6 +18,76 @@ import pytest
 import pythonfmu.builder  # noqa: F401,E402
 
 ROOT = Path(__file__).resolve().parent.parent
+
+#: CI runs (.ci/run sets CI=true): a skip is a failure
+IN_CI = os.environ.get("CI", "").strip().lower() == "true"
+
+
+def require_tool(tool, path, install):
+    """``path`` of ``tool`` when found; otherwise skip the test saying how to install it, or under CI=true
+    fail it naming the tool."""
+    if path:
+        return path
+    message = f"{tool} is not installed ({install})"
+    if IN_CI:
+        pytest.fail(f"CI=true: {message}; the test cannot run", pytrace=False)
+    pytest.skip(message)
+
+
+def find_wine():
+    """The Wine loader of 64-bit programs: $WINE, wine64 on PATH, Debian's /usr/lib/wine/wine64, wine."""
+    for cand in (os.environ.get("WINE"), shutil.which("wine64"), "/usr/lib/wine/wine64", shutil.which("wine")):
+        if cand and Path(cand).is_file() and os.access(cand, os.X_OK):
+            return cand
+    return None
+
+
+def wine():
+    """Path of Wine (runs the win64 binaries), or skip/fail as :func:`require_tool`."""
+    return require_tool("Wine (wine64)", find_wine(), "apt-get install wine64; .ci/run installs it")
+
+
+def valgrind():
+    return require_tool("valgrind", shutil.which("valgrind"), "apt-get install valgrind; .ci/run installs it")
+
+
+#: zig targets of the test programs run here (linux) and under Wine (win64)
+LINUX_TARGET, WIN64_TARGET = "x86_64-linux-gnu", "x86_64-windows-gnu"
+
+
+def zig_cc(target=LINUX_TARGET):
+    """The C compiler the project depends on (the ziglang package: no system compiler is needed), for
+    ``target``, at -O2. One optimization mode and explicit targets for every test program, as the FMU
+    binaries use: zig builds its C runtime (compiler_rt, MinGW-w64) once per target and mode, and MinGW's
+    takes minutes on a fresh machine."""
+    return [sys.executable, "-m", "ziglang", "cc", "-target", target, "-O2"]
+
+
+def fmi_headers():
+    import fmpy
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """Under CI=true a skipped test (not an expected failure) is reported failed, with the skip's reason."""
+    outcome = yield
+    report = outcome.get_result()
+    if IN_CI and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"CI=true: a test may not skip ({reason})"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    """Under CI=true a module that skips at import (pytest.importorskip) fails to collect instead."""
+    outcome = yield
+    report = outcome.get_result()
+    if IN_CI and report.skipped:
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"CI=true: a test module may not skip ({reason})"
 
 
 @pytest.fixture(scope="session")

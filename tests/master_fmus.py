@@ -16,7 +16,8 @@ from pythonfmu import Fmi2Slave, Fmi2Causality, Fmi2Variability, Fmi2Initial, Re
 
 
 class {name}(Fmi2Slave):
-    """x' = u, exact one-step update x(t+h) = x + h u; optional failure injection."""
+    """x' = u + d, exact one-step update x(t+h) = x + h (u + d), d = ival (2 ival when flag: so a test sees
+    that both reach the FMU; 0 by default); optional failure injection."""
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -59,7 +60,7 @@ class {name}(Fmi2Slave):
         if self.warn_time >= 0 and abs(current_time - self.warn_time) < 1e-12:
             from pythonfmu.enums import Fmi2Status
             self.log("warning on purpose", Fmi2Status.warning)
-        self.x = self.x + step_size * self.u
+        self.x = self.x + step_size * (self.u + self.ival * (2.0 if self.flag else 1.0))
         self.count += 1
         return True
 '''

@@ -4,6 +4,7 @@ plus the continuity of the piecewise functions and the parameter validation."""
 
 import math
 import sys
+import zlib
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
@@ -141,7 +142,8 @@ def test_closed_loop_gives_designed_reaching_law(key, variant):
         params = {"proposed": {"epsilon": 0.0, "r1": 1.4}, "anftsmc16": {"alpha": 1.5},
                   "fntsmc17": {"gamma1": 1.5}, "sfsmc21": {"sigma": 0.2}}[key]
     ctrl = CONTROLLERS[key](**params)
-    rng = np.random.default_rng(hash((key, variant)) % 2 ** 32)
+    # a fixed seed per case (str hashes are salted per process: a failure must be reproducible)
+    rng = np.random.default_rng(zlib.crc32(f"{key}/{variant}".encode()))
     branch = {"proposed": ctrl.gains.get("delta"), "sfsmc21": ctrl.gains.get("delta")}.get(key)
     n_ok = 0
     while n_ok < 40:

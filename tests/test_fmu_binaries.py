@@ -1,18 +1,17 @@
 """The FMU binaries of every platform built (fmikit/native/runtime.py): their exported fmi2* symbols
 (parsed with lief), their architecture, byte-reproducibility, and the win64 binary under Wine."""
 import os
-import shutil
 import subprocess
-import sys
 import zipfile
 from pathlib import Path
 
+import lief
 import pytest
 
+from conftest import WIN64_TARGET, fmi_headers, wine, zig_cc
 from fmikit.native import runtime
 
 HERE = Path(__file__).resolve().parent
-WINE = Path("/usr/lib/wine/wine64")
 
 #: every function of the FMI 2.0 co-simulation interface (FMI 2.0.x, section 2.1 and 4.2)
 FMI2_CS = {
@@ -37,12 +36,12 @@ def fmu_binaries(fmu):
 @pytest.fixture(scope="module")
 def binaries(fmus):
     b = fmu_binaries(fmus["RobotArmPlant"])
-    assert set(runtime.REQUIRED) <= set(b), sorted(b)
+    # a failed cross build is a build error, never an FMU without that platform
+    assert set(b) == set(runtime.PLATFORMS), sorted(b)
     return b
 
 
 def _parse(data, tmp_path, name):
-    lief = pytest.importorskip("lief", reason="lief (the test extra) parses the binaries")
     p = tmp_path / name
     p.write_bytes(data)
     return lief, p
@@ -50,8 +49,6 @@ def _parse(data, tmp_path, name):
 
 @pytest.mark.parametrize("platform_folder", sorted(runtime.PLATFORMS))
 def test_exports_exactly_the_fmi2_cs_functions(binaries, tmp_path, platform_folder):
-    if platform_folder not in binaries:
-        pytest.skip(f"{platform_folder}: not built on this machine")
     lief, path = _parse(binaries[platform_folder], tmp_path, "bin")
     if platform_folder == "darwin64":
         fat = lief.MachO.parse(str(path))
@@ -91,13 +88,10 @@ def test_binaries_are_byte_reproducible_and_independent_of_the_build_folder(bina
 @pytest.mark.interop
 @pytest.mark.slow
 def test_win64_binary_under_wine_answers_and_fails_instantiate_cleanly(fmus, tmp_path):
-    if not WINE.exists():
-        pytest.skip(f"Wine is not installed ({WINE} missing; `apt-get install wine64`)")
-    import fmpy
+    wine_exe = wine()
     exe = tmp_path / "fmi2_probe_win.exe"
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([sys.executable, "-m", "ziglang", "cc", "-target", "x86_64-windows-gnu", f"-I{headers}",
-                    "-o", str(exe), str(HERE / "c_host" / "fmi2_probe_win.c")], check=True, capture_output=True,
+    subprocess.run(zig_cc(WIN64_TARGET) + [f"-I{fmi_headers()}", "-o", str(exe),
+                   str(HERE / "c_host" / "fmi2_probe_win.c")], check=True, capture_output=True,
                    text=True, cwd=str(tmp_path))
     d = tmp_path / "fmu"
     with zipfile.ZipFile(fmus["RobotArmPlant"]) as z:
@@ -110,7 +104,7 @@ def test_win64_binary_under_wine_answers_and_fails_instantiate_cleanly(fmus, tmp
     results = {}
     for label, uri in (("file:///Z:/", "file:///Z:" + str(d / "resources")),
                        ("file:/Z:/", "file:/Z:" + str(d / "resources"))):
-        p = subprocess.run([str(WINE), str(exe), dll, guid, uri], env=env, capture_output=True, text=True,
+        p = subprocess.run([wine_exe, str(exe), dll, guid, uri], env=env, capture_output=True, text=True,
                            timeout=300)
         assert p.returncode == 0, (label, p.returncode, p.stdout, p.stderr)
         results[label] = p.stdout
@@ -119,6 +113,6 @@ def test_win64_binary_under_wine_answers_and_fails_instantiate_cleanly(fmus, tmp
         assert "fmi2Instantiate=NULL" in out, out
         # the URI was understood (the folder and the model were found): the failure is the missing Python
         assert "no usable Python runtime" in out and "FMIKIT_PYTHON: not set" in out, (label, out)
-    p = subprocess.run([str(WINE), str(exe), dll, guid, "http://example.org/x"], env=env, capture_output=True,
+    p = subprocess.run([wine_exe, str(exe), dll, guid, "http://example.org/x"], env=env, capture_output=True,
                        text=True, timeout=300)
     assert "fmi2Instantiate=NULL" in p.stdout and "is not a file URI" in p.stdout, p.stdout

@@ -1,4 +1,4 @@
-"""A non-Python host (tests/c_host/fmi2_host.c, compiled with the system compiler) run with a plain
+"""A non-Python host (tests/c_host/fmi2_host.c, compiled with zig's C compiler, the ziglang package) run with a plain
 environment: `env -i HOME=$HOME PATH=/usr/bin:/bin`, no LD_PRELOAD, no venv on PATH. The FMU binary
 finds its Python itself (docs/RUNTIME.md)."""
 import os
@@ -10,6 +10,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+
+from conftest import fmi_headers, zig_cc
 
 pytestmark = pytest.mark.interop
 
@@ -26,14 +28,10 @@ def plain_env(**extra):
 
 @pytest.fixture(scope="module")
 def host(tmp_path_factory):
-    import fmpy
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        pytest.skip("no C compiler (cc/gcc) to build the C host")
     exe = tmp_path_factory.mktemp("c_host") / "fmi2_host"
-    headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([cc, "-O2", "-Wall", "-Werror", f"-I{headers}", "-o", str(exe), str(SOURCE), "-ldl", "-lm"],
-                   check=True, capture_output=True, text=True)
+    r = subprocess.run(zig_cc() + ["-Wall", "-Werror", f"-I{fmi_headers()}", "-o", str(exe), str(SOURCE),
+                                   "-ldl", "-lm"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
     return exe
 
 
@@ -56,7 +54,16 @@ def run(host, *args, env=None, timeout=120):
                           text=True, timeout=timeout)
 
 
-def test_every_fmu_runs_one_second_of_its_default_experiment(host, extracted):
+def host_outputs(line):
+    """{output name: value} of a summary line of the host (its first four outputs, printed %.17g: exact)."""
+    return {k: float(v) for k, v in (w.split("=", 1) for w in line.split("outputs finite", 1)[1].split())}
+
+
+def test_every_fmu_runs_one_second_of_its_default_experiment(host, extracted, fmus):
+    """Each FMU alone, inputs at their start values, 1e-4 s steps for 1 s: the host's final outputs equal,
+    bit for bit, those fmikit.master records for the same FMU run the same way in this process."""
+    from fmikit.master import simulate
+
     def one(name):
         return name, run(host, extracted[name], 1.0)
     with ThreadPoolExecutor(max_workers=2) as pool:
@@ -64,6 +71,13 @@ def test_every_fmu_runs_one_second_of_its_default_experiment(host, extracted):
     for name, p in results.items():
         assert p.returncode == 0, f"{name}: exit {p.returncode}\n{p.stdout}\n{p.stderr}"
         assert p.stdout.startswith(f"{name} (FMI 2.0): 10000 steps of 0.0001 s to t = 1 s"), p.stdout
+        got = host_outputs(p.stdout.splitlines()[0])
+        assert len(got) == 4, p.stdout
+        res = simulate({"fmu": fmus[name]}, [], step=1e-4, stop_time=1.0, allow_unconnected=True,
+                       record=[f"fmu.{n}" for n in got])
+        assert len(res) == 10001
+        want = {n: float(res[f"fmu.{n}"][-1]) for n in got}
+        assert got == want, (name, got, want)
 
 
 def _uri_forms(resources):

@@ -129,9 +129,15 @@ def test_default_record_is_all_real_outputs(fmus):
     assert res.data.shape == (6, 2)
 
 
-def test_integer_and_boolean_parameters_are_set(fmus):
-    res = Simulation(loop_system(fmus, plant__ival=3, plant__flag=True), H, 0.3, record=["plant.x"]).run()
-    assert len(res) == 4
+@pytest.mark.parametrize("ival, flag", [(3, True), (3, False), (0, True), (2, True)])
+def test_integer_and_boolean_parameters_reach_the_fmu(fmus, ival, flag):
+    """The integrator adds d = ival (2 ival when flag) to its rate: x_n = x* + (x0 - x*)(1 - hK)^n with the
+    fixed point x* = R + d/K, so each value set shows in the trajectory."""
+    res = Simulation(loop_system(fmus, plant__ival=ival, plant__flag=flag), H, 1.0, record=["plant.x"]).run()
+    d = ival * (2.0 if flag else 1.0)
+    fixed = R + d / K
+    x = fixed + (X0 - fixed) * (1 - H * K) ** np.arange(11)
+    np.testing.assert_allclose(res["plant.x"], x, rtol=0, atol=1e-12)
 
 
 def test_csv_round_trip(fmus, tmp_path):

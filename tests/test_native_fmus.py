@@ -2,9 +2,7 @@
 what the binary changes, the same messages for the same mistakes, the same results bit for bit through
 the master, a reproducible build, fmpy validation, and a C host without Python."""
 import math
-import os
 import re
-import shutil
 import subprocess
 import zipfile
 from pathlib import Path
@@ -12,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import fmi_headers, zig_cc
+from conftest import valgrind as find_valgrind
 from fmikit.conformance import ERROR, OK, Library
 from test_reliability_arm import param_table
 
@@ -106,8 +106,9 @@ def _exit_message(lib, name, value, instance):
         assert inst.enter() == OK
         mark = inst.mark()
         st = inst.exit()
-        msgs = [_plain(m, inst) for m in inst.messages(mark, ERROR)]
         refused = inst.step(0.0, 1e-3)
+        # every error message, the exit's and the refused step's, in order
+        msgs = [_plain(m, inst) for m in inst.messages(mark, ERROR)]
         return st, msgs, refused
     finally:
         inst.free()
@@ -116,7 +117,7 @@ def _exit_message(lib, name, value, instance):
 @pytest.mark.parametrize("model", MODELS)
 def test_bad_parameter_gives_the_python_fmus_message(fmus, native_fmus, model):
     """Every invalid value of every bounded parameter: fmi2Error at fmi2ExitInitializationMode with the
-    message of the Python FMU, character for character; later calls refused."""
+    messages of the Python FMU, every one character for character; later calls refused."""
     py, nat = library(fmus[model]), library(native_fmus[model])
     checked = 0
     for name, p in [(n, p) for n, p in param_table(model) if p.lower is not None or p.upper is not None]:
@@ -124,7 +125,7 @@ def test_bad_parameter_gives_the_python_fmus_message(fmus, native_fmus, model):
             st_p, msg_p, ref_p = _exit_message(py, name, bad, "badpar")
             st_n, msg_n, ref_n = _exit_message(nat, name, bad, "badpar")
             assert st_n == st_p == ERROR and ref_n == ref_p == ERROR, (name, bad)
-            assert msg_n[:1] == msg_p[:1] and msg_n, (name, bad, msg_n, msg_p)
+            assert msg_n == msg_p and msg_n, (name, bad, msg_n, msg_p)
             checked += 1
     assert checked > 0
     if model == "ProposedANFTSMC":
@@ -241,13 +242,9 @@ def test_paper_loop_10_s_native_equals_python_bit_for_bit(fmus, native_fmus, key
 def test_c_host_runs_every_native_fmu_without_python(native_fmus, extract_dir, tmp_path):
     """tests/c_host/fmi2_host.c runs each native FMU's DefaultExperiment with `env -i PATH=/usr/bin:/bin`:
     no Python, no LD_PRELOAD, nothing but libc/libm."""
-    import fmpy
-    cc = shutil.which("cc") or shutil.which("gcc")
-    if cc is None:
-        pytest.skip("no C compiler")
     exe = tmp_path / "fmi2_host"
-    subprocess.run([cc, "-O2", "-Wall", "-Werror", f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(exe),
-                    str(HERE / "c_host" / "fmi2_host.c"), "-ldl", "-lm"], check=True, capture_output=True)
+    subprocess.run(zig_cc() + ["-Wall", "-Werror", f"-I{fmi_headers()}", "-o", str(exe),
+                               str(HERE / "c_host" / "fmi2_host.c"), "-ldl", "-lm"], check=True, capture_output=True)
     for name in MODELS:
         d = extract_dir(native_fmus[name])
         p = subprocess.run(["env", "-i", "PATH=/usr/bin:/bin", str(exe), d], capture_output=True, text=True,
@@ -278,13 +275,10 @@ def test_study_on_native_fmus_gives_the_same_metrics(fmus, native_fmus, tmp_path
 def test_failure_reset_and_state_paths_are_clean_under_valgrind(native_fmus, extract_dir, tmp_path):
     """tests/native/state_driver.c through the error, reset and FMU-state paths of two native FMUs:
     no invalid access, no leak (valgrind --leak-check=full), every refusal logged."""
-    import fmpy
-    cc, valgrind = shutil.which("cc") or shutil.which("gcc"), shutil.which("valgrind")
-    if cc is None or valgrind is None:
-        pytest.skip("needs a C compiler and valgrind")
+    valgrind = find_valgrind()
     exe = tmp_path / "state_driver"
-    subprocess.run([cc, "-O1", "-g", f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(exe),
-                    str(HERE / "native" / "state_driver.c"), "-ldl"], check=True, capture_output=True)
+    subprocess.run(zig_cc() + ["-g", f"-I{fmi_headers()}", "-o", str(exe),
+                               str(HERE / "native" / "state_driver.c"), "-ldl"], check=True, capture_output=True)
     args = []
     for name in ("RobotArmPlant", "ProposedANFTSMC"):
         d = Path(extract_dir(native_fmus[name]))

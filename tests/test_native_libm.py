@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from fmikit.native.cs.build import CFLAGS, LIBM, libm_objects, zig_cc
-from test_native_wine import _wine
+from conftest import wine as find_wine
 
 PROBE = Path(__file__).resolve().parent / "native" / "libm_twin_probe.c"
 TARGETS = {"linux64": ("x86_64-linux-gnu", "probe"), "win64": ("x86_64-windows-gnu", "probe.exe")}
@@ -85,10 +85,7 @@ def test_the_library_built_for_linux64_equals_cpython_bit_for_bit(arguments, tmp
 
 @pytest.mark.interop
 def test_the_library_built_for_win64_equals_cpython_bit_for_bit_under_wine(arguments, tmp_path):
-    wine = _wine()
-    if wine is None:
-        pytest.skip("Wine is not installed (apt-get install wine64; .ci/run installs it): the win64 build "
-                    "cannot be run on this machine")
+    wine = find_wine()
     q, args, expected = arguments
     exe = _build("win64", tmp_path)
     out = tmp_path / "out.bin"

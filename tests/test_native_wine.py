@@ -6,12 +6,13 @@ glibc picks on this CPU), where linux64 calls glibc itself; with MinGW-w64's lib
 last bit on 2-10 % of the calls (docs/NATIVE.md, "win64").
 """
 import os
-import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+import conftest
 
 pytestmark = pytest.mark.interop
 
@@ -25,20 +26,9 @@ LOOP = ([f"plant.{v}=controller.{v}" for v in ("q1", "q2", "dq1", "dq2")]
         + ["controller.tau1=plant.tau1", "controller.tau2=plant.tau2"])
 
 
-def _wine():
-    for cand in (os.environ.get("WINE"), shutil.which("wine64"), "/usr/lib/wine/wine64", shutil.which("wine")):
-        if cand and Path(cand).exists():
-            return cand
-    return None
-
-
 @pytest.fixture(scope="module")
 def wine():
-    w = _wine()
-    if w is None:
-        pytest.skip("Wine is not installed (apt-get install wine64; .ci/run installs it): the win64 builds "
-                    "cannot be run on this machine")
-    return w
+    return conftest.wine()
 
 
 @pytest.fixture(scope="module")

@@ -3,12 +3,17 @@
 SPEC_REF is ``package.module:ATTRIBUTE`` (attribute default ``SPEC``), importable by this interpreter: from
 the current folder (``python -m`` puts it first on the import path) or from an installed package. Each spec
 becomes ``DIR/<ModelIdentifier>.fmu`` (:func:`fmikit.builder.build_fmu`). Exit code 0 when every FMU was built.
+``--platforms all`` (the default) puts the binaries of every platform in the FMU (linux64, win64,
+aarch64-linux, darwin64: an FMU for other machines and tools); ``--platforms host`` only this machine's.
 """
 
 import argparse
+import functools
 import sys
 
 from .builder import BuildError, build_fmu
+from .native import python_runtime
+from .native.runtime import RuntimeBuildError, select_platforms
 
 
 def main(argv=None):
@@ -17,10 +22,18 @@ def main(argv=None):
     ap.add_argument("--out", required=True, help="output folder (created if missing)")
     ap.add_argument("--requires", action="append", default=[], metavar="PACKAGE",
                     help="a compiled package the model imports: not bundled, must be installed where the FMU runs")
+    ap.add_argument("--platforms", default="all", metavar="all|host|LIST",
+                    help="binaries in the FMU: all (default; for other machines), host (this machine only) or a "
+                         "comma list of linux64, win64, aarch64-linux, darwin64")
     args = ap.parse_args(argv)
+    try:
+        runtime = functools.partial(python_runtime, platforms=select_platforms(args.platforms))
+    except RuntimeBuildError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     for ref in args.specs:
         try:
-            path = build_fmu(ref, args.out, requires=tuple(args.requires))
+            path = build_fmu(ref, args.out, runtime=runtime, requires=tuple(args.requires))
         except BuildError as e:
             print(f"error: {e}", file=sys.stderr)
             return 1

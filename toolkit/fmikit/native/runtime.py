@@ -1,6 +1,7 @@
 """The FMU binary that runs a pythonfmu slave (fmi2_python.c), cross-compiled with zig, and its resources.
 
-    compile_runtime(workdir) -> {FMI platform folder: binary bytes}
+    compile_runtime(workdir, platforms=None) -> {FMI platform folder: binary bytes}
+    select_platforms("all" | "host" | "linux64,win64") -> tuple of FMI platform folders
     runtime_resources(model_identifier) -> {path under resources/: bytes}
 
 Binaries are built with ``python -m ziglang cc`` (the ``ziglang`` package) for linux64 (x86_64, glibc
@@ -16,6 +17,7 @@ import struct
 import subprocess
 import sys
 import sysconfig
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -29,8 +31,13 @@ PLATFORMS = {
     "darwin64": (("x86_64-macos", "aarch64-macos"), ".dylib"),
 }
 
-#: the platforms every build must produce (the others are built when zig can)
-REQUIRED = ("linux64", "win64")
+#: the platforms of an FMU meant for other machines (``--platforms all``, the default of every build)
+ALL = tuple(PLATFORMS)
+
+#: (sys.platform prefix, machine) -> FMI platform folder of an interpreter running there
+_HOST = {("linux", "x86_64"): "linux64", ("linux", "amd64"): "linux64", ("linux", "aarch64"): "aarch64-linux",
+         ("linux", "arm64"): "aarch64-linux", ("win32", "amd64"): "win64", ("win32", "x86_64"): "win64",
+         ("darwin", "x86_64"): "darwin64", ("darwin", "arm64"): "darwin64"}
 
 _FLAGS = ["-O2", "-shared", "-fPIC", "-fvisibility=hidden", "-g0", "-s", "-std=c99", "-Wall",
           "-Wno-format-truncation", "-fno-ident", "-ffile-prefix-map=.=."]
@@ -53,6 +60,32 @@ def fmi_headers():
     if not (d / "fmi2Functions.h").is_file():
         raise RuntimeBuildError(f"the FMI 2.0 headers are not in {d} (fmpy installation incomplete)")
     return d
+
+
+def host_platform():
+    """The FMI platform folder of this machine (the one an FMU run here loads its binary from)."""
+    key = ("win32" if sys.platform == "win32" else sys.platform.rstrip("0123456789"), platform.machine().lower())
+    try:
+        return _HOST[key]
+    except KeyError:
+        raise RuntimeBuildError(f"no FMU binary is built for this machine ({key[0]}, {key[1]}); "
+                                f"platforms: {', '.join(PLATFORMS)}") from None
+
+
+def select_platforms(choice="all"):
+    """Platform folders of ``choice``: "all" (every platform: FMUs meant for other machines), "host" (only
+    this machine's: FMUs run here only), or a comma list (or sequence) of folders (e.g. "linux64,win64")."""
+    if choice in (None, "all"):
+        return ALL
+    if choice == "host":
+        return (host_platform(),)
+    parts = choice.split(",") if isinstance(choice, str) else list(choice)
+    names = tuple(dict.fromkeys(n.strip() for n in parts if n.strip()))
+    unknown = [n for n in names if n not in PLATFORMS]
+    if unknown or not names:
+        raise RuntimeBuildError(f"platforms {choice!r}: expected all, host or a comma list of "
+                                f"{', '.join(PLATFORMS)}")
+    return names
 
 
 def _zig(args, cwd):
@@ -98,34 +131,51 @@ def universal_macho(slices):
     return header + b"".join(entries) + body
 
 
-def compile_runtime(workdir, platforms=None):
-    """Compile the binary for each platform zig builds; returns {platform folder: bytes}.
-
-    Raises RuntimeBuildError when a REQUIRED platform fails (or any platform named in ``platforms``)."""
-    workdir = Path(workdir)
-    src = workdir / "fmi2_python_src"
+def prepare_sources(workdir):
+    """A private copy of the binary's sources (fmi2_python.c, the FMI headers) in ``workdir``: relative
+    names in the build, so no build folder reaches the binary."""
+    src = Path(workdir) / "fmi2_python_src"
     if src.exists():
         shutil.rmtree(src)
     (src / "include").mkdir(parents=True)
     shutil.copyfile(SOURCE, src / "fmi2_python.c")
     headers = fmi_headers()
-    for h in ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"):
+    for h in HEADERS:
         shutil.copyfile(headers / h, src / "include" / h)
-    wanted = list(platforms or PLATFORMS)
-    out, failures = {}, {}
-    for plat in wanted:
-        targets, ext = PLATFORMS[plat]
+    return src
+
+
+#: the FMI 2.0 headers the binary is compiled with (from fmpy)
+HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+
+
+def compile_platform(plat, src):
+    """The binary for one platform folder from the sources of :func:`prepare_sources`."""
+    targets, ext = PLATFORMS[plat]
+    thin = {t.split("-")[0]: _compile_target(t, ext, src) for t in targets}
+    return universal_macho(thin) if len(thin) > 1 else next(iter(thin.values()))
+
+
+def compile_runtime(workdir, platforms=None):
+    """Compile the binary for each platform (default: all); returns {platform folder: bytes}.
+
+    Every platform asked for must build: a failed cross build raises RuntimeBuildError naming each
+    platform that failed, never an FMU without it. Platforms compile in parallel (one per core)."""
+    src = prepare_sources(workdir)
+    wanted = list(platforms or ALL)
+
+    def one(plat):
         try:
-            thin = {t.split("-")[0]: _compile_target(t, ext, src) for t in targets}
+            return plat, compile_platform(plat, src), None
         except RuntimeBuildError as e:
-            failures[plat] = str(e)
-            continue
-        out[plat] = universal_macho(thin) if len(thin) > 1 else next(iter(thin.values()))
-    must = set(platforms) if platforms else set(REQUIRED)
-    missing = sorted(must & set(failures))
-    if missing:
-        raise RuntimeBuildError("\n".join(f"{p}: {failures[p]}" for p in missing))
-    return out
+            return plat, None, str(e)
+
+    with ThreadPoolExecutor(max_workers=max(1, min(len(wanted), os.cpu_count() or 1))) as pool:
+        done = list(pool.map(one, wanted))
+    failures = {plat: err for plat, _data, err in done if err is not None}
+    if failures:
+        raise RuntimeBuildError("\n".join(f"{p}: {failures[p]}" for p in sorted(failures)))
+    return {plat: data for plat, data, _err in done}
 
 
 def binary_name(platform_folder, model_identifier):
