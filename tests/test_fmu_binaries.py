@@ -1,5 +1,6 @@
 """The FMU binaries of every platform built (fmikit/native/runtime.py): their exported fmi2* symbols
-(parsed with lief), their architecture, byte-reproducibility, and the win64 binary under Wine."""
+(parsed with lief), their architecture, and the win64 binary under Wine. Their byte-reproducibility (compiled
+anew in another folder, the FMU's bytes equal) is tests/test_fmus.py::test_build_is_reproducible."""
 import os
 import subprocess
 import zipfile
@@ -74,15 +75,6 @@ def test_no_pythonfmu_export_library_in_the_fmus(fmus):
     for fmu in fmus.values():
         with zipfile.ZipFile(fmu) as z:
             assert not [n for n in z.namelist() if "pythonfmu-export" in n], fmu
-
-
-@pytest.mark.slow
-def test_binaries_are_byte_reproducible_and_independent_of_the_build_folder(binaries, tmp_path):
-    """Compiled again in another folder, the bytes equal those inside the FMU built earlier."""
-    again = runtime.compile_runtime(tmp_path / "an other" / "folder")
-    assert set(again) == set(binaries)
-    for plat in again:
-        assert again[plat] == binaries[plat], plat
 
 
 @pytest.mark.interop

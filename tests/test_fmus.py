@@ -132,14 +132,22 @@ def test_all_six_and_a_second_controller_instance_in_one_process(fmus, extract_d
             i.close()
 
 
-def test_build_is_reproducible(tmp_path):
-    from cosim import build
+@pytest.mark.slow
+def test_build_is_reproducible(fmus, tmp_path):
+    """Built again in another process, another folder and with an empty binary cache (every binary compiled
+    anew, under a build folder with a space), each FMU's archive equals, byte for byte, the one in fmus/."""
+    import os
+    import subprocess
     names = ["RobotArmPlant", "ProposedANFTSMC"]
-    a = build.build(names, tmp_path / "a", force=True, quiet=True)
-    b = build.build(names, tmp_path / "b", force=True, quiet=True)
-    for pa, pb in zip(a, b):
-        with zipfile.ZipFile(pa) as za, zipfile.ZipFile(pb) as zb:
-            assert za.read("modelDescription.xml") == zb.read("modelDescription.xml")
+    tmp = tmp_path / "a build folder"
+    tmp.mkdir()
+    env = dict(os.environ, FMIKIT_CACHE_DIR=str(tmp_path / "empty cache"), TMPDIR=str(tmp))
+    p = subprocess.run([sys.executable, "-m", "cosim.build", "--force", "--out", str(tmp_path / "again"), *names],
+                       capture_output=True, text=True, env=env, timeout=900)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert len(list((tmp_path / "empty cache" / "runtime").iterdir())) == 4   # compiled, not reused
+    for name in names:
+        assert (tmp_path / "again" / f"{name}.fmu").read_bytes() == fmus[name].read_bytes(), name
 
 
 def test_fmu_resources_import_only_stdlib_and_pythonfmu(fmus):

@@ -58,8 +58,10 @@ def test_libcosim_runs_the_ssp_like_our_master(ssp):
     t, lc = libcosim_run(ssp, STEP_NS, 1.0, RECORD)
     ours = run_ssp(ssp, H, 1.0, ordering="jacobi", record=RECORD)
     assert len(t) == len(ours) == 513
+    # h = 1/512 s is exact in binary and in libcosim's nanoseconds: identical inputs to every step, so the
+    # two masters agree bit for bit (tests/test_interop_libcosim.py)
     for k in RECORD:
-        assert np.max(np.abs(lc[k] - ours[k])) <= 1e-9, k
+        assert lc[k].tobytes() == np.asarray(ours[k]).tobytes(), (k, np.max(np.abs(lc[k] - ours[k])))
 
 
 def test_ssp_parameter_values_are_applied(fmus, tmp_path):

@@ -1,8 +1,9 @@
 """The toolkit's conformance suite (fmikit.conformance, every check) on each native FMU, and the arm's own
 reliability tests (tests/test_reliability_arm.py) on the native FMUs.
 
-The native layer enforces FMI 2.0's state machine, so ``state-machine`` must pass here (it is an expected
-failure for the Python FMUs, tests/test_conformance.py).
+Every check must pass, ``state-machine`` included (the native layer enforces FMI 2.0's state machine, as
+the Python FMUs do, tests/test_conformance.py), and none may skip: the suite skips a check only when
+hypothesis is missing, which the test extra installs.
 """
 import pytest
 
@@ -28,8 +29,4 @@ def test_conformance_suite_passes(native_fmus, model):
     foreign = native_fmus[MODELS[(MODELS.index(model) + 1) % len(MODELS)]]
     results = conformance.run(str(native_fmus[model]), foreign=str(foreign))
     assert {r.check for r in results} >= set(conformance.CHECKS), results
-    failed = [r for r in results if not r.ok]
-    assert not failed, failed
-    skipped = {r.check for r in results if r.status == "skip"}
-    if model != "ReferenceTrajectory":           # the reference has no input
-        assert not skipped, [r for r in results if r.status == "skip"]
+    assert [r for r in results if r.status != "pass"] == []

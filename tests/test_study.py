@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from fmpy.util import read_csv
 
+from armcore.plant import Plant
+from armcore.reference import Reference
 from cosim import direct, study
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -26,7 +28,8 @@ def test_fmu_loop_equals_direct_core_loop(fmus, key, algorithm):
     """Same step, same ordering, 0.1 s: every recorded column agrees to 1e-12 (relative to max(1, |value|)).
 
     Not bit for bit: the reference FMU evaluates Eq. 50 at its own accumulated time (ulp differences in
-    qd), which the high-gain laws amplify to ~1e-16 relative in tau.
+    qd), which the high-gain laws amplify to ~1e-16 relative in tau. With the reference at the FMU's times
+    the two loops agree bit for bit (next test).
     """
     h = study.DEFAULT_STEP
     r = study.run_controller(key, step=h, stop_time=0.1, algorithm=algorithm)
@@ -36,6 +39,58 @@ def test_fmu_loop_equals_direct_core_loop(fmus, key, algorithm):
     for name, ref in d.items():
         err = np.abs(r["data"][name] - ref) / np.maximum(1.0, np.abs(ref))
         assert err.max() <= 1e-12, (key, algorithm, name, err.max())
+
+
+def core_loop_at_fmu_times(key, ordering, h, n_steps):
+    """The loop of cosim.direct (docs/ARCHITECTURE.md, "Timing contract") with the reference evaluated where
+    the reference FMU evaluates it: at its own time t_{n-1} + h after a step (the slave advances its time by
+    the step it is given), not at n h."""
+    plant, ref, ctrl = Plant(), Reference(), direct.make_controller(key)
+    rows = []
+
+    def record(t, x, r, tau):
+        rows.append((t, *x, *r, *tau, *ctrl.diagnostics(), *ctrl.estimates))
+    if ordering == "dependencies":
+        for n in range(n_steps + 1):
+            t = n * h
+            r = ref.evaluate(0.0 if n == 0 else (n - 1) * h + h)
+            x = tuple(plant.get_state())
+            tau = ctrl.torque(*x, *r)
+            record(t, x, r, tau)
+            if n < n_steps:
+                ctrl.advance(h)
+                plant.step(t, h, *tau)
+        return np.array(rows)
+    r, x = ref.evaluate(0.0), tuple(plant.get_state())
+    inputs, tau_in = (x, r), ctrl.torque(*x, *r)
+    record(0.0, x, r, tau_in)
+    for n in range(n_steps):
+        t = n * h
+        ctrl.torque(*inputs[0], *inputs[1])
+        ctrl.advance(h)
+        plant.step(t, h, *tau_in)
+        r_out, x_out = ref.evaluate(t + h), tuple(plant.get_state())
+        tau_out = ctrl.torque(*inputs[0], *inputs[1])
+        inputs, tau_in = (x_out, r_out), tau_out
+        ctrl.torque(*x_out, *r_out)
+        record((n + 1) * h, x_out, r_out, tau_in)
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("algorithm", study.ALGORITHMS)
+@pytest.mark.parametrize("key", KEYS)
+def test_fmu_loop_equals_core_loop_at_fmu_times_bit_for_bit(fmus, key, algorithm):
+    """The FMU loop (0.1 s at the default step) and the model core in the same timing, every recorded
+    value bit for bit: the FMI layer adds nothing to the arithmetic."""
+    h = study.DEFAULT_STEP
+    r = study.run_controller(key, step=h, stop_time=0.1, algorithm=algorithm)["data"]
+    want = core_loop_at_fmu_times(key, algorithm, h, 2000)
+    names = direct.column_names(direct.make_controller(key))
+    assert set(r) == set(names)
+    got = np.column_stack([r[n] for n in names])
+    assert got.shape == want.shape == (2001, len(names))
+    bad = {n: int(np.count_nonzero(got[:, j] != want[:, j])) for j, n in enumerate(names)}
+    assert got.tobytes() == want.tobytes(), bad
 
 
 def _run(*args, timeout=120):
