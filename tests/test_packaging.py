@@ -30,8 +30,12 @@ def test_wheel_install_builds_the_six_fmus_anywhere_identical_to_the_checkout(fm
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), *map(str, wheels)],
                    check=True, capture_output=True)
     env = {"PYTHONPATH": str(target), "PATH": "/usr/bin:/bin", "HOME": str(tmp_path),
-           # zig's cache of compiled C libraries (else rebuilt for the four targets under the fresh HOME)
+           # zig's cache of compiled C libraries (else rebuilt for the four targets under the fresh HOME) and
+           # fmikit's of the FMU binaries (compiling them anew is tests/test_fmus.py::test_build_is_reproducible)
            "ZIG_GLOBAL_CACHE_DIR": str(Path.home() / ".cache" / "zig")}
+    from fmikit.native import cache_dir
+    if cache_dir() is not None:
+        env["FMIKIT_CACHE_DIR"] = str(cache_dir())
     where = subprocess.run([sys.executable, "-c", "import cosim, fmikit; print(cosim.__file__, fmikit.__file__)"],
                            env=env, cwd=elsewhere, capture_output=True, text=True, check=True).stdout
     assert str(target) in where and str(ROOT) not in where, where
