@@ -108,3 +108,19 @@ def test_win64_binary_under_wine_answers_and_fails_instantiate_cleanly(fmus, tmp
     p = subprocess.run([wine_exe, str(exe), dll, guid, "http://example.org/x"], env=env, capture_output=True,
                        text=True, timeout=300)
     assert "fmi2Instantiate=NULL" in p.stdout and "is not a file URI" in p.stdout, p.stdout
+
+
+def test_host_only_build_carries_this_machines_binary_and_is_stale_for_all(fmus, tmp_path):
+    """--platforms host: only this machine's folder (an FMU run here only); asked for all platforms
+    later, the FMU is stale and rebuilt with the four; an unknown platform is refused."""
+    from cosim import build
+    from fmikit.builder import BuildError
+    (path,) = build.build(["ReferenceTrajectory"], tmp_path, quiet=True, platforms="host")
+    assert build.platforms_of(path) == {runtime.host_platform()}
+    assert not build.is_stale("ReferenceTrajectory", tmp_path, "host")
+    assert build.is_stale("ReferenceTrajectory", tmp_path, "all")
+    build.build(["ReferenceTrajectory"], tmp_path, quiet=True)
+    assert build.platforms_of(path) == set(runtime.PLATFORMS)
+    assert path.read_bytes() == fmus["ReferenceTrajectory"].read_bytes()
+    with pytest.raises(BuildError, match="platforms 'linux32'"):
+        build.build(["ReferenceTrajectory"], tmp_path, platforms="linux32")
