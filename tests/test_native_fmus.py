@@ -106,9 +106,11 @@ def _exit_message(lib, name, value, instance):
         assert inst.enter() == OK
         mark = inst.mark()
         st = inst.exit()
+        msgs = [_plain(m, inst) for m in inst.messages(mark, ERROR)]     # every message of the failed call
+        mark = inst.mark()
         refused = inst.step(0.0, 1e-3)
-        # every error message, the exit's and the refused step's, in order
-        msgs = [_plain(m, inst) for m in inst.messages(mark, ERROR)]
+        refusal = [_plain(m, inst) for m in inst.messages(mark, ERROR)]
+        assert refusal and all("fmi2DoStep" in m for m in refusal), refusal
         return st, msgs, refused
     finally:
         inst.free()
@@ -117,7 +119,8 @@ def _exit_message(lib, name, value, instance):
 @pytest.mark.parametrize("model", MODELS)
 def test_bad_parameter_gives_the_python_fmus_message(fmus, native_fmus, model):
     """Every invalid value of every bounded parameter: fmi2Error at fmi2ExitInitializationMode with the
-    messages of the Python FMU, every one character for character; later calls refused."""
+    messages of the Python FMU, every one character for character; the next fmi2DoStep refused, with a
+    logged reason."""
     py, nat = library(fmus[model]), library(native_fmus[model])
     checked = 0
     for name, p in [(n, p) for n, p in param_table(model) if p.lower is not None or p.upper is not None]:
