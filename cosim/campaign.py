@@ -1,15 +1,18 @@
 """Robustness campaigns of the paper's loop: ``python cosim/campaign.py SCENARIO --out DIR [options]``.
 
 Runs a scenario file (TOML; schema in docs/CAMPAIGNS.md) on a local Dask cluster (worker processes =
-cores) or on an existing Dask scheduler (``--scheduler tcp://host:8786``), showing progress on stderr,
-and writes DIR/runs.parquet (one row per run: parameters, status, message, metrics), DIR/timings.parquet
-and, when asked for, DIR/trajectories.parquet. Interrupted (Ctrl-C, a lost client), the same command
-resumes: finished runs are skipped.
+cores, loopback only), on an existing Dask scheduler (``--scheduler tcp://host:8786``, or ``tls://`` with
+``--tls-ca-file/--tls-cert/--tls-key``) or on workers started over SSH (``--ssh HOST1,HOST2``), showing
+progress on stderr, and writes DIR/runs.parquet (one row per run: FMU hashes, parameters, status, message,
+metrics), DIR/timings.parquet and, when asked for, DIR/trajectories.parquet. Interrupted (Ctrl-C, a lost
+client), the same command resumes: finished runs are skipped (timed-out ones too, unless
+``--retry-timeouts``).
 
 This module also gives the study's names to the generic engine (fmikit.campaign): the system
-``name = "paper"`` (options ``controller`` = proposed | anftsmc16 | fntsmc17 | sfsmc21 and ``fmu_dir``)
-is the loop of cosim/study.py, and ``cosim.campaign:campaign_metrics`` its metrics per run (IAE, ISV,
-adjustment time, peak torque, chattering, max late error per joint, from cosim.study.study_metrics).
+``name = "paper"`` (options ``controller`` = proposed | anftsmc16 | fntsmc17 | sfsmc21, ``fmu_dir`` and
+``native``: the native FMUs of ``<fmu_dir>/native/``, by default when they exist) is the loop of
+cosim/study.py, and ``cosim.campaign:campaign_metrics`` its metrics per run (IAE, ISV, adjustment time,
+peak torque, chattering, max late error per joint, from cosim.study.study_metrics).
 
 ``--report FILE.md`` writes the robustness report (cosim/robustness_report.py) of the table, figures in
 ``<FILE's folder>/figures/``.
@@ -21,12 +24,12 @@ import sys
 from pathlib import Path
 
 
-from cosim import study
-from fmikit.campaign import CampaignError, OptionError, ScenarioError, SystemSpec, load, run_campaign
+from cosim import build, native_build, robustness_report, study
+from fmikit.campaign import CampaignError, OptionError, ScenarioError, SystemSpec, Tls, load, run_campaign
 
 #: the recorded variables the metrics need (plant state, reference position, torque)
 PAPER_RECORD = ("plant.q1", "plant.q2", "reference.qd1", "reference.qd2", "controller.tau1", "controller.tau2")
-PAPER_OPTIONS = ("controller", "fmu_dir")
+PAPER_OPTIONS = ("controller", "fmu_dir", "native")
 METRIC_NAMES = ("iae", "isv", "t_adj", "peak_torque", "chattering", "max_late_error")
 
 
@@ -42,11 +45,19 @@ def paper_system(options, base_dir) -> SystemSpec:
     if fmu_dir is not None and not isinstance(fmu_dir, str):
         raise OptionError("fmu_dir", f"expected a folder name, got {fmu_dir!r}")
     d = (Path(base_dir) / fmu_dir).resolve() if fmu_dir else study.FMU_DIR
+    native = options.get("native")
+    if native is not None and not isinstance(native, bool):
+        raise OptionError("native", f"expected true or false, got {native!r}")
+    if native is None:
+        native = uses_native(d)
+    if native:
+        d = native_build.native_dir(d)
     paths = study.fmu_paths(key, d)
     for inst, p in paths.items():
         if not p.is_file():
-            raise OptionError("fmu_dir" if fmu_dir else "controller",
-                              f"FMU {p} of instance {inst} does not exist (build it: python cosim/build.py)")
+            how = "python cosim/build.py --native" if native else "python cosim/build.py"
+            raise OptionError("native" if native else "fmu_dir" if fmu_dir else "controller",
+                              f"FMU {p} of instance {inst} does not exist (build it: {how})")
     return SystemSpec({k: str(v) for k, v in paths.items()}, tuple(study.CONNECTIONS), PAPER_RECORD)
 
 
@@ -61,8 +72,24 @@ def campaign_metrics(result, run):
     return {f"{name}{j + 1}": m[name][j] for name in METRIC_NAMES for j in range(2)}
 
 
+def uses_native(fmu_dir) -> bool:
+    """The default of option ``native``: whether the native twins of every FMU of the study are in fmu_dir/native."""
+    native = native_build.native_dir(fmu_dir)
+    return all((native / f"{name}.fmu").is_file() for name in native_build.SOURCES)
+
+
 def _needs_build(sc):
     return sc.system_name == "paper" and "fmu_dir" not in sc.system_options
+
+
+def _build(sc):
+    """Refresh the FMUs of the study that the scenario uses (Python, or native when it uses those)."""
+    native = sc.system_options.get("native")
+    if native is None:
+        native = uses_native(study.FMU_DIR)
+    build.build(quiet=True)
+    if native:
+        native_build.build(quiet=True)
 
 
 def parse_args(argv):
@@ -72,9 +99,26 @@ def parse_args(argv):
     ap.add_argument("scenario", help="scenario file (TOML)")
     ap.add_argument("--out", required=True, help="output folder (runs.parquet, parts/, ...)")
     ap.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                    help="address of a running Dask scheduler (default: a local cluster)")
+                    help="address of a running Dask scheduler, tcp://HOST:PORT or tls://HOST:PORT "
+                         "(default: a local cluster on the loopback interface)")
+    ap.add_argument("--tls-ca-file", default=None, metavar="PEM", help="TLS: the cluster's CA certificate")
+    ap.add_argument("--tls-cert", default=None, metavar="PEM", help="TLS: this client's certificate (signed by the CA)")
+    ap.add_argument("--tls-key", default=None, metavar="PEM", help="TLS: its private key (if not in --tls-cert)")
+    ap.add_argument("--ssh", default=None, metavar="HOST1,HOST2",
+                    help="start a scheduler on HOST1 and --workers worker processes (default 1) on each host over SSH")
+    ap.add_argument("--ssh-port", type=int, default=None, help="SSH port of the hosts (default 22)")
+    ap.add_argument("--ssh-user", default=None, help="SSH user name (default: yours)")
+    ap.add_argument("--ssh-key", default=None, metavar="FILE", help="SSH private key (default: your SSH agent and keys)")
+    ap.add_argument("--ssh-known-hosts", default=None, metavar="FILE",
+                    help="known_hosts file to check the hosts' keys against (default ~/.ssh/known_hosts)")
+    ap.add_argument("--remote-python", default=None, metavar="PATH",
+                    help="Python on the SSH hosts (default: this interpreter's path)")
     ap.add_argument("--workers", type=int, default=None,
-                    help="local worker processes (default: cores); with --scheduler: wait for this many workers")
+                    help="local worker processes (default: cores); with --scheduler: wait for this many workers; "
+                         "with --ssh: worker processes per host")
+    ap.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                    help="time limit of each run (simulation.timeout_s; default: 60 s + 1 ms per macro step)")
+    ap.add_argument("--retry-timeouts", action="store_true", help="run again the runs that timed out before")
     ap.add_argument("--batch-size", type=int, default=None,
                     help="runs per Dask task (default: guided, shrinking from 1/(4 x workers) of the runs left)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -89,27 +133,55 @@ def parse_args(argv):
         ap.error(f"--workers must be >= 1, got {args.workers}")
     if args.batch_size is not None and args.batch_size < 1:
         ap.error(f"--batch-size must be >= 1, got {args.batch_size}")
+    if args.timeout is not None and not args.timeout > 0:
+        ap.error(f"--timeout must be > 0, got {args.timeout}")
+    if args.ssh and args.scheduler:
+        ap.error("give either --ssh or --scheduler, not both")
+    tls = (args.tls_ca_file, args.tls_cert)
+    if any(tls) and not all(tls):
+        ap.error("TLS needs both --tls-ca-file and --tls-cert")
     return args
+
+
+def _tls(args):
+    return Tls(args.tls_ca_file, args.tls_cert, args.tls_key) if args.tls_ca_file else None
+
+
+def _ssh_options(args):
+    """asyncssh's connect options of the command line."""
+    options = {}
+    if args.ssh_port:
+        options["port"] = args.ssh_port
+    if args.ssh_user:
+        options["username"] = args.ssh_user
+    if args.ssh_key:
+        options["client_keys"] = [args.ssh_key]
+    if args.ssh_known_hosts:
+        options["known_hosts"] = args.ssh_known_hosts
+    return options
 
 
 def main(argv=None):
     args = parse_args(argv)
     try:
-        sc = load(args.scenario, SYSTEMS, args.set)
+        overrides = list(args.set) + ([f"simulation.timeout_s={args.timeout!r}"] if args.timeout else [])
+        sc = load(args.scenario, SYSTEMS, overrides)
         if _needs_build(sc):
-            from cosim import build
-            build.build(quiet=True)
+            _build(sc)
+        ssh = [h.strip() for h in args.ssh.split(",") if h.strip()] if args.ssh else None
         summary = run_campaign(sc, args.out, SYSTEMS, scheduler=args.scheduler, workers=args.workers,
-                               batch_size=args.batch_size, restart=args.restart, progress=not args.no_progress)
+                               batch_size=args.batch_size, restart=args.restart, progress=not args.no_progress,
+                               tls=_tls(args), ssh=ssh, ssh_options=_ssh_options(args),
+                               remote_python=args.remote_python, retry_timeouts=args.retry_timeouts)
         print(f"campaign: {summary['runs']} runs ({summary['skipped']} finished before, {summary['ran']} run now"
               + (f" on {summary['workers']} workers" if summary["workers"] else "")
-              + f", {summary['wall_s']:.1f} s), {summary['failed']} failed -> {summary['path']}")
+              + f", {summary['wall_s']:.1f} s), {summary['failed']} failed"
+              + (f" ({summary['timeout']} timed out)" if summary.get("timeout") else "") + f" -> {summary['path']}")
         if summary["missing"]:
             print(f"campaign: error: runs missing from the table: {summary['missing'][:10]}", file=sys.stderr)
             return 1
         if args.report:
-            from cosim import robustness_report
-            robustness_report.write(args.out, args.report, sc)
+            robustness_report.write(args.out, args.report, sc.stop_time)
             print(f"campaign: report {args.report}")
         return 0
     except KeyboardInterrupt:

@@ -91,27 +91,61 @@ def _pct(x):
     return "–" if x != x else f"{100 * x:.1f}%"
 
 
-def write(out_dir, report_path, sc=None):
-    """Write the Markdown report and its figures; returns the report path."""
+class _Data:
+    """The table of a campaign folder with the report's columns, and what every section reads from it."""
+
+    def __init__(self, out_dir, stop_time=None):
+        df, self.sessions, self.timings = load(out_dir)
+        self.stop_time = stop_time if stop_time is not None else _stop_time(out_dir, df)
+        self.df = df = _add_columns(df, self.stop_time)
+        self.pair = [c for c in PAIR if c in df]
+        self.keys = [k for k in KEYS if k in set(df["controller"])]
+        self.steps = sorted(df["step"].unique())
+        self.ok = df[df["status"] == "ok"]
+        self.n_samples = int(df["sample"].max()) + 1
+        self.inits = sorted(df["factor.initial_error"].unique()) if "factor.initial_error" in df else []
+
+
+def _stop_time(out_dir, df):
+    """The experiment's stop time as the campaign recorded it (campaign.json), else the largest t_adj."""
+    manifest = Path(out_dir) / "campaign.json"
+    if manifest.exists():
+        stop = json.loads(manifest.read_text()).get("stop_time")
+        if stop is not None:
+            return float(stop)
+    return float(df["metric.t_adj1"].max())
+
+
+def write(out_dir, report_path, stop_time=None):
+    """Write the Markdown report and its figures; returns the report path.
+
+    ``stop_time``: the runs' stop time [s] (default: as the campaign folder recorded it)."""
+    d = _Data(out_dir, stop_time)
+    report = Path(report_path)
+    figs = _figures(d, report.parent)
+    lines = _summary(d) + _medians(d, figs)
+    findings = []
+    if "proposed" in d.keys:
+        section, findings = _paired(d, figs)
+        lines += section
+    lines += _stability(d)
+    if findings:
+        at = lines.index("## Medians per controller and macro step")
+        lines[at:at] = ["## What it finds", ""] + _findings(findings, d.df, d.keys, d.steps) + [""]
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+def _figures(d, folder):
+    """The report's figures under ``folder``/figures/; {name: path relative to folder}."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    df, sessions, timings = load(out_dir)
-    stop_time = sc.stop_time if sc is not None else float(df["metric.t_adj1"].max())
-    df = _add_columns(df, stop_time)
-    pair = [c for c in PAIR if c in df]
-    report = Path(report_path)
-    fig_dir = report.parent / "figures"
+    df, ok, keys, steps, pair = d.df, d.ok, d.keys, d.steps, d.pair
+    fig_dir = folder / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
-    keys = [k for k in KEYS if k in set(df["controller"])]
-    steps = sorted(df["step"].unique())
-    ok = df[df["status"] == "ok"]
-    rng = np.random.default_rng(0)
-    n_samples = int(df["sample"].max()) + 1
     rel_fig = Path("figures")
-    inits = sorted(df["factor.initial_error"].unique()) if "factor.initial_error" in df else []
-
+    figs = {}
     # ---- figures ----------------------------------------------------------------------------------------
     def boxes(metric, ylabel, fname, log=False):
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=False)
@@ -141,8 +175,8 @@ def write(out_dir, report_path, sc=None):
         plt.close(fig)
         return rel_fig / fname
 
-    f_iae = boxes("iae", "IAE [rad·s]", "robustness_iae_box.png")
-    f_tadj = boxes("t_adj", "adjustment time [s]", "robustness_tadj_box.png")
+    figs["iae"] = boxes("iae", "IAE [rad·s]", "robustness_iae_box.png")
+    figs["tadj"] = boxes("t_adj", "adjustment time [s]", "robustness_tadj_box.png")
 
     fig, ax = plt.subplots(figsize=(8, 3.8))
     width = 0.8 / len(steps)
@@ -162,11 +196,10 @@ def write(out_dir, report_path, sc=None):
     ax.legend(fontsize=7, ncol=2)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
-    f_fail = rel_fig / "robustness_failures.png"
-    fig.savefig(report.parent / f_fail, dpi=110)
+    figs["fail"] = rel_fig / "robustness_failures.png"
+    fig.savefig(folder / figs["fail"], dpi=110)
     plt.close(fig)
 
-    f_mis = None
     if "mismatch" in df:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
         edges = np.quantile(ok["mismatch"], np.linspace(0, 1, 7))     # sextiles: equal counts per point
@@ -192,8 +225,8 @@ def write(out_dir, report_path, sc=None):
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
         fig.tight_layout()
-        f_mis = rel_fig / "robustness_iae_vs_mismatch.png"
-        fig.savefig(report.parent / f_mis, dpi=110)
+        figs["mismatch"] = rel_fig / "robustness_iae_vs_mismatch.png"
+        fig.savefig(folder / figs["mismatch"], dpi=110)
         plt.close(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -211,11 +244,17 @@ def write(out_dir, report_path, sc=None):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    f_step = rel_fig / "robustness_iae_vs_step.png"
-    fig.savefig(report.parent / f_step, dpi=110)
+    figs["step"] = rel_fig / "robustness_iae_vs_step.png"
+    fig.savefig(folder / figs["step"], dpi=110)
     plt.close(fig)
 
-    # ---- tables -----------------------------------------------------------------------------------------
+    return figs
+
+
+def _summary(d):
+    """Title and the campaign's size, wall time, draws and the meaning of "settled"."""
+    df, keys, steps, inits, sessions, timings = d.df, d.keys, d.steps, d.inits, d.sessions, d.timings
+    n_samples, stop_time = d.n_samples, d.stop_time
     lines = ["# Robustness of the four controllers off the paper's nominal point", ""]
     wall = sum(s["wall_s"] for s in sessions)
     workers = sorted({s["workers"] for s in sessions if s.get("workers")})
@@ -241,6 +280,13 @@ def write(out_dir, report_path, sc=None):
         f"{min(1.0, 0.1 * stop_time):g} s (the window of max_late_error). The adjustment time t_adj of a joint "
         f"outside the band at the end is the end time ({stop_time:g} s).", ""]
 
+    return lines
+
+
+def _medians(d, figs):
+    """Medians per controller and step (and per initial error), with the box plots."""
+    df, ok, keys, steps, inits = d.df, d.ok, d.keys, d.steps, d.inits
+    lines = []
     lines += ["## Medians per controller and macro step", "",
               "IAE = IAE1 + IAE2 [rad·s], t_adj = max over the joints [s], chattering = rms of τ above 20 Hz "
               "(95-105 Hz excluded) on t ≥ 2 s, joint 1 / joint 2 [N·m]. Median [quartiles].", "",
@@ -269,64 +315,73 @@ def write(out_dir, report_path, sc=None):
                 c_ok = ok[(ok["controller"] == k) & (ok["factor.initial_error"] == s_)]
                 cells.append(f"{_fmt(c_ok['iae'].median())} / {_fmt(c_ok['t_adj'].median())}")
             lines.append(f"| {LABELS[k]} | " + " | ".join(cells) + " |")
-    lines += ["", f"![IAE per controller]({f_iae})", "", f"![adjustment time per controller]({f_tadj})", "",
-              f"![failure rate]({f_fail})", ""]
+    lines += ["", f"![IAE per controller]({figs['iae']})", "", f"![adjustment time per controller]({figs['tadj']})", "",
+              f"![failure rate]({figs['fail']})", ""]
 
-    # ---- paired comparison --------------------------------------------------------------------------------
-    findings = []
-    if "proposed" in keys:
-        lines += ["## Where the proposed law's advantage holds", "",
-                  "Paired comparison on the same draw and step: share of runs in which the proposed law has the "
-                  "smaller IAE (and the smaller t_adj), and the median ratio other / proposed.", "",
-                  "| h [s] | versus | proposed IAE smaller | median IAE ratio | proposed t_adj smaller | "
-                  "median t_adj ratio | settled: proposed / other |", "|---|---|---|---|---|---|---|"]
-        pidx = ok[ok["controller"] == "proposed"].set_index(pair)
-        for h in steps:
-            for k in keys:
-                if k == "proposed":
-                    continue
-                o = ok[(ok["controller"] == k) & (ok["step"] == h)].set_index(pair)
-                common = o.index.intersection(pidx.index)
-                if not len(common):
-                    continue
-                p, q = pidx.loc[common], o.loc[common]
-                win_iae = float((p["iae"] < q["iae"]).mean())
-                win_t = float((p["t_adj"] < q["t_adj"]).mean())
-                r_iae = float((q["iae"] / p["iae"]).median())
-                r_t = float((q["t_adj"] / p["t_adj"]).median())
-                sp = df[(df["controller"] == "proposed") & (df["step"] == h)]["settled"].mean()
-                so = df[(df["controller"] == k) & (df["step"] == h)]["settled"].mean()
-                lines.append(f"| {h:g} | {LABELS[k]} | {_pct(win_iae)} | {r_iae:.3f} | {_pct(win_t)} | {r_t:.3f} | "
-                             f"{_pct(sp)} / {_pct(so)} |")
-                findings.append((h, k, win_iae, r_iae, win_t, r_t, sp, so))
+    return lines
+
+
+def _paired(d, figs):
+    """(lines, findings): the paired comparison of the proposed law with each other law on the same draw and step."""
+    df, ok, keys, steps, pair = d.df, d.ok, d.keys, d.steps, d.pair
+    lines, findings = [], []
+    lines += ["## Where the proposed law's advantage holds", "",
+              "Paired comparison on the same draw and step: share of runs in which the proposed law has the "
+              "smaller IAE (and the smaller t_adj), and the median ratio other / proposed.", "",
+              "| h [s] | versus | proposed IAE smaller | median IAE ratio | proposed t_adj smaller | "
+              "median t_adj ratio | settled: proposed / other |", "|---|---|---|---|---|---|---|"]
+    pidx = ok[ok["controller"] == "proposed"].set_index(pair)
+    for h in steps:
+        for k in keys:
+            if k == "proposed":
+                continue
+            o = ok[(ok["controller"] == k) & (ok["step"] == h)].set_index(pair)
+            common = o.index.intersection(pidx.index)
+            if not len(common):
+                continue
+            p, q = pidx.loc[common], o.loc[common]
+            win_iae = float((p["iae"] < q["iae"]).mean())
+            win_t = float((p["t_adj"] < q["t_adj"]).mean())
+            r_iae = float((q["iae"] / p["iae"]).median())
+            r_t = float((q["t_adj"] / p["t_adj"]).median())
+            sp = df[(df["controller"] == "proposed") & (df["step"] == h)]["settled"].mean()
+            so = df[(df["controller"] == k) & (df["step"] == h)]["settled"].mean()
+            lines.append(f"| {h:g} | {LABELS[k]} | {_pct(win_iae)} | {r_iae:.3f} | {_pct(win_t)} | {r_t:.3f} | "
+                         f"{_pct(sp)} / {_pct(so)} |")
+            findings.append((h, k, win_iae, r_iae, win_t, r_t, sp, so))
+    lines.append("")
+    if "mismatch" in figs:
+        lines += [f"![IAE against model mismatch]({figs['mismatch']})", ""]
+    lines += [f"![IAE against macro step]({figs['step']})", ""]
+    # bins where the proposed is not the best by median IAE
+    if "mismatch" in df and "factor.disturbance" in df:
+        lines += ["Median IAE ratio other / proposed (paired) by model mismatch and by disturbance factor "
+                  "(all steps pooled); below 1 means the other law has the smaller IAE:", "",
+                  "| range | " + " | ".join(LABELS[k] for k in keys if k != "proposed") + " |",
+                  "|---|" + "---|" * (len(keys) - 1)]
+        p_all = ok[ok["controller"] == "proposed"].set_index(pair)
+        for col, edges, label in (("mismatch", (0.7, 0.9, 1.0, 1.1, 1.3), "mismatch factor"),
+                                  ("factor.disturbance", (0.5, 1.0, 2.0, 4.0), "disturbance ×")):
+            for a, b in zip(edges, edges[1:]):
+                cells = []
+                for k in keys:
+                    if k == "proposed":
+                        continue
+                    o = ok[ok["controller"] == k].set_index(pair)
+                    common = o.index.intersection(p_all.index)
+                    sel = (o.loc[common, col] >= a) & (o.loc[common, col] < b)
+                    r = (o.loc[common, "iae"] / p_all.loc[common, "iae"])[sel]
+                    cells.append(f"{r.median():.3f} (n={len(r)})")
+                lines.append(f"| {label} {a:g}-{b:g} | " + " | ".join(cells) + " |")
         lines.append("")
-        if f_mis:
-            lines += [f"![IAE against model mismatch]({f_mis})", ""]
-        lines += [f"![IAE against macro step]({f_step})", ""]
-        # bins where the proposed is not the best by median IAE
-        if "mismatch" in df and "factor.disturbance" in df:
-            lines += ["Median IAE ratio other / proposed (paired) by model mismatch and by disturbance factor "
-                      "(all steps pooled); below 1 means the other law has the smaller IAE:", "",
-                      "| range | " + " | ".join(LABELS[k] for k in keys if k != "proposed") + " |",
-                      "|---|" + "---|" * (len(keys) - 1)]
-            p_all = ok[ok["controller"] == "proposed"].set_index(pair)
-            for col, edges, label in (("mismatch", (0.7, 0.9, 1.0, 1.1, 1.3), "mismatch factor"),
-                                      ("factor.disturbance", (0.5, 1.0, 2.0, 4.0), "disturbance ×")):
-                for a, b in zip(edges, edges[1:]):
-                    cells = []
-                    for k in keys:
-                        if k == "proposed":
-                            continue
-                        o = ok[ok["controller"] == k].set_index(pair)
-                        common = o.index.intersection(p_all.index)
-                        sel = (o.loc[common, col] >= a) & (o.loc[common, col] < b)
-                        r = (o.loc[common, "iae"] / p_all.loc[common, "iae"])[sel]
-                        cells.append(f"{r.median():.3f} (n={len(r)})")
-                    lines.append(f"| {label} {a:g}-{b:g} | " + " | ".join(cells) + " |")
-            lines.append("")
+    return lines, findings
 
-    # ---- stability ----------------------------------------------------------------------------------------
-    lines += ["## Stability of the medians", "",
+
+def _stability(d):
+    """Bootstrap and split-half stability of every median."""
+    ok, keys, steps, inits = d.ok, d.keys, d.steps, d.inits
+    rng = np.random.default_rng(0)
+    lines = ["## Stability of the medians", "",
               f"Bootstrap relative standard error of each median ({BOOTSTRAP} resamples of the draws; the runs "
               "of one draw at the three steps are resampled together) and the relative difference between the "
               "medians of the two halves of the draws (even / odd sample index, shown as a cross-check). "
@@ -354,13 +409,7 @@ def write(out_dir, report_path, sc=None):
               + (" With the initial error a grid, a median over several initial errors lies between the "
                  "strata (e.g. between s = 0.5 and s = 0.75 for four equally weighted strata): the medians per "
                  "initial error are the ones to read." if len(inits) > 1 else ""), ""]
-
-    # ---- findings -------------------------------------------------------------------------------------------
-    if findings:
-        at = lines.index("## Medians per controller and macro step")
-        lines[at:at] = ["## What it finds", ""] + _findings(findings, df, keys, steps) + [""]
-    report.write_text("\n".join(lines) + "\n")
-    return report
+    return lines
 
 
 def _findings(findings, df, keys, steps):
@@ -432,14 +481,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="robustness_report.py", description=__doc__.splitlines()[0])
     ap.add_argument("dir", help="campaign output folder (runs.parquet)")
     ap.add_argument("--out", default="docs/ROBUSTNESS.md", help="report file (figures in <its folder>/figures/)")
-    ap.add_argument("--scenario", default=None, help="the scenario file (for the stop time; default: from the table)")
+    ap.add_argument("--stop-time", type=float, default=None,
+                    help="the runs' stop time [s] (default: as recorded in DIR/campaign.json)")
     args = ap.parse_args(argv)
-    sc = None
-    if args.scenario:
-        from cosim.campaign import SYSTEMS
-        from fmikit.campaign import load as load_scenario
-        sc = load_scenario(args.scenario, SYSTEMS)
-    print(write(args.dir, args.out, sc))
+    print(write(args.dir, args.out, args.stop_time))
     return 0
 
 

@@ -1,5 +1,5 @@
-"""Metrics function for tests/test_campaign_dask.py: kills its own worker process on run 3 (a run that
-takes down every worker it lands on, like a segfaulting FMU), otherwise the study's metrics."""
+"""Metrics function for tests/test_campaign_dask.py: kills its own process (the worker's child that runs
+it) on run 3, like a segfaulting FMU; otherwise the study's metrics."""
 import os
 import signal
 

@@ -144,11 +144,11 @@ def test_scheduler_two_workers_equals_one_local_worker(cluster, scenarios, tmp_p
     assert set(good["status"]) == {"ok"} and good["metric.iae1"].gt(0).all()
     # the draws are the same for every grid point of a sample (paired)
     assert df.groupby("sample")["param.plant.m1"].nunique().eq(1).all()
-    # both workers ran, many runs each, and each worker process extracted each FMU once (the master's cache,
-    # emptied here: no instance is alive after the campaign)
+    # both workers ran, many runs each, and each worker's child process extracted each FMU once (the master's
+    # cache, emptied here: no instance is alive after the campaign)
     timings = pd.read_parquet(two / "timings.parquet")
     assert timings["worker"].nunique() == 2 and timings["worker"].value_counts().min() > 3
-    from fmikit.master import release_extractions
+    from fmikit.campaign.worker import release_extractions
     folders = client.run(release_extractions)
     assert all(3 <= len(f) <= 4 for f in folders.values()), folders   # plant, reference, 1-2 controllers
     traj = pd.read_parquet(two / "trajectories.parquet")
@@ -207,7 +207,7 @@ def test_other_campaign_in_the_same_folder_is_refused(scenarios, tmp_path, longe
     assert "holds results of another campaign" in r.stderr and r.stderr.count("\n") == 1
 
 
-def test_a_run_that_kills_every_worker_is_recorded_lost_and_the_campaign_goes_on(scenarios, tmp_path):
+def test_a_run_that_kills_its_process_is_recorded_lost_and_the_campaign_goes_on(scenarios, tmp_path):
     scenario = tmp_path / "killer.toml"
     scenario.write_text(textwrap.dedent(LONGER).replace("cosim.campaign:campaign_metrics", "campaign_killer:metrics")
                         .replace("stop_time = 0.6", "stop_time = 0.1").replace("samples = 8", "samples = 4"))
@@ -219,6 +219,7 @@ def test_a_run_that_kills_every_worker_is_recorded_lost_and_the_campaign_goes_on
     df = pd.read_parquet(tmp_path / "o" / "runs.parquet")
     assert list(df["run"]) == list(range(8))
     lost = df[df["status"] == "lost"]
-    assert list(lost["run"]) == [3] and lost["message"].iloc[0].startswith("worker lost: KilledWorker")
+    assert list(lost["run"]) == [3]
+    assert lost["message"].iloc[0] == "worker lost: the process running it died (SIGKILL)"
     assert set(df[df["run"] != 3]["status"]) == {"ok"}
     assert sorted(_part_runs(tmp_path / "o")) == list(range(8))

@@ -7,6 +7,7 @@ import pytest
 
 from cosim import campaign as cc
 from cosim import study
+from fmikit.campaign import shipping
 from fmikit.campaign import ScenarioError, load, plan
 from fmikit.campaign.runner import batches
 
@@ -193,7 +194,11 @@ def test_plan_applies_scale_offset_factor_and_grid(write):
         assert r["columns"]["param.plant.m1"] == p["m1"] and r["columns"]["factor.disturbance"] == d["disturbance"]
         g = sc.grid_point(r["grid"])
         assert r["step"] == g[1][1] and r["columns"]["system.controller"] == g[0][1]
-        assert r["fmus"]["controller"].endswith(f"{study.CONTROLLER_FMUS[g[0][1]]}.fmu")
+        # FMUs by content hash: the name and the client's path of each hash travel in common
+        digest = r["fmus"]["controller"]
+        assert common["files"][digest] == f"{study.CONTROLLER_FMUS[g[0][1]]}.fmu"
+        assert shipping.file_hash(common["sources"][digest]) == digest == r["columns"]["fmu.controller"]
+        assert r["timeout_s"] == 60.0 + 1e-3 * round(sc.stop_time / r["step"])
     # paired: every grid point sees the same draws; runs are sample-major
     assert {r["columns"]["param.plant.m1"] for r in runs if r["sample"] == 3} == {runs[12]["columns"]["param.plant.m1"]}
     assert [r["grid"] for r in runs[:4]] == [0, 1, 2, 3]

@@ -12,9 +12,16 @@ Output folder ``DIR``:
 * ``trajectories.parquet``  (when the scenario asks for them) run, time and the decimated variables
 
 A run that fails (FMU error, divergence, metrics error) is a row with status "failed" and its message. A
-batch whose worker is lost is recomputed by Dask on another worker; if Dask gives up on it (KilledWorker)
-its runs are resubmitted one per task, so only a run that kills every worker it lands on is recorded,
-with status "lost"; a resumed campaign retries "lost" runs.
+run past its ``timeout_s`` is a row with status "timeout" (the worker's child process holding it is
+killed and replaced, :mod:`fmikit.campaign.worker`); a run whose process dies is a row with status
+"lost". A batch whose worker is lost is recomputed by Dask on another worker; if Dask gives up on it
+(KilledWorker) its runs are resubmitted one per task, so only a run that kills every worker it lands on
+is recorded "lost". A resumed campaign retries "lost" runs, and "timeout" runs when asked
+(``retry_timeouts``).
+
+Workers share nothing with the client but the scheduler: the FMUs and the modules of the scenario's folder
+go to every worker by content hash (:mod:`fmikit.campaign.shipping`), and each worker checks before any
+run that it has them and can import the metrics function.
 """
 from __future__ import annotations
 
@@ -26,11 +33,11 @@ import time
 import uuid
 from pathlib import Path
 
-from . import worker
+from . import shipping, worker
 from .progress import Progress
-from .schema import Scenario, resolve_system
+from .schema import Scenario, default_timeout_s, resolve_system
+from .worker import LOST, TIMEOUT
 
-LOST = "lost"
 META_COLUMNS = ("run", "grid", "sample", "status", "message")
 TIMING_COLUMNS = ("elapsed_s", "cpu_s", "worker")
 
@@ -44,21 +51,36 @@ class CampaignError(RuntimeError):
 # ----------------------------------------------------------------------------------------------------------
 
 def plan(sc: Scenario, systems):
-    """(common, runs): what every run shares, and one picklable dict per run in run order."""
+    """(common, runs): what every run shares, and one picklable dict per run in run order.
+
+    A run names its FMUs by content hash ({instance: sha256}, also its ``fmu.INSTANCE`` columns);
+    ``common["files"]`` gives each hash's file name and ``common["sources"]`` its path on the client."""
+    modules = shipping.scenario_modules(sc.base_dir)
     common = {"stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering,
               "record_every": sc.record_every, "metrics": sc.metrics, "metrics_options": sc.metrics_options,
-              "trajectories": sc.trajectories,
+              "trajectories": sc.trajectories, "files": {}, "sources": {},
+              "modules": shipping.sha256(modules) if modules else None, "base_dir": str(sc.base_dir),
               "run_info": {"stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering}}
     specs = {}
+    digests = {}                                # client path -> sha256, each file read once
     runs = []
     for r in range(sc.n_runs):
         g, sample, s = sc.run_point(r)
         if g not in specs:
-            specs[g] = resolve_system(sc, g, systems)
-        spec = specs[g]
+            spec = resolve_system(sc, g, systems)
+            hashed = {}
+            for inst, path in spec.fmus.items():
+                if path not in digests:
+                    digests[path] = shipping.file_hash(path)
+                    common["files"][digests[path]] = Path(path).name
+                    common["sources"][digests[path]] = str(path)
+                hashed[inst] = digests[path]
+            specs[g] = spec, hashed
+        spec, hashed = specs[g]
         params = {inst: dict(v) for inst, v in sc.parameters.items()}
         step = sc.step
-        columns = {"step": step}
+        columns = {f"fmu.{inst}": d for inst, d in hashed.items()}
+        columns["step"] = step
         for var, value in sc.grid_point(g) + sc.draw(s):
             if var.kind == "step":
                 step = value
@@ -78,10 +100,24 @@ def plan(sc: Scenario, systems):
                     params.setdefault(inst, {})[name] = eff
                     columns[f"param.{t}"] = eff
         record = spec.record if sc.record is None else sc.record
-        runs.append({"run": r, "grid": g, "sample": sample, "fmus": dict(spec.fmus),
+        timeout = sc.timeout_s if sc.timeout_s is not None else default_timeout_s(step, sc.start_time, sc.stop_time)
+        runs.append({"run": r, "grid": g, "sample": sample, "fmus": hashed,
                      "connections": tuple(spec.connections), "record": list(record) if record else None,
-                     "parameters": params, "step": step, "columns": columns})
+                     "parameters": params, "step": step, "columns": columns, "timeout_s": timeout})
     return common, runs
+
+
+def manifest(common):
+    """The files to ship to the workers (FMUs and the scenario folder's modules), by hash."""
+    m = shipping.Manifest()
+    for digest, path in common["sources"].items():
+        if m.add_file(path) != digest:
+            raise CampaignError(f"{path} changed while the campaign was planned; run it again")
+    if common["modules"]:
+        data = shipping.scenario_modules(common["base_dir"])
+        if m.add_bytes(shipping.MODULES, data) != common["modules"]:
+            raise CampaignError(f"the modules of {common['base_dir']} changed while the campaign was planned")
+    return m
 
 
 def batches(pending, n_workers, batch_size=None, factor=4, max_size=64):
@@ -154,13 +190,15 @@ class Batcher:
 # ----------------------------------------------------------------------------------------------------------
 
 class Store:
-    def __init__(self, out_dir, sc: Scenario, n_runs, restart=False):
+    def __init__(self, out_dir, sc: Scenario, n_runs, restart=False, retry_timeouts=False):
         self.dir = Path(out_dir)
         self.parts = self.dir / "parts"
         self.n_runs = n_runs
+        self.retry = (LOST, TIMEOUT) if retry_timeouts else (LOST,)
         self.parts.mkdir(parents=True, exist_ok=True)
         manifest = self.dir / "campaign.json"
-        meta = {"fingerprint": sc.fingerprint, "runs": n_runs, "scenario": sc.source}
+        meta = {"fingerprint": sc.fingerprint, "runs": n_runs, "scenario": sc.source,
+                "start_time": sc.start_time, "stop_time": sc.stop_time}
         if manifest.exists() and not restart:
             old = json.loads(manifest.read_text())
             if old.get("fingerprint") != sc.fingerprint:
@@ -177,12 +215,12 @@ class Store:
         return sorted(self.parts.glob("runs-*.parquet"))
 
     def finished(self):
-        """Run indices held by the parts, except runs lost with their worker (retried)."""
+        """Run indices held by the parts, except runs lost with their worker (and timed out, if asked): retried."""
         import pyarrow.parquet as pq
         done = set()
         for p in self._run_parts():
             t = pq.read_table(p, columns=["run", "status"]).to_pydict()
-            done.update(r for r, s in zip(t["run"], t["status"]) if s != LOST and r < self.n_runs)
+            done.update(r for r, s in zip(t["run"], t["status"]) if s not in self.retry and r < self.n_runs)
         return done
 
     def write_part(self, runs, results):
@@ -236,9 +274,9 @@ class Store:
             raise CampaignError(f"{self.parts} holds no finished run")
         df = pd.concat(frames, ignore_index=True, sort=False)
         df = df[df["run"] < len(runs)]          # a campaign extended and then shrunk again keeps its first runs
-        df["_lost"] = df["status"] == LOST
-        df = df.sort_values(["run", "_lost"], kind="stable").drop_duplicates("run", keep="first")
-        df = df.drop(columns="_lost").reset_index(drop=True)
+        df["_retried"] = df["status"].isin((LOST, TIMEOUT))     # a retried run's later row is the one kept
+        df = df.sort_values(["run", "_retried"], kind="stable").drop_duplicates("run", keep="first")
+        df = df.drop(columns="_retried").reset_index(drop=True)
         missing = sorted(set(r["run"] for r in runs) - set(df["run"]))
         # column order: fixed, then the varied quantities in scenario order, then metrics in the order the
         # lowest successful run gives them (independent of which worker finished first)
@@ -286,20 +324,63 @@ def _atomic_write_text(path, text):
 # Execution
 # ----------------------------------------------------------------------------------------------------------
 
-class _Cluster:
-    """A Client on ``scheduler`` or on a LocalCluster of ``workers`` processes (default: cores)."""
+class Tls:
+    """A CA certificate, and the certificate and key signed by it that the client, the scheduler and the
+    workers present (PEM files). Every connection is then TLS, both ends checked against the CA."""
 
-    def __init__(self, scheduler=None, workers=None):
+    def __init__(self, ca_file, cert, key=None):
+        for what, path in (("CA certificate", ca_file), ("certificate", cert), ("key", key)):
+            if path is not None and not Path(path).is_file():
+                raise CampaignError(f"TLS {what} {path} does not exist")
+        self.ca_file, self.cert, self.key = str(ca_file), str(cert), str(key) if key else None
+
+    def security(self):
+        from distributed.security import Security
+        return Security(require_encryption=True, tls_ca_file=self.ca_file, tls_client_cert=self.cert,
+                        tls_client_key=self.key, tls_scheduler_cert=self.cert, tls_scheduler_key=self.key,
+                        tls_worker_cert=self.cert, tls_worker_key=self.key)
+
+    def config(self):
+        """Dask settings of the same files: what a scheduler and workers started by SSH inherit."""
+        tls = {"ca-file": self.ca_file, "client": {"cert": self.cert, "key": self.key},
+               "scheduler": {"cert": self.cert, "key": self.key}, "worker": {"cert": self.cert, "key": self.key}}
+        return {"distributed.comm.require-encryption": True, "distributed.comm.tls": tls}
+
+
+class _Cluster:
+    """A Client on ``scheduler``, on a scheduler and workers started over SSH on ``ssh`` hosts (the first one
+    also runs the scheduler; ``workers`` processes per host), or on a LocalCluster of ``workers`` processes
+    (default: cores) listening on the loopback interface only."""
+
+    def __init__(self, scheduler=None, workers=None, tls=None, ssh=None, ssh_options=None, remote_python=None):
         from distributed import Client, LocalCluster
         self.cluster = None
+        security = tls.security() if tls else None
         if scheduler:
-            self.client = Client(scheduler)
+            try:
+                self.client = Client(scheduler, security=security, timeout=30)
+            except (OSError, TimeoutError) as e:
+                raise CampaignError(f"cannot connect to the scheduler {scheduler}: "
+                                    f"{' '.join(f'{type(e).__name__}: {e}'.split())}") from None
             if workers:
                 self.client.wait_for_workers(workers)
+        elif ssh:
+            import dask
+            from distributed import SSHCluster
+            per_host = workers or 1
+            with dask.config.set(tls.config() if tls else {}):
+                self.cluster = SSHCluster(
+                    [ssh[0], *ssh], connect_options=dict(ssh_options or {}),
+                    worker_options={"nthreads": 1, "n_workers": per_host},
+                    scheduler_options={"port": 0, "dashboard": False, **({"protocol": "tls"} if tls else {})},
+                    remote_python=remote_python, security=security)
+            self.client = Client(self.cluster, security=security)
+            self.client.wait_for_workers(per_host * len(ssh))
         else:
             n = workers or os.cpu_count() or 1
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        dashboard_address=":0", silence_logs=logging.ERROR)
+            # loopback only: a Dask scheduler runs any code its clients send
+            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             self.client.wait_for_workers(n)
 
@@ -311,18 +392,37 @@ class _Cluster:
                 self.cluster.close()
 
 
+def _ship(client, common, sc):
+    """Give every worker (also those joining later) the campaign's files; check each worker can run it."""
+    m = manifest(common)
+    client.register_plugin(m.plugin(), name=m.name)
+    addresses = list(client.scheduler_info().get("workers", {}))
+    futures = [client.submit(worker.preflight, common, workers=[a], allow_other_workers=False, pure=False,
+                             key=f"campaign-preflight-{uuid.uuid4().hex[:8]}") for a in addresses]
+    for a, f in zip(addresses, futures):
+        problem = f.result()
+        if problem:
+            raise CampaignError(f"{sc.source}: worker {a}: {problem} (install the package that provides it on "
+                                "every worker, or put the module in the scenario's folder)"
+                                if "metrics.function" in problem else f"{sc.source}: worker {a}: {problem}")
+
+
 def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, batch_size=None, restart=False,
-                 progress=True, client=None, stream=None, target_batch_s=5.0):
+                 progress=True, client=None, stream=None, target_batch_s=5.0, tls=None, ssh=None, ssh_options=None,
+                 remote_python=None, retry_timeouts=False):
     """Run (or resume) the campaign; returns a summary dict.
 
     ``client``: an existing distributed.Client to use (then ``scheduler``/``workers`` are ignored).
+    ``tls``: a :class:`Tls` for ``scheduler`` or ``ssh``. ``ssh``: host names; ``ssh_options``: asyncssh's
+    connect options (port, username, client_keys, known_hosts). ``retry_timeouts``: run the runs that
+    timed out before again.
     ``target_batch_s``: batches are sized to take about this long (from measured run times), so that the
     scheduling cost per batch (a few ms) is a small fraction and progress is reported often.
     """
     from distributed import as_completed
 
     common, runs = plan(sc, systems)
-    store = Store(out_dir, sc, len(runs), restart=restart)
+    store = Store(out_dir, sc, len(runs), restart=restart, retry_timeouts=retry_timeouts)
     done = store.finished()
     pending = [r for r in runs if r["run"] not in done]
     prog = Progress(len(runs), already=len(done), stream=stream, enabled=progress)
@@ -332,9 +432,11 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     if pending:
         owned = None
         if client is None:
-            owned = _Cluster(scheduler, workers)
+            owned = _Cluster(scheduler, workers, tls=tls, ssh=ssh, ssh_options=ssh_options,
+                             remote_python=remote_python)
             client = owned.client
         try:
+            _ship(client, common, sc)
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             futures = {}
             tag = sc.fingerprint[:8]
@@ -381,4 +483,5 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
                            "skipped": len(done), "workers": n_workers, "runs": len(runs)})
     return {"runs": len(runs), "skipped": len(done), "ran": len(pending), "wall_s": wall,
             "workers": n_workers, "failed": int((table["status"] != "ok").sum()), "missing": missing,
+            "timeout": int((table["status"] == TIMEOUT).sum()),
             "table": table, "path": str(Path(out_dir) / "runs.parquet")}

@@ -22,7 +22,7 @@ SCHEMA_DOC = """\
                 connections = [["a.out", "b.in"], ...] or connect = "by-name"
 [simulation]    step (s), stop_time (s), start_time = 0, ordering = "dependencies"|"jacobi",
                 record = ["inst.var", ...] (default: the provider's list, else every Real output),
-                record_every = 1
+                record_every = 1, timeout_s = seconds per run (default: 60 s + 1 ms per macro step)
 [parameters.INST]  NAME = value            base values {instance: {name: value}}
 [metrics]       function = "module:function"  (called as f(result, run) -> {name: number}), options = {}
 [trajectories]  every = seconds, variables = ["inst.var", ...]   (optional, decimated, per run)
@@ -110,6 +110,7 @@ class Scenario:
     ordering: str
     record: tuple | None
     record_every: int
+    timeout_s: float | None
     parameters: dict
     metrics: str | None
     metrics_options: dict
@@ -285,14 +286,35 @@ def load(path, systems: Mapping[str, SystemProvider] | None = None, overrides=()
 
 
 def validate(doc, source, base_dir, systems) -> Scenario:
+    """The Scenario of a parsed scenario document; the first mistake raises one ScenarioError line."""
     c = _Checker(source)
     c.keys(doc, "", ("system", "simulation", "parameters", "metrics", "trajectories", "campaign"),
            required=("system", "simulation"))
+    name, options, fmus, connections, by_name = _system_section(c, doc["system"], base_dir, systems)
+    sim = _simulation_section(c, doc["simulation"])
+    params = _parameters_section(c, doc.get("parameters", {}), fmus)
+    metrics, metrics_options = _metrics_section(c, doc)
+    trajectories = _trajectories_section(c, doc, sim["record"])
+    seed, samples, paired, grid, draws = _campaign_section(c, doc.get("campaign", {}), name, fmus, params, sim)
+    sc = Scenario(source=source, base_dir=base_dir, system_name=name, system_options=options or {},
+                  fmus=fmus, connections=connections, connect_by_name=by_name, **sim,
+                  parameters=params, metrics=metrics, metrics_options=metrics_options, trajectories=trajectories,
+                  seed=seed, samples=samples, paired=paired, grid=grid, draws=draws)
+    # every system of the grid must resolve (provider options checked here, before anything runs)
+    for g in range(sc.grid_size):
+        resolve_system(sc, g, systems)
+    # campaign.samples is left out: more samples extend the same campaign (runs are sample-major); so is
+    # simulation.timeout_s: a longer limit for the runs left (or retried) does not change a finished run
+    ident = _canonical(doc)
+    ident.get("campaign", {}).pop("samples", None)
+    ident.get("simulation", {}).pop("timeout_s", None)
+    sc.fingerprint = hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()
+    return sc
 
-    # system
-    sysd = {"name": doc["system"]} if isinstance(doc["system"], str) else c.table(doc["system"], "system")
-    name = options = fmus = connections = None
-    by_name = False
+
+def _system_section(c, system, base_dir, systems):
+    """[system]: (name, options, fmus, connections, connect_by_name) of a named system or FMUs by path."""
+    sysd = {"name": system} if isinstance(system, str) else c.table(system, "system")
     if "name" in sysd:
         name = c.string(sysd["name"], "system.name")
         if name not in systems:
@@ -301,46 +323,46 @@ def validate(doc, source, base_dir, systems) -> Scenario:
             if k in sysd:
                 c.fail(f"system.{k}", "not allowed with system.name (the named system defines its FMUs)")
         options = {k: c.value(v, f"system.{k}") for k, v in sysd.items() if k != "name"}
-    else:
-        c.keys(sysd, "system", ("fmus", "connections", "connect"), required=("fmus",))
-        fm = c.table(sysd["fmus"], "system.fmus")
-        if not fm:
-            c.fail("system.fmus", "no FMU instances")
-        fmus = {}
-        for inst, p in fm.items():
-            key = f"system.fmus.{inst}"
-            if "." in inst or inst in RESERVED:
-                c.fail(key, f"instance name must not contain '.' nor be one of {', '.join(RESERVED)}")
-            fp = (base_dir / c.string(p, key)).resolve()
-            if not fp.is_file():
-                c.fail(key, f"FMU file {str(fp)!r} does not exist")
-            fmus[inst] = str(fp)
-        if "connections" in sysd and "connect" in sysd:
-            c.fail("system.connect", "give either connections or connect = \"by-name\", not both")
-        if "connect" in sysd:
-            c.string(sysd["connect"], "system.connect", ("by-name",))
-            by_name = True
-            connections = _connect_by_name(fmus, c)
-        else:
-            conns = sysd.get("connections", [])
-            if not isinstance(conns, list):
-                c.fail("system.connections", f"expected a list of [source, target] pairs, got {_show(conns)}")
-            out = []
-            for i, pair in enumerate(conns):
-                key = f"system.connections[{i}]"
-                if not (isinstance(pair, list) and len(pair) == 2):
-                    c.fail(key, f"expected [\"inst.output\", \"inst.input\"], got {_show(pair)}")
-                for j, r in enumerate(pair):
-                    c.ref(r, key)
-                    if r.split(".", 1)[0] not in fmus:
-                        c.fail(key, f"unknown instance {_show(r.split('.', 1)[0])}; known: {', '.join(fmus)}")
-                out.append((pair[0], pair[1]))
-            connections = tuple(out)
+        return name, options, None, None, False
+    c.keys(sysd, "system", ("fmus", "connections", "connect"), required=("fmus",))
+    fm = c.table(sysd["fmus"], "system.fmus")
+    if not fm:
+        c.fail("system.fmus", "no FMU instances")
+    fmus = {}
+    for inst, p in fm.items():
+        key = f"system.fmus.{inst}"
+        if "." in inst or inst in RESERVED:
+            c.fail(key, f"instance name must not contain '.' nor be one of {', '.join(RESERVED)}")
+        fp = (base_dir / c.string(p, key)).resolve()
+        if not fp.is_file():
+            c.fail(key, f"FMU file {str(fp)!r} does not exist")
+        fmus[inst] = str(fp)
+    if "connections" in sysd and "connect" in sysd:
+        c.fail("system.connect", "give either connections or connect = \"by-name\", not both")
+    if "connect" in sysd:
+        c.string(sysd["connect"], "system.connect", ("by-name",))
+        return None, None, fmus, _connect_by_name(fmus, c), True
+    conns = sysd.get("connections", [])
+    if not isinstance(conns, list):
+        c.fail("system.connections", f"expected a list of [source, target] pairs, got {_show(conns)}")
+    out = []
+    for i, pair in enumerate(conns):
+        key = f"system.connections[{i}]"
+        if not (isinstance(pair, list) and len(pair) == 2):
+            c.fail(key, f"expected [\"inst.output\", \"inst.input\"], got {_show(pair)}")
+        for r in pair:
+            c.ref(r, key)
+            if r.split(".", 1)[0] not in fmus:
+                c.fail(key, f"unknown instance {_show(r.split('.', 1)[0])}; known: {', '.join(fmus)}")
+        out.append((pair[0], pair[1]))
+    return None, None, fmus, tuple(out), False
 
-    # simulation
-    sim = c.table(doc["simulation"], "simulation")
-    c.keys(sim, "simulation", ("step", "stop_time", "start_time", "ordering", "record", "record_every"),
-           required=("step", "stop_time"))
+
+def _simulation_section(c, simulation):
+    """[simulation]: the Scenario fields step, stop_time, start_time, ordering, record, record_every, timeout_s."""
+    sim = c.table(simulation, "simulation")
+    c.keys(sim, "simulation", ("step", "stop_time", "start_time", "ordering", "record", "record_every",
+                               "timeout_s"), required=("step", "stop_time"))
     step = float(c.number(sim["step"], "simulation.step", positive=True))
     stop_time = float(c.number(sim["stop_time"], "simulation.stop_time"))
     start_time = float(c.number(sim.get("start_time", 0.0), "simulation.start_time"))
@@ -354,80 +376,106 @@ def validate(doc, source, base_dir, systems) -> Scenario:
         record = tuple(c.ref(r, f"simulation.record[{i}]") for i, r in enumerate(sim["record"]))
     record_every = c.number(sim.get("record_every", 1), "simulation.record_every", integer=True, minimum=1)
     _check_step(c, step, start_time, stop_time, "simulation.step")
+    timeout_s = None
+    if "timeout_s" in sim:
+        timeout_s = float(c.number(sim["timeout_s"], "simulation.timeout_s", positive=True))
+    return {"step": step, "stop_time": stop_time, "start_time": start_time, "ordering": ordering,
+            "record": record, "record_every": record_every, "timeout_s": timeout_s}
 
-    # parameters
+
+def _parameters_section(c, parameters, fmus):
+    """[parameters.INST]: base values {instance: {name: value}}."""
     params = {}
-    ptab = c.table(doc.get("parameters", {}), "parameters")
-    for inst, vals in ptab.items():
+    for inst, vals in c.table(parameters, "parameters").items():
         c.table(vals, f"parameters.{inst}")
         if fmus is not None and inst not in fmus:
             c.fail(f"parameters.{inst}", f"unknown instance; known: {', '.join(fmus)}")
         params[inst] = {}
         for k, v in _flat(vals, ""):
             params[inst][k] = c.value(v, f"parameters.{inst}.{k}")
+    return params
 
-    # metrics
-    metrics, metrics_options = None, {}
-    if "metrics" in doc:
-        m = c.table(doc["metrics"], "metrics")
-        c.keys(m, "metrics", ("function", "options"), required=("function",))
-        metrics = c.string(m["function"], "metrics.function")
-        mod, _, fn = metrics.partition(":")
-        if not mod or not fn:
-            c.fail("metrics.function", f"expected 'module:function', got {_show(metrics)}")
-        metrics_options = dict(c.table(m.get("options", {}), "metrics.options"))
 
-    # trajectories
-    trajectories = None
-    if "trajectories" in doc:
-        t = c.table(doc["trajectories"], "trajectories")
-        c.keys(t, "trajectories", ("every", "variables"), required=("every", "variables"))
-        every = float(c.number(t["every"], "trajectories.every", positive=True))
-        if not isinstance(t["variables"], list) or not t["variables"]:
-            c.fail("trajectories.variables", f"expected a non-empty list of 'inst.var', got {_show(t['variables'])}")
-        variables = tuple(c.ref(v, f"trajectories.variables[{i}]") for i, v in enumerate(t["variables"]))
-        if record is not None:
-            for i, v in enumerate(variables):
-                if v not in record:
-                    c.fail(f"trajectories.variables[{i}]", f"{v} is not in simulation.record")
-        trajectories = {"every": every, "variables": variables}
+def _metrics_section(c, doc):
+    """[metrics]: ("module:function" or None, options)."""
+    if "metrics" not in doc:
+        return None, {}
+    m = c.table(doc["metrics"], "metrics")
+    c.keys(m, "metrics", ("function", "options"), required=("function",))
+    metrics = c.string(m["function"], "metrics.function")
+    mod, _, fn = metrics.partition(":")
+    if not mod or not fn:
+        c.fail("metrics.function", f"expected 'module:function', got {_show(metrics)}")
+    return metrics, dict(c.table(m.get("options", {}), "metrics.options"))
 
-    # campaign
-    camp = c.table(doc.get("campaign", {}), "campaign")
+
+def _trajectories_section(c, doc, record):
+    """[trajectories]: {"every", "variables"} or None."""
+    if "trajectories" not in doc:
+        return None
+    t = c.table(doc["trajectories"], "trajectories")
+    c.keys(t, "trajectories", ("every", "variables"), required=("every", "variables"))
+    every = float(c.number(t["every"], "trajectories.every", positive=True))
+    if not isinstance(t["variables"], list) or not t["variables"]:
+        c.fail("trajectories.variables", f"expected a non-empty list of 'inst.var', got {_show(t['variables'])}")
+    variables = tuple(c.ref(v, f"trajectories.variables[{i}]") for i, v in enumerate(t["variables"]))
+    if record is not None:
+        for i, v in enumerate(variables):
+            if v not in record:
+                c.fail(f"trajectories.variables[{i}]", f"{v} is not in simulation.record")
+    return {"every": every, "variables": variables}
+
+
+class _Targets:
+    """What a grid axis, draw or factor may vary, each quantity by one key only."""
+
+    def __init__(self, c, system_name, fmus):
+        self.c, self.system_name, self.fmus = c, system_name, fmus
+        self.seen = {}
+
+    def kind(self, key, dotted):
+        inst = dotted.split(".", 1)[0]
+        if inst == "simulation":
+            if dotted != "simulation.step":
+                self.c.fail(key, "only simulation.step can be varied")
+            return "step"
+        if inst == "system":
+            if self.system_name is None:
+                self.c.fail(key, "system options can be varied only for a named system (system.name)")
+            return "system"
+        if "." not in dotted:
+            self.c.fail(key, "expected INSTANCE.PARAMETER")
+        if self.fmus is not None and inst not in self.fmus:
+            self.c.fail(key, f"unknown instance {_show(inst)}; known: {', '.join(self.fmus)}")
+        return "parameter"
+
+    def claim(self, key, target):
+        if target in self.seen:
+            self.c.fail(key, f"{target} is already varied by {self.seen[target]}")
+        self.seen[target] = key
+
+
+def _campaign_section(c, campaign, system_name, fmus, params, sim):
+    """[campaign]: (seed, samples, paired, grid, draws); grid and draws as [Variation] in file order."""
+    camp = c.table(campaign, "campaign")
     c.keys(camp, "campaign", ("seed", "samples", "paired", "grid", "draws", "factors"))
     seed = c.number(camp.get("seed", 0), "campaign.seed", integer=True, minimum=0)
     samples = c.number(camp.get("samples", 1), "campaign.samples", integer=True, minimum=1)
     paired = camp.get("paired", True)
     if not isinstance(paired, bool):
         c.fail("campaign.paired", f"expected true or false, got {_show(paired)}")
-    grid, draws = [], []
-    seen_targets = {}
+    targets = _Targets(c, system_name, fmus)
+    grid = _grid_axes(c, c.table(camp.get("grid", {}), "campaign.grid"), targets, sim)
+    draws = _draws(c, c.table(camp.get("draws", {}), "campaign.draws"), targets, params)
+    f_grid, f_draws = _factors(c, c.table(camp.get("factors", {}), "campaign.factors"), targets, params)
+    return seed, samples, paired, grid + f_grid, draws + f_draws
 
-    def target_kind(key, dotted):
-        inst = dotted.split(".", 1)[0]
-        if inst == "simulation":
-            if dotted != "simulation.step":
-                c.fail(key, "only simulation.step can be varied")
-            return "step"
-        if inst == "system":
-            if name is None:
-                c.fail(key, "system options can be varied only for a named system (system.name)")
-            return "system"
-        if "." not in dotted:
-            c.fail(key, "expected INSTANCE.PARAMETER")
-        if fmus is not None and inst not in fmus:
-            c.fail(key, f"unknown instance {_show(inst)}; known: {', '.join(fmus)}")
-        return "parameter"
 
-    def claim(key, target):
-        if target in seen_targets:
-            c.fail(key, f"{target} is already varied by {seen_targets[target]}")
-        seen_targets[target] = key
-
-    gtab = c.table(camp.get("grid", {}), "campaign.grid")
+def _grid_axes(c, gtab, targets, sim):
+    grid = []
     for key, values in _leaves(gtab, "campaign.grid", lambda v: not isinstance(v, dict)):
         dotted = key[len("campaign.grid."):]
-        kind = target_kind(key, dotted)
+        kind = targets.kind(key, dotted)
         if not isinstance(values, list) or not values:
             c.fail(key, f"expected a non-empty list of values, got {_show(values)}")
         vals = tuple(_grid_value(c, v, f"{key}[{i}]", kind) for i, v in enumerate(values))
@@ -435,27 +483,33 @@ def validate(doc, source, base_dir, systems) -> Scenario:
             c.fail(key, "values must all be of one type")
         if len(set(vals)) != len(vals):
             c.fail(key, "values repeat")
-        claim(key, dotted)
+        targets.claim(key, dotted)
         if kind == "step":
             for i, h in enumerate(vals):
-                _check_step(c, h, start_time, stop_time, f"{key}[{i}]")
+                _check_step(c, h, sim["start_time"], sim["stop_time"], f"{key}[{i}]")
         grid.append(Variation(dotted, kind, (dotted,) if kind == "parameter" else (), "value", values=vals,
                               source_key=key))
+    return grid
 
-    dtab = c.table(camp.get("draws", {}), "campaign.draws")
+
+def _draws(c, dtab, targets, params):
+    draws = []
     draw_keys = {"distribution", "apply"} | set(_all_args())
     for key, spec in _leaves(dtab, "campaign.draws", lambda v: isinstance(v, dict) and bool(draw_keys & set(v))):
         dotted = key[len("campaign.draws."):]
-        kind = target_kind(key, dotted)
-        if kind != "parameter":
+        if targets.kind(key, dotted) != "parameter":
             c.fail(key, f"{dotted} can only be swept (campaign.grid), not drawn")
         c.table(spec, key)
         dist, args, apply = _distribution(c, spec, key, ("distribution", "apply") + _all_args(), "value")
         _need_base(c, params, dotted, apply, f"{key}.apply")
-        claim(key, dotted)
+        targets.claim(key, dotted)
         draws.append(Variation(dotted, "parameter", (dotted,), apply, distribution=dist, args=args, source_key=key))
+    return draws
 
-    ftab = c.table(camp.get("factors", {}), "campaign.factors")
+
+def _factors(c, ftab, targets, params):
+    """[campaign.factors.NAME]: (grid axes, draws), each a factor applied to several parameters."""
+    grid, draws = [], []
     for fname, spec in ftab.items():
         key = f"campaign.factors.{fname}"
         c.table(spec, key)
@@ -464,27 +518,18 @@ def validate(doc, source, base_dir, systems) -> Scenario:
         tg = spec["targets"]
         if not isinstance(tg, list) or not tg:
             c.fail(f"{key}.targets", f"expected a non-empty list of 'inst.name', got {_show(tg)}")
-        targets = []
+        names = []
         for i, t in enumerate(tg):
             c.ref(t, f"{key}.targets[{i}]")
-            if target_kind(f"{key}.targets[{i}]", t) != "parameter":
+            if targets.kind(f"{key}.targets[{i}]", t) != "parameter":
                 c.fail(f"{key}.targets[{i}]", "a factor applies to parameters only")
-            claim(f"{key}.targets[{i}]", t)
-            targets.append(t)
+            targets.claim(f"{key}.targets[{i}]", t)
+            names.append(t)
         if ("values" in spec) == ("distribution" in spec):
             c.fail(key, "give either values = [...] (a grid) or a distribution")
         apply = c.string(spec.get("apply", "scale"), f"{key}.apply", APPLY)
-        coefficients = (1.0,) * len(targets)
-        if "coefficients" in spec:
-            co = spec["coefficients"]
-            if not isinstance(co, list) or len(co) != len(targets):
-                c.fail(f"{key}.coefficients", f"expected a list of {len(targets)} numbers (one per target), "
-                                              f"got {_show(co)}")
-            coefficients = tuple(float(c.number(x, f"{key}.coefficients[{i}]")) for i, x in enumerate(co))
-            if apply == "scale":
-                c.fail(f"{key}.coefficients", "coefficients apply to \"value\" (c x) and \"offset\" (base + c x), "
-                                              "not to \"scale\"")
-        for t in targets:
+        coefficients = _coefficients(c, spec, key, len(names), apply)
+        for t in names:
             _need_base(c, params, t, apply, f"{key}.apply")
         if "values" in spec:
             c.keys(spec, key, ("targets", "coefficients", "apply", "values"))
@@ -494,27 +539,33 @@ def validate(doc, source, base_dir, systems) -> Scenario:
             vals = tuple(float(c.number(v, f"{key}.values[{i}]")) for i, v in enumerate(vals))
             if len(set(vals)) != len(vals):
                 c.fail(f"{key}.values", "values repeat")
-            grid.append(Variation(fname, "factor", tuple(targets), apply, coefficients=coefficients, values=vals,
+            grid.append(Variation(fname, "factor", tuple(names), apply, coefficients=coefficients, values=vals,
                                   source_key=key))
         else:
             dist, args, _ = _distribution(c, spec, key, ("targets", "coefficients", "apply", "distribution")
                                           + _all_args(), apply)
-            draws.append(Variation(fname, "factor", tuple(targets), apply, coefficients=coefficients,
+            draws.append(Variation(fname, "factor", tuple(names), apply, coefficients=coefficients,
                                    distribution=dist, args=args, source_key=key))
+    return grid, draws
 
-    sc = Scenario(source=source, base_dir=base_dir, system_name=name, system_options=options or {},
-                  fmus=fmus, connections=connections, connect_by_name=by_name, step=step, stop_time=stop_time,
-                  start_time=start_time, ordering=ordering, record=record, record_every=record_every,
-                  parameters=params, metrics=metrics, metrics_options=metrics_options, trajectories=trajectories,
-                  seed=seed, samples=samples, paired=paired, grid=grid, draws=draws)
-    # every system of the grid must resolve (provider options checked here, before anything runs)
-    for g in range(sc.grid_size):
-        resolve_system(sc, g, systems)
-    # campaign.samples is left out: more samples extend the same campaign (runs are sample-major)
-    ident = _canonical(doc)
-    ident.get("campaign", {}).pop("samples", None)
-    sc.fingerprint = hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()
-    return sc
+
+def _coefficients(c, spec, key, n_targets, apply):
+    if "coefficients" not in spec:
+        return (1.0,) * n_targets
+    co = spec["coefficients"]
+    if not isinstance(co, list) or len(co) != n_targets:
+        c.fail(f"{key}.coefficients", f"expected a list of {n_targets} numbers (one per target), got {_show(co)}")
+    coefficients = tuple(float(c.number(x, f"{key}.coefficients[{i}]")) for i, x in enumerate(co))
+    if apply == "scale":
+        c.fail(f"{key}.coefficients", "coefficients apply to \"value\" (c x) and \"offset\" (base + c x), "
+                                      "not to \"scale\"")
+    return coefficients
+
+
+def default_timeout_s(step, start_time, stop_time):
+    """A run's time limit [s] without simulation.timeout_s: 60 s plus 1 ms per macro step (about 25 times
+    what a step of three Python FMUs takes on a loaded 2-core machine), so only a hung run reaches it."""
+    return 60.0 + 1e-3 * round((stop_time - start_time) / step)
 
 
 def _flat(tbl, prefix):

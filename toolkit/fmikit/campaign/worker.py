@@ -1,19 +1,31 @@
 """What runs on a worker: a batch of runs, each captured (status, message, metrics).
 
 Everything here is a plain module-level function of picklable data, so it runs in any Dask worker
-process (or in the client's process) without shipping code.
+process (or in the client's process) without shipping code. A Dask task (:func:`run_batch`) hands each
+run to a child process (:mod:`fmikit.campaign.child`, which calls :func:`run_one`) and waits at most the
+run's ``timeout_s``: past it, the child is killed with the FMU it holds, the run is a row with status
+"timeout", and a new child takes the next run.
 """
 from __future__ import annotations
 
+import atexit
 import importlib
 import math
 import os
+import signal
+import subprocess
+import sys
+import threading
 import time
 
 import numpy as np
 
-from . import adapter
+from . import adapter, child, shipping
 
+TIMEOUT = "timeout"
+LOST = "lost"
+#: the Dask worker's local directory, where the shipped files are (set in the child); None: the client's paths
+FILES_ROOT = None
 _METRICS: dict = {}
 
 
@@ -43,12 +55,50 @@ def _trajectory(result, variables, every_s, row_dt):
     return {"time": result.time[idx].copy(), **{v: result[v][idx].copy() for v in variables}}
 
 
+def _file(common, digest):
+    """Where the file of hash ``digest`` is: shipped into the worker's folder, else the client's own path."""
+    if FILES_ROOT:
+        p = shipping.local_path(FILES_ROOT, digest, common["files"][digest])
+        if p.is_file():
+            return str(p)
+    return common["sources"][digest]
+
+
+def _use_modules(common):
+    """Put the scenario folder's modules (shipped, or the client's folder) first on sys.path."""
+    digest = common.get("modules")
+    if not digest:
+        return
+    if FILES_ROOT and shipping.local_path(FILES_ROOT, digest, shipping.MODULES).is_file():
+        folder = str(shipping.local_path(FILES_ROOT, digest, shipping.MODULES).parent / "modules")
+    else:
+        folder = common["base_dir"]
+    if folder not in sys.path:
+        sys.path.insert(0, folder)
+
+
+def check(common):
+    """None if this process can run the campaign's runs, else one line saying what is missing."""
+    for digest, name in common["files"].items():
+        if not os.path.isfile(_file(common, digest)):
+            return f"file {name} (sha256 {digest[:12]}) was not received"
+    if common["metrics"]:
+        _use_modules(common)
+        try:
+            metrics_function(common["metrics"])
+        except Exception as e:  # noqa: BLE001 - reported as one line before any run
+            return f"metrics.function {common['metrics']!r} cannot be imported: {_one_line(e)}"
+    return None
+
+
 def run_one(common, run):
     """One run -> {"run", "status", "message", "metrics", "elapsed", "trajectory"}; never raises."""
     t0, c0 = time.perf_counter(), time.process_time()
     out = {"run": run["run"], "status": "ok", "message": "", "metrics": {}, "trajectory": None}
     try:
-        result = adapter.simulate(run["fmus"], run["connections"], run["parameters"], run["step"],
+        _use_modules(common)
+        fmus = {inst: _file(common, digest) for inst, digest in run["fmus"].items()}
+        result = adapter.simulate(fmus, run["connections"], run["parameters"], run["step"],
                                   common["stop_time"], common["start_time"], common["ordering"], run["record"],
                                   common["record_every"])
     except Exception as e:  # noqa: BLE001 - every failure is a table row, the campaign goes on
@@ -78,12 +128,144 @@ def run_one(common, run):
     return out
 
 
+class _Child:
+    """One child process and its two pipes; started on first use, killed past a run's time limit."""
+
+    def __init__(self, root):
+        self.root = root
+        self.proc = None
+        self.modules = None
+
+    def _start(self):
+        to_child, from_parent = os.pipe()
+        to_parent, from_child = os.pipe()
+        env = dict(os.environ)
+        if self.root:               # extractions of a killed child stay inside the worker's folder (Dask removes it)
+            env["TMPDIR"] = os.path.join(self.root, "fmikit-tmp")
+            os.makedirs(env["TMPDIR"], exist_ok=True)
+        self.proc = subprocess.Popen([sys.executable, "-c", _CHILD, str(to_child), str(from_child), self.root or ""], pass_fds=(to_child, from_child), stdin=subprocess.DEVNULL,
+                                     env=env)
+        os.close(to_child)
+        os.close(from_child)
+        self.w, self.r = from_parent, to_parent
+        try:
+            child.recv(self.r, _START_S)
+        except (child.Timeout, child.Closed):
+            raise _Died(self.stop()) from None
+
+    def stop(self):
+        """Kill the child (if any); its exit status."""
+        if self.proc is None:
+            return None
+        for fd in (self.w, self.r):
+            os.close(fd)
+        if self.proc.poll() is None:
+            self.proc.kill()
+        code = self.proc.wait()
+        self.proc = None
+        return code
+
+    def call(self, message, timeout=None):
+        if self.proc is None:
+            self._start()
+        try:
+            child.send(self.w, message)
+            return child.recv(self.r, timeout)
+        except child.Timeout:
+            self.stop()
+            raise
+        except (child.Closed, BrokenPipeError):
+            raise _Died(self.stop()) from None
+
+    def for_campaign(self, common):
+        """A child whose sys.path holds this campaign's modules (a child never mixes two campaigns' modules)."""
+        if self.modules != common.get("modules"):
+            self.stop()
+            self.modules = common.get("modules")
+        return self
+
+
+class _Died(Exception):
+    def __init__(self, code):
+        name = signal.Signals(-code).name if code is not None and code < 0 else f"exit status {code}"
+        super().__init__(f"the process running it died ({name})")
+
+
+_CHILD = "import sys; from fmikit.campaign.child import main; sys.exit(main())"
+#: at most this long for a child's imports (seconds; a loaded machine can take several)
+_START_S = 300.0
+_IDLE: list = []
+_ALL: list = []
+_LOCK = threading.Lock()
+
+
+def _acquire():
+    try:
+        from distributed import get_worker
+        root = get_worker().local_directory
+    except (ImportError, ValueError):
+        root = None
+    with _LOCK:
+        for i, c in enumerate(_IDLE):
+            if c.root == root:
+                return _IDLE.pop(i)
+        c = _Child(root)
+        _ALL.append(c)
+        return c
+
+
+def _release(c):
+    with _LOCK:
+        _IDLE.append(c)
+
+
+@atexit.register
+def _stop_children():
+    for c in _ALL:
+        c.stop()
+
+
 def run_batch(common, runs):
-    """Runs of one batch in order; adds ``worker`` (host:pid) to each result."""
+    """Runs of one batch in order, each in the child within its ``timeout_s``; adds ``worker`` (host:pid)."""
     who = f"{os.uname().nodename}:{os.getpid()}"
     results = []
-    for run in runs:
-        r = run_one(common, run)
-        r["worker"] = who
-        results.append(r)
+    c = _acquire().for_campaign(common)
+    try:
+        for run in runs:
+            t0 = time.perf_counter()
+            try:
+                r = c.call(("run", common, run), run["timeout_s"])
+            except child.Timeout:
+                r = {"run": run["run"], "status": TIMEOUT, "metrics": {}, "trajectory": None,
+                     "message": f"timeout: no result within {run['timeout_s']:g} s (simulation.timeout_s); "
+                                "the process running it was killed"}
+            except _Died as e:
+                r = {"run": run["run"], "status": LOST, "message": f"worker lost: {e}", "metrics": {},
+                     "trajectory": None}
+            r.setdefault("elapsed", time.perf_counter() - t0)
+            r.setdefault("cpu", float("nan"))
+            r["worker"] = who
+            results.append(r)
+    finally:
+        _release(c)
     return results
+
+
+def preflight(common):
+    """None if this worker can run the campaign (files received, metrics importable), else one line."""
+    c = _acquire().for_campaign(common)
+    try:
+        return c.call(("check", common))
+    finally:
+        _release(c)
+
+
+def release_extractions():
+    """The FMU extraction folders of this process's children (emptied): one per FMU and child."""
+    folders = []
+    with _LOCK:
+        idle = list(_IDLE)
+    for c in idle:
+        if c.proc is not None:
+            folders += c.call(("release",))
+    return folders
