@@ -174,7 +174,7 @@ def main(argv=None):
                                tls=_tls(args), ssh=ssh, ssh_options=_ssh_options(args),
                                remote_python=args.remote_python, retry_timeouts=args.retry_timeouts)
         print(f"campaign: {summary['runs']} runs ({summary['skipped']} finished before, {summary['ran']} run now"
-              + (f" on {summary['workers']} workers" if summary["workers"] else "")
+              + (f" on {summary['workers']} workers at {summary['scheduler']}" if summary["workers"] else "")
               + f", {summary['wall_s']:.1f} s), {summary['failed']} failed"
               + (f" ({summary['timeout']} timed out)" if summary.get("timeout") else "") + f" -> {summary['path']}")
         if summary["missing"]:

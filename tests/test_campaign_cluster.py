@@ -385,13 +385,17 @@ def sshd(tmp_path, procs):
     return {"port": port, "user": user, "key": d / "user_key", "known_hosts": d / "known_hosts"}
 
 
-def test_ssh_deployment_on_two_loopback_hosts(fmus, tmp_path, sshd):
+def test_ssh_deployment_on_two_loopback_hosts_over_tls(fmus, tmp_path, sshd):
+    """Scheduler and one worker on 127.0.0.2, one worker on 127.0.0.3, every connection TLS."""
     scenario = _by_path_scenario(tmp_path / "client", fmus)
+    ca, cert, key = _certificates(tmp_path)
     args = ["--ssh", "127.0.0.2,127.0.0.3", "--ssh-port", str(sshd["port"]), "--ssh-user", sshd["user"],
             "--ssh-key", str(sshd["key"]), "--ssh-known-hosts", str(sshd["known_hosts"]), "--workers", "1",
-            "--remote-python", sys.executable]
+            "--remote-python", sys.executable, "--tls-ca-file", str(ca), "--tls-cert", str(cert), "--tls-key", str(key)]
     r = _cli(scenario, tmp_path / "ssh", *args, timeout=600)
-    assert "6 runs (0 finished before, 6 run now on 2 workers" in r.stdout
+    assert "6 runs (0 finished before, 6 run now on 2 workers at tls://127.0.0.2:" in r.stdout
+    timings = pd.read_parquet(tmp_path / "ssh" / "timings.parquet")
+    assert timings["worker"].nunique() == 2
     df = pd.read_parquet(tmp_path / "ssh" / "runs.parquet")
     assert set(df["status"]) == {"ok"}, df["message"].tolist()
     _cli(scenario, tmp_path / "local", "--workers", "1")

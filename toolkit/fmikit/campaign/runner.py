@@ -357,6 +357,9 @@ class _Cluster:
         self.cluster = None
         security = tls.security() if tls else None
         if scheduler:
+            if scheduler.startswith("tls://") and tls is None:
+                raise CampaignError(f"cannot connect to the scheduler {scheduler}: it speaks TLS; give its CA "
+                                    "certificate and a certificate it signed (--tls-ca-file, --tls-cert, --tls-key)")
             try:
                 self.client = Client(scheduler, security=security, timeout=30)
             except (OSError, TimeoutError) as e:
@@ -368,11 +371,13 @@ class _Cluster:
             import dask
             from distributed import SSHCluster
             per_host = workers or 1
+            logging.getLogger("distributed.deploy.ssh").setLevel(logging.WARNING)   # not one line per process
             with dask.config.set(tls.config() if tls else {}):
                 self.cluster = SSHCluster(
                     [ssh[0], *ssh], connect_options=dict(ssh_options or {}),
                     worker_options={"nthreads": 1, "n_workers": per_host},
-                    scheduler_options={"port": 0, "dashboard": False, **({"protocol": "tls"} if tls else {})},
+                    scheduler_options={"host": ssh[0], "port": 0, "dashboard": False,
+                                       **({"protocol": "tls"} if tls else {})},
                     remote_python=remote_python, security=security)
             self.client = Client(self.cluster, security=security)
             self.client.wait_for_workers(per_host * len(ssh))
@@ -428,7 +433,7 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     prog = Progress(len(runs), already=len(done), stream=stream, enabled=progress)
     started = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
     t0 = time.perf_counter()
-    n_workers = None
+    n_workers = address = None
     if pending:
         owned = None
         if client is None:
@@ -437,6 +442,7 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
             client = owned.client
         try:
             _ship(client, common, sc)
+            address = client.scheduler.address
             n_workers = max(1, len(client.scheduler_info().get("workers", {})))
             futures = {}
             tag = sc.fingerprint[:8]
@@ -483,5 +489,5 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
                            "skipped": len(done), "workers": n_workers, "runs": len(runs)})
     return {"runs": len(runs), "skipped": len(done), "ran": len(pending), "wall_s": wall,
             "workers": n_workers, "failed": int((table["status"] != "ok").sum()), "missing": missing,
-            "timeout": int((table["status"] == TIMEOUT).sum()),
+            "timeout": int((table["status"] == TIMEOUT).sum()), "scheduler": address,
             "table": table, "path": str(Path(out_dir) / "runs.parquet")}
