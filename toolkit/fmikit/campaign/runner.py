@@ -50,38 +50,67 @@ class CampaignError(RuntimeError):
 # Plan
 # ----------------------------------------------------------------------------------------------------------
 
-def plan(sc: Scenario, systems):
-    """(common, runs): what every run shares, and one picklable dict per run in run order.
+class Planner:
+    """The runs of a campaign, each made when asked for (a campaign of 10^5 runs is never all in memory).
 
-    A run names its FMUs by content hash ({instance: sha256}, also its ``fmu.INSTANCE`` columns);
-    ``common["files"]`` gives each hash's file name and ``common["sources"]`` its path on the client."""
-    modules = shipping.scenario_modules(sc.base_dir)
-    common = {"stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering,
-              "record_every": sc.record_every, "metrics": sc.metrics, "metrics_options": sc.metrics_options,
-              "trajectories": sc.trajectories, "files": {}, "sources": {},
-              "modules": shipping.sha256(modules) if modules else None, "base_dir": str(sc.base_dir),
-              "run_info": {"stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering}}
-    specs = {}
-    digests = {}                                # client path -> sha256, each file read once
-    runs = []
-    for r in range(sc.n_runs):
-        g, sample, s = sc.run_point(r)
-        if g not in specs:
+    ``common``: what every run shares. A run names its FMUs by content hash ({instance: sha256}, also its
+    ``fmu.INSTANCE`` columns); ``common["files"]`` gives each hash's file name and ``common["sources"]``
+    its path on the client. Every system of the grid is resolved (and its FMUs hashed) here, once per
+    combination of system options."""
+
+    def __init__(self, sc: Scenario, systems):
+        self.sc = sc
+        modules = shipping.scenario_modules(sc.base_dir)
+        self.common = {
+            "stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering,
+            "record_every": sc.record_every, "metrics": sc.metrics, "metrics_options": sc.metrics_options,
+            "trajectories": sc.trajectories, "files": {}, "sources": {},
+            "modules": shipping.sha256(modules) if modules else None, "base_dir": str(sc.base_dir),
+            "run_info": {"stop_time": sc.stop_time, "start_time": sc.start_time, "ordering": sc.ordering}}
+        digests = {}                            # client path -> sha256, each file read once
+        self._systems = {}                      # system options of a grid point -> (spec, {instance: sha256})
+        for g in range(sc.grid_size):
+            key = self._system_key(g)
+            if key in self._systems:
+                continue
             spec = resolve_system(sc, g, systems)
             hashed = {}
             for inst, path in spec.fmus.items():
                 if path not in digests:
                     digests[path] = shipping.file_hash(path)
-                    common["files"][digests[path]] = Path(path).name
-                    common["sources"][digests[path]] = str(path)
+                    self.common["files"][digests[path]] = Path(path).name
+                    self.common["sources"][digests[path]] = str(path)
                 hashed[inst] = digests[path]
-            specs[g] = spec, hashed
-        spec, hashed = specs[g]
+            self._systems[key] = spec, hashed
+        self._draw = (None, None)
+
+    def _system_key(self, g):
+        return tuple(v for var, v in self.sc.grid_point(g) if var.kind == "system")
+
+    def step(self, r):
+        """The macro step of run ``r`` (its cost is the number of steps)."""
+        g = self.sc.run_point(r)[0]
+        for var, value in self.sc.grid_point(g):
+            if var.kind == "step":
+                return value
+        return self.sc.step
+
+    def brief(self, r):
+        """What batching needs of run ``r``: {"run", "sample", "step"}."""
+        return {"run": r, "sample": self.sc.run_point(r)[1], "step": self.step(r)}
+
+    def run(self, r):
+        """The picklable dict of run ``r``."""
+        sc = self.sc
+        g, sample, s = sc.run_point(r)
+        spec, hashed = self._systems[self._system_key(g)]
+        if self._draw[0] != s:                  # runs are sample-major: consecutive runs share their draw
+            self._draw = (s, sc.draw(s))
         params = {inst: dict(v) for inst, v in sc.parameters.items()}
         step = sc.step
         columns = {f"fmu.{inst}": d for inst, d in hashed.items()}
         columns["step"] = step
-        for var, value in sc.grid_point(g) + sc.draw(s):
+        for var, value in sc.grid_point(g) + self._draw[1]:
             if var.kind == "step":
                 step = value
                 columns["step"] = value
@@ -101,10 +130,15 @@ def plan(sc: Scenario, systems):
                     columns[f"param.{t}"] = eff
         record = spec.record if sc.record is None else sc.record
         timeout = sc.timeout_s if sc.timeout_s is not None else default_timeout_s(step, sc.start_time, sc.stop_time)
-        runs.append({"run": r, "grid": g, "sample": sample, "fmus": hashed,
-                     "connections": tuple(spec.connections), "record": list(record) if record else None,
-                     "parameters": params, "step": step, "columns": columns, "timeout_s": timeout})
-    return common, runs
+        return {"run": r, "grid": g, "sample": sample, "fmus": hashed,
+                "connections": tuple(spec.connections), "record": list(record) if record else None,
+                "parameters": params, "step": step, "columns": columns, "timeout_s": timeout}
+
+
+def plan(sc: Scenario, systems):
+    """(common, runs): what every run shares, and every run's dict in run order (:class:`Planner`)."""
+    p = Planner(sc, systems)
+    return p.common, [p.run(r) for r in range(sc.n_runs)]
 
 
 def manifest(common):
@@ -261,8 +295,9 @@ class Store:
         sessions.append(entry)
         _atomic_write_text(path, json.dumps(sessions, indent=1) + "\n")
 
-    def merge(self, runs):
-        """Write runs.parquet, timings.parquet (and trajectories.parquet); return the runs DataFrame."""
+    def merge(self, n_runs, var_cols):
+        """Write runs.parquet, timings.parquet (and trajectories.parquet); return the runs DataFrame and
+        the runs missing. ``var_cols``: the columns of the varied quantities, in scenario order."""
         import pandas as pd
         import pyarrow as pa
         import pyarrow.parquet as pq
@@ -273,14 +308,13 @@ class Store:
         if not frames:
             raise CampaignError(f"{self.parts} holds no finished run")
         df = pd.concat(frames, ignore_index=True, sort=False)
-        df = df[df["run"] < len(runs)]          # a campaign extended and then shrunk again keeps its first runs
+        df = df[df["run"] < n_runs]             # a campaign extended and then shrunk again keeps its first runs
         df["_retried"] = df["status"].isin((LOST, TIMEOUT))     # a retried run's later row is the one kept
         df = df.sort_values(["run", "_retried"], kind="stable").drop_duplicates("run", keep="first")
         df = df.drop(columns="_retried").reset_index(drop=True)
-        missing = sorted(set(r["run"] for r in runs) - set(df["run"]))
+        missing = sorted(set(range(n_runs)) - set(df["run"]))
         # column order: fixed, then the varied quantities in scenario order, then metrics in the order the
         # lowest successful run gives them (independent of which worker finished first)
-        var_cols = list(runs[0]["columns"])
         ok = df[df["status"] == "ok"]
         metric_cols = [c for c in df.columns if c.startswith("metric.")]
         if len(ok):
@@ -426,11 +460,12 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     """
     from distributed import as_completed
 
-    common, runs = plan(sc, systems)
-    store = Store(out_dir, sc, len(runs), restart=restart, retry_timeouts=retry_timeouts)
+    planner = Planner(sc, systems)
+    common, n_runs = planner.common, sc.n_runs
+    store = Store(out_dir, sc, n_runs, restart=restart, retry_timeouts=retry_timeouts)
     done = store.finished()
-    pending = [r for r in runs if r["run"] not in done]
-    prog = Progress(len(runs), already=len(done), stream=stream, enabled=progress)
+    pending = [planner.brief(r) for r in range(n_runs) if r not in done]
+    prog = Progress(n_runs, already=len(done), stream=stream, enabled=progress)
     started = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
     t0 = time.perf_counter()
     n_workers = address = None
@@ -447,7 +482,8 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
             futures = {}
             tag = sc.fingerprint[:8]
 
-            def submit(batch):
+            def submit(briefs):
+                batch = [planner.run(b["run"]) for b in briefs]
                 key = f"campaign-{tag}-{batch[0]['run']}-{uuid.uuid4().hex[:8]}"
                 fut = client.submit(worker.run_batch, common, batch, key=key, pure=False)
                 futures[fut] = batch
@@ -483,11 +519,11 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
                 owned.close()
     wall = time.perf_counter() - t0
     prog.close()
-    table, missing = store.merge(runs)
+    table, missing = store.merge(n_runs, list(planner.run(0)["columns"]))
     if pending:                                 # a call that only merged finished parts is no session of work
         store.log_session({"started": started, "wall_s": round(wall, 3), "ran": len(pending),
-                           "skipped": len(done), "workers": n_workers, "runs": len(runs)})
-    return {"runs": len(runs), "skipped": len(done), "ran": len(pending), "wall_s": wall,
+                           "skipped": len(done), "workers": n_workers, "runs": n_runs})
+    return {"runs": n_runs, "skipped": len(done), "ran": len(pending), "wall_s": wall,
             "workers": n_workers, "failed": int((table["status"] != "ok").sum()), "missing": missing,
             "timeout": int((table["status"] == TIMEOUT).sum()), "scheduler": address,
             "table": table, "path": str(Path(out_dir) / "runs.parquet")}
