@@ -113,6 +113,12 @@ def parse_args(argv):
                     help="known_hosts file to check the hosts' keys against (default ~/.ssh/known_hosts)")
     ap.add_argument("--remote-python", default=None, metavar="PATH",
                     help="Python on the SSH hosts (default: this interpreter's path)")
+    ap.add_argument("--jobqueue", default=None, choices=("slurm", "pbs"),
+                    help="submit the workers as jobs of a batch scheduler (dask-jobqueue; docs/CAMPAIGNS.md)")
+    ap.add_argument("--jobs", type=int, default=1, help="with --jobqueue: jobs to submit (default 1)")
+    ap.add_argument("--job-option", action="append", default=[], metavar="KEY=VALUE",
+                    help="with --jobqueue: cores, memory, walltime, queue, account, python, interface, prologue "
+                         "(a shell line, repeatable), directive (a scheduler directive, repeatable)")
     ap.add_argument("--workers", type=int, default=None,
                     help="local worker processes (default: cores); with --scheduler: wait for this many workers; "
                          "with --ssh: worker processes per host")
@@ -135,12 +141,41 @@ def parse_args(argv):
         ap.error(f"--batch-size must be >= 1, got {args.batch_size}")
     if args.timeout is not None and not args.timeout > 0:
         ap.error(f"--timeout must be > 0, got {args.timeout}")
-    if args.ssh and args.scheduler:
-        ap.error("give either --ssh or --scheduler, not both")
+    if sum(map(bool, (args.ssh, args.scheduler, args.jobqueue))) > 1:
+        ap.error("give one of --ssh, --scheduler and --jobqueue")
+    if args.jobs < 1:
+        ap.error(f"--jobs must be >= 1, got {args.jobs}")
+    try:
+        args.job_options = job_options(args.job_option)
+    except ValueError as e:
+        ap.error(str(e))
     tls = (args.tls_ca_file, args.tls_cert)
     if any(tls) and not all(tls):
         ap.error("TLS needs both --tls-ca-file and --tls-cert")
     return args
+
+
+JOB_OPTIONS = {"cores": int, "memory": str, "walltime": str, "queue": str, "account": str, "python": str,
+               "interface": str, "prologue": list, "directive": list}
+
+
+def job_options(items):
+    """--job-option KEY=VALUE items -> keyword arguments of fmikit.campaign.batch.batch_cluster."""
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or key not in JOB_OPTIONS:
+            raise ValueError(f"--job-option {item!r}: expected KEY=VALUE with KEY one of {', '.join(JOB_OPTIONS)}")
+        kind = JOB_OPTIONS[key]
+        if kind is list:
+            out.setdefault("job_directives" if key == "directive" else "prologue", []).append(value)
+        elif kind is int:
+            if not value.isdigit() or int(value) < 1:
+                raise ValueError(f"--job-option {item!r}: {key} must be a whole number >= 1")
+            out[key] = int(value)
+        else:
+            out[key] = value
+    return out
 
 
 def _tls(args):
@@ -172,7 +207,8 @@ def main(argv=None):
         summary = run_campaign(sc, args.out, SYSTEMS, scheduler=args.scheduler, workers=args.workers,
                                batch_size=args.batch_size, restart=args.restart, progress=not args.no_progress,
                                tls=_tls(args), ssh=ssh, ssh_options=_ssh_options(args),
-                               remote_python=args.remote_python, retry_timeouts=args.retry_timeouts)
+                               remote_python=args.remote_python, retry_timeouts=args.retry_timeouts,
+                               jobqueue=(args.jobqueue, args.jobs, args.job_options) if args.jobqueue else None)
         print(f"campaign: {summary['runs']} runs ({summary['skipped']} finished before, {summary['ran']} run now"
               + (f" on {summary['workers']} workers at {summary['scheduler']}" if summary["workers"] else "")
               + f", {summary['wall_s']:.1f} s), {summary['failed']} failed"

@@ -8,7 +8,6 @@
 * TLS: a client with the certificate runs a campaign, one without it is refused;
 * SSH: a scheduler and workers started over SSH on two loopback "hosts" (an sshd started here).
 """
-import datetime
 import json
 import os
 import shutil
@@ -24,6 +23,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from campaign_certs import certificates as _certificates
 from campaign_hang import HANG_RATE, decay
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -271,41 +271,6 @@ def test_a_hung_fmu_is_a_timeout_row_and_the_campaign_goes_on(hanging_fmu, tmp_p
 # ----------------------------------------------------------------------------------------------------------
 # TLS
 # ----------------------------------------------------------------------------------------------------------
-
-def _certificates(d):
-    """A throwaway CA and one certificate signed by it (for the client, the scheduler and the workers)."""
-    from cryptography import x509
-    from cryptography.hazmat.primitives import hashes, serialization
-    from cryptography.hazmat.primitives.asymmetric import ec
-    from cryptography.x509.oid import NameOID
-    now = datetime.datetime.now(datetime.timezone.utc)
-
-    def name(cn):
-        return x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, cn)])
-
-    def pem_key(key, path):
-        path.write_bytes(key.private_bytes(serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8,
-                                           serialization.NoEncryption()))
-
-    ca_key = ec.generate_private_key(ec.SECP256R1())
-    ca = (x509.CertificateBuilder().subject_name(name("campaign test CA")).issuer_name(name("campaign test CA"))
-          .public_key(ca_key.public_key()).serial_number(x509.random_serial_number())
-          .not_valid_before(now - datetime.timedelta(minutes=5)).not_valid_after(now + datetime.timedelta(days=1))
-          .add_extension(x509.BasicConstraints(ca=True, path_length=None), critical=True)
-          .sign(ca_key, hashes.SHA256()))
-    key = ec.generate_private_key(ec.SECP256R1())
-    cert = (x509.CertificateBuilder().subject_name(name("campaign")).issuer_name(ca.subject)
-            .public_key(key.public_key()).serial_number(x509.random_serial_number())
-            .not_valid_before(now - datetime.timedelta(minutes=5)).not_valid_after(now + datetime.timedelta(days=1))
-            .add_extension(x509.SubjectAlternativeName([x509.IPAddress(__import__("ipaddress").ip_address(a))
-                                                        for a in ("127.0.0.1", "127.0.0.2", "127.0.0.3")]),
-                           critical=False)
-            .sign(ca_key, hashes.SHA256()))
-    (d / "ca.pem").write_bytes(ca.public_bytes(serialization.Encoding.PEM))
-    (d / "cert.pem").write_bytes(cert.public_bytes(serialization.Encoding.PEM))
-    pem_key(key, d / "key.pem")
-    return d / "ca.pem", d / "cert.pem", d / "key.pem"
-
 
 def test_tls_scheduler_runs_a_campaign_for_a_client_with_the_certificate_and_refuses_others(fmus, tmp_path, procs):
     ca, cert, key = _certificates(tmp_path)

@@ -386,11 +386,19 @@ class _Cluster:
     also runs the scheduler; ``workers`` processes per host), or on a LocalCluster of ``workers`` processes
     (default: cores) listening on the loopback interface only."""
 
-    def __init__(self, scheduler=None, workers=None, tls=None, ssh=None, ssh_options=None, remote_python=None):
+    def __init__(self, scheduler=None, workers=None, tls=None, ssh=None, ssh_options=None, remote_python=None,
+                 jobqueue=None):
         from distributed import Client, LocalCluster
         self.cluster = None
         security = tls.security() if tls else None
-        if scheduler:
+        if jobqueue:
+            from .batch import batch_cluster
+            kind, jobs, options = jobqueue
+            self.cluster = batch_cluster(kind, tls=tls, **options)
+            self.cluster.scale(jobs=jobs)
+            self.client = Client(self.cluster, security=security)
+            self.client.wait_for_workers(1)     # the other jobs' workers join when the queue starts them
+        elif scheduler:
             if scheduler.startswith("tls://") and tls is None:
                 raise CampaignError(f"cannot connect to the scheduler {scheduler}: it speaks TLS; give its CA "
                                     "certificate and a certificate it signed (--tls-ca-file, --tls-cert, --tls-key)")
@@ -448,13 +456,13 @@ def _ship(client, common, sc):
 
 def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, batch_size=None, restart=False,
                  progress=True, client=None, stream=None, target_batch_s=5.0, tls=None, ssh=None, ssh_options=None,
-                 remote_python=None, retry_timeouts=False):
+                 remote_python=None, retry_timeouts=False, jobqueue=None):
     """Run (or resume) the campaign; returns a summary dict.
 
     ``client``: an existing distributed.Client to use (then ``scheduler``/``workers`` are ignored).
     ``tls``: a :class:`Tls` for ``scheduler`` or ``ssh``. ``ssh``: host names; ``ssh_options``: asyncssh's
-    connect options (port, username, client_keys, known_hosts). ``retry_timeouts``: run the runs that
-    timed out before again.
+    connect options (port, username, client_keys, known_hosts). ``jobqueue``: (kind, jobs, options of
+    :func:`fmikit.campaign.batch.batch_cluster`). ``retry_timeouts``: run the runs that timed out before again.
     ``target_batch_s``: batches are sized to take about this long (from measured run times), so that the
     scheduling cost per batch (a few ms) is a small fraction and progress is reported often.
     """
@@ -473,7 +481,7 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
         owned = None
         if client is None:
             owned = _Cluster(scheduler, workers, tls=tls, ssh=ssh, ssh_options=ssh_options,
-                             remote_python=remote_python)
+                             remote_python=remote_python, jobqueue=jobqueue)
             client = owned.client
         try:
             _ship(client, common, sc)
