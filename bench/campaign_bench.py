@@ -1,12 +1,15 @@
-"""Campaign throughput on Dask with 1 and 2 local worker processes, and the scheduling overhead.
+"""Campaign throughput on Dask with 1 and 2 local worker processes, Python and native FMUs, and the
+scheduling overhead.
 
-``python bench/campaign_bench.py [--samples N] [--rounds R] [--stop-time T]``
+``python bench/campaign_bench.py [--samples N] [--native-samples M] [--rounds R] [--stop-time T]``
 
 The campaign: the paper's loop (plant, reference, proposed or SFSMC [21]) at h = 1e-4 s for ``--stop-time``
-seconds, masses and initial errors drawn, 2 x N runs. For each round and each worker count (1, 2,
-alternating, because this shared machine's speed drifts), a LocalCluster is started and warmed up
-(imports, FMU extraction: not timed), then the campaign runs through fmikit.campaign.run_campaign into a
-fresh folder. Reported per configuration (median over the rounds):
+seconds, masses and initial errors drawn, 2 x N runs on the Python FMUs and 2 x M runs on the native
+ones (when fmus/native/ holds them: ``python cosim/build.py --native``). For each round, FMU kind and
+worker count (1, 2, alternating, because this shared machine's speed drifts), a LocalCluster is started,
+given the campaign's files and warmed up (imports, FMU extraction: not timed), then the campaign runs
+through fmikit.campaign.run_campaign into a fresh folder. Reported per configuration (median over the
+rounds):
 
 * throughput: runs / wall time of run_campaign (planning, batching, scheduling, part files, merge);
 * overhead: 1 - (sum of the run times measured inside the workers) / (wall time x workers), i.e. the
@@ -35,6 +38,7 @@ if str(ROOT) not in sys.path:
 SCENARIO = """
 [system]
 name = "paper"
+native = {native}
 [simulation]
 step = 1e-4
 stop_time = {stop_time}
@@ -69,14 +73,17 @@ def measure(sc, systems, n_workers, tmp):
     import pandas as pd
     from distributed import Client, LocalCluster
 
-    from fmikit.campaign import plan, run_campaign
-    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=40) as cluster, Client(cluster) as client:
+    from fmikit.campaign import run_campaign
+    from fmikit.campaign.runner import Planner, _ship
+    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0", silence_logs=40) as cluster, Client(cluster) as client:
         client.wait_for_workers(n_workers)
-        common, runs = plan(sc, systems)
+        planner = Planner(sc, systems)
+        common, runs = planner.common, [planner.run(0), planner.run(1)]
+        _ship(client, common, sc)
         # warm-up on every worker: imports, FMU extraction, first instantiation (one short run each)
         short = dict(common, stop_time=sc.start_time + 10 * runs[0]["step"], metrics=None)
-        status = client.run(_warm, short, runs[:2])
+        status = client.run(_warm, short, runs)
         assert set(status.values()) == {"ok"}, status
         out = Path(tempfile.mkdtemp(prefix=f"bench_{n_workers}w_", dir=tmp))
         s = run_campaign(sc, out, systems, client=client, progress=False)
@@ -92,50 +99,66 @@ def measure(sc, systems, n_workers, tmp):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=48, help="draws per controller (runs = 2 x samples)")
+    ap.add_argument("--samples", type=int, default=48, help="draws per controller (runs = 2 x samples), Python FMUs")
+    ap.add_argument("--native-samples", type=int, default=480, help="the same with the native FMUs (0: none)")
     ap.add_argument("--rounds", type=int, default=3, help="alternating 1-worker / 2-worker rounds")
     ap.add_argument("--stop-time", type=float, default=1.0, help="simulated time per run [s]")
     args = ap.parse_args(argv)
 
     from cosim import build
-    from cosim.campaign import SYSTEMS
+    from cosim.campaign import SYSTEMS, uses_native
+    from cosim.study import FMU_DIR
     from fmikit.campaign import load
     build.build(quiet=True)
     tmp = tempfile.mkdtemp(prefix="campaign_bench_")
-    path = Path(tmp) / "bench.toml"
-    path.write_text(textwrap.dedent(SCENARIO.format(stop_time=args.stop_time, samples=args.samples)))
-    sc = load(path, SYSTEMS)
+    kinds = {"python": args.samples}
+    if args.native_samples and uses_native(FMU_DIR):
+        kinds["native"] = args.native_samples
+    scenarios = {}
+    for kind, samples in kinds.items():
+        path = Path(tmp) / f"bench_{kind}.toml"
+        path.write_text(textwrap.dedent(SCENARIO.format(stop_time=args.stop_time, samples=samples,
+                                                        native=str(kind == "native").lower())))
+        scenarios[kind] = load(path, SYSTEMS)
     load_before = os.getloadavg()
     rows = []
     for r in range(args.rounds):
-        for n in (1, 2):
-            m = measure(sc, SYSTEMS, n, tmp)
-            m["round"] = r
-            rows.append(m)
-            print(f"round {r}: {n} worker(s): {m['runs']} runs in {m['wall_s']:.2f} s = {m['runs_per_s']:.3f} runs/s, "
-                  f"{m['batches']} batches, overhead {100 * m['overhead']:.2f}%, CPU share inside runs "
-                  f"{100 * m['cpu_share']:.0f}%", flush=True)
+        for kind, sc in scenarios.items():
+            for n in (1, 2):
+                m = measure(sc, SYSTEMS, n, tmp)
+                m["round"], m["fmus"] = r, kind
+                rows.append(m)
+                print(f"round {r}: {kind} FMUs, {n} worker(s): {m['runs']} runs in {m['wall_s']:.2f} s = "
+                      f"{m['runs_per_s']:.3f} runs/s, {m['batches']} batches, overhead {100 * m['overhead']:.2f}%, "
+                      f"CPU share inside runs {100 * m['cpu_share']:.0f}%", flush=True)
     load_after = os.getloadavg()
     keys = ("runs_per_s", "overhead", "cpu_s", "cpu_share")
-    med = {n: {k: statistics.median(m[k] for m in rows if m["workers"] == n) for k in keys} for n in (1, 2)}
-    speedup = med[2]["runs_per_s"] / med[1]["runs_per_s"]
-    # the same work with a core per worker (CPU time of the runs instead of their wall time): the engine's
-    # own scaling, apart from other processes taking CPU from the workers
-    cpu_speedup = 2.0 * med[1]["cpu_s"] / med[2]["cpu_s"] * (1 - med[2]["overhead"]) / (1 - med[1]["overhead"])
+    med = {(kind, n): {k: statistics.median(m[k] for m in rows if m["workers"] == n and m["fmus"] == kind)
+                       for k in keys} for kind in scenarios for n in (1, 2)}
     print()
-    print("| workers | runs/s (median) | overhead (median) | CPU share inside runs |")
-    print("|---|---|---|---|")
-    for n in (1, 2):
-        print(f"| {n} | {med[n]['runs_per_s']:.3f} | {100 * med[n]['overhead']:.2f}% | {100 * med[n]['cpu_share']:.0f}% |")
-    print(f"\n2 workers / 1 worker: {speedup:.3f} measured (target >= 1.8); {cpu_speedup:.3f} with a core per worker "
-          "(CPU time of the runs, same overhead); overhead target < 5%")
+    print("| FMUs | workers | runs/s (median) | overhead (median) | CPU share inside runs |")
+    print("|---|---|---|---|---|")
+    for (kind, n), m in med.items():
+        print(f"| {kind} | {n} | {m['runs_per_s']:.3f} | {100 * m['overhead']:.2f}% | {100 * m['cpu_share']:.0f}% |")
+    summary = {"stop_time": args.stop_time, "rounds": args.rounds}
+    for kind in scenarios:
+        one, two = med[(kind, 1)], med[(kind, 2)]
+        speedup = two["runs_per_s"] / one["runs_per_s"]
+        # the same work with a core per worker (CPU time of the runs instead of their wall time): the engine's
+        # own scaling, apart from other processes taking CPU from the workers
+        cpu_speedup = 2.0 * one["cpu_s"] / two["cpu_s"] * (1 - two["overhead"]) / (1 - one["overhead"])
+        print(f"\n{kind} FMUs: 2 workers / 1 worker: {speedup:.3f} measured (target >= 1.8); {cpu_speedup:.3f} with a "
+              "core per worker (CPU time of the runs, same overhead); overhead target < 5%")
+        summary.update({f"{kind}_runs_per_s_1": one["runs_per_s"], f"{kind}_runs_per_s_2": two["runs_per_s"],
+                        f"{kind}_speedup": speedup, f"{kind}_speedup_core_per_worker": cpu_speedup,
+                        f"{kind}_overhead_1": one["overhead"], f"{kind}_overhead_2": two["overhead"],
+                        f"{kind}_cpu_share_2": two["cpu_share"]})
+    if "native" in scenarios:
+        ratio = med[("native", 2)]["runs_per_s"] / med[("python", 2)]["runs_per_s"]
+        summary["native_over_python_2"] = ratio
+        print(f"native / Python FMUs, 2 workers: {ratio:.2f}x runs/s (target >= 15)")
     print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min; 2 cores, shared)")
-    print(json.dumps({"runs": rows[0]["runs"], "stop_time": args.stop_time, "rounds": args.rounds,
-                      "runs_per_s_1": med[1]["runs_per_s"], "runs_per_s_2": med[2]["runs_per_s"], "speedup": speedup,
-                      "speedup_core_per_worker": cpu_speedup, "cpu_share_1": med[1]["cpu_share"],
-                      "cpu_share_2": med[2]["cpu_share"],
-                      "overhead_1": med[1]["overhead"], "overhead_2": med[2]["overhead"],
-                      "loadavg_before": load_before[0], "loadavg_after": load_after[0], "raw": rows}))
+    print(json.dumps({**summary, "loadavg_before": load_before[0], "loadavg_after": load_after[0], "raw": rows}))
     return 0
 
 

@@ -81,3 +81,42 @@ def test_robustness_scenario_is_the_issue_s_study(fmus):
         if s == 1.0:                                          # the paper's initial state
             assert (p["q1_start"], p["q2_start"]) == pytest.approx((1.0, 1.5), abs=1e-12)
     assert sorted({r["columns"]["factor.initial_error"] for r in runs}) == [0.25, 0.5, 0.75, 1.0]
+
+
+def test_paper_system_runs_native_by_default_when_the_native_fmus_exist(fmus, native_fmus, tmp_path):
+    from cosim import native_build
+    native_dir = native_build.native_dir(study.FMU_DIR)
+    for native, folder in ((None, native_dir), (True, native_dir), (False, study.FMU_DIR)):
+        spec = cc.paper_system({} if native is None else {"native": native}, ROOT)
+        assert {Path(p).parent for p in spec.fmus.values()} == {folder}, native
+    # a folder without native twins: Python FMUs by default, and native = true names what is missing
+    (tmp_path / "fmus").mkdir()
+    for p in fmus.values():
+        (tmp_path / "fmus" / p.name).write_bytes(p.read_bytes())
+    spec = cc.paper_system({"fmu_dir": "fmus"}, tmp_path)
+    assert {Path(p).parent for p in spec.fmus.values()} == {tmp_path / "fmus"}
+    with pytest.raises(cc.OptionError, match="native.*does not exist.*cosim/build.py --native"):
+        cc.paper_system({"fmu_dir": "fmus", "native": True}, tmp_path)
+    with pytest.raises(cc.OptionError, match="expected true or false"):
+        cc.paper_system({"native": "yes"}, ROOT)
+
+
+@pytest.mark.slow
+def test_native_campaign_table_equals_the_python_table_bit_for_bit(fmus, native_fmus, tmp_path):
+    """The robustness scenario, shortened, through the CLI: every column but the FMU hashes is equal."""
+    tables = {}
+    for native in ("true", "false"):
+        out = tmp_path / native
+        r = subprocess.run([sys.executable, str(ROOT / "cosim" / "campaign.py"), str(ROBUSTNESS), "--out", str(out),
+                            "--no-progress", "--workers", "1", "--set", f"system.native={native}",
+                            "--set", "campaign.samples=2", "--set", "simulation.stop_time=0.1",
+                            "--set", "campaign.grid.simulation.step=[1e-3]"],
+                           env=ENV, cwd=ROOT, capture_output=True, text=True, timeout=900)
+        assert r.returncode == 0, r.stderr
+        tables[native] = pd.read_parquet(out / "runs.parquet")
+    native, python = tables["true"], tables["false"]
+    assert len(native) == 32 and set(native["status"]) == {"ok"}
+    hashes = [c for c in native.columns if c.startswith("fmu.")]
+    assert hashes == ["fmu.plant", "fmu.reference", "fmu.controller"]
+    assert not (native[hashes].to_numpy() == python[hashes].to_numpy()).any()      # other files ...
+    pd.testing.assert_frame_equal(native.drop(columns=hashes), python.drop(columns=hashes), check_exact=True)
