@@ -71,14 +71,45 @@ def users(folder: str) -> int:
         return _users.get(folder, 0)
 
 
+#: (folder, model identifier, GUID) -> fmpy slaves whose library is loaded and that hold no instance. fmpy
+#: binds the ~40 FMI functions of a slave by introspection (~20 ms a slave on a 2-core machine, more than
+#: a short run takes): a freed instance's slave is kept and instantiated again by the next instance.
+_idle_slaves: dict[tuple, list] = {}
+
+
+def _take_slave(folder: str, md, name: str):
+    from fmpy.fmi2 import FMU2Slave
+    key = (folder, md.coSimulation.modelIdentifier, md.guid)
+    with _lock:
+        idle = _idle_slaves.get(key)
+        if idle:
+            slave = idle.pop()
+            slave.instanceName = name
+            return slave
+    return FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
+                     instanceName=name)
+
+
+def _keep_slave(folder: str, md, slave):
+    with _lock:
+        _idle_slaves.setdefault((folder, md.coSimulation.modelIdentifier, md.guid), []).append(slave)
+
+
 def release_extractions() -> list[str]:
-    """Remove the extraction folders no live instance uses (a later use extracts again); returns them."""
+    """Remove the extraction folders no live instance uses (a later use extracts again), unloading the
+    libraries loaded from them; returns them."""
     removed = []
     with _lock:
         for key, folder in list(_extracted.items()):
             if _users.get(folder, 0) <= 0:
                 del _extracted[key]
                 _users.pop(folder, None)
+                for skey in [k for k in _idle_slaves if k[0] == folder]:
+                    for slave in _idle_slaves.pop(skey):
+                        try:
+                            slave.freeLibrary()
+                        except Exception:  # noqa: BLE001
+                            log.exception("unloading the library of %s failed", folder)
                 shutil.rmtree(folder, ignore_errors=True)
                 removed.append(folder)
     return removed
@@ -96,6 +127,7 @@ def _forget_after_fork():
     _lock = threading.Lock()
     _extracted.clear()
     _users.clear()
+    _idle_slaves.clear()
 
 
 os.register_at_fork(after_in_child=_forget_after_fork)
@@ -175,15 +207,13 @@ class Instance:
     """
 
     def __init__(self, name: str, path: Path, md, cb, logging_on: bool, start_time: float, result=None):
-        from fmpy.fmi2 import FMU2Slave
-
         self.name = name
         self.state = None
         self.folder = extraction(path)
         _use(self.folder, +1)
         self._released = False
-        self.slave = FMU2Slave(guid=md.guid, unzipDirectory=self.folder,
-                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self._md = md
+        self.slave = _take_slave(self.folder, md, name)
         try:
             self.slave.instantiate(callbacks=cb, loggingOn=logging_on)
         except Exception as e:  # noqa: BLE001 - fmpy raises a bare Exception when NULL is returned
@@ -217,7 +247,8 @@ class Instance:
             log.exception("FMU instance '%s': fmi2Terminate failed", self.name)
 
     def free(self):
-        """fmi2FreeInstance and unload the library, except after fmi2Fatal (see FREE_AFTER_FATAL)."""
+        """fmi2FreeInstance, except after fmi2Fatal (see FREE_AFTER_FATAL); the library stays loaded for the
+        next instance of the FMU (release_extractions unloads it)."""
         if self.state in ("freed",) or self._released:
             return
         if self.state == "fatal" and not FREE_AFTER_FATAL:
@@ -229,6 +260,10 @@ class Instance:
             if self.state is not None:
                 self.function("fmi2FreeInstance")(self.slave.component)
                 self.state = "freed"
+                self._released = True           # the library stays loaded for the next instance
+                _keep_slave(self.folder, self._md, self.slave)
+                _use(self.folder, -1)
+                return
         except Exception:  # noqa: BLE001
             log.exception("FMU instance '%s': fmi2FreeInstance failed", self.name)
         self._free_library()
