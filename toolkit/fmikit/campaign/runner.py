@@ -260,7 +260,8 @@ class Store:
     def write_part(self, runs, results):
         import pyarrow as pa
         import pyarrow.parquet as pq
-        uid = f"{min(r['run'] for r in runs):07d}-{uuid.uuid4().hex[:8]}"
+        # written time first: the merge keeps a retried run's latest row
+        uid = f"{time.time_ns():020d}-{min(r['run'] for r in runs):07d}-{uuid.uuid4().hex[:8]}"
         by_run = {r["run"]: r for r in runs}
         rows = []
         trajectories = []
@@ -302,16 +303,17 @@ class Store:
         import pyarrow as pa
         import pyarrow.parquet as pq
         frames, uids = [], []
-        for p in self._run_parts():
-            frames.append(pq.read_table(p).to_pandas())
+        for order, p in enumerate(self._run_parts()):           # in the order they were written
+            frames.append(pq.read_table(p).to_pandas().assign(_order=order))
             uids.append(p.stem[len("runs-"):])
         if not frames:
             raise CampaignError(f"{self.parts} holds no finished run")
         df = pd.concat(frames, ignore_index=True, sort=False)
         df = df[df["run"] < n_runs]             # a campaign extended and then shrunk again keeps its first runs
-        df["_retried"] = df["status"].isin((LOST, TIMEOUT))     # a retried run's later row is the one kept
-        df = df.sort_values(["run", "_retried"], kind="stable").drop_duplicates("run", keep="first")
-        df = df.drop(columns="_retried").reset_index(drop=True)
+        # a run held twice (retried): a finished row over a lost or timed-out one, else the latest
+        df["_retried"] = df["status"].isin((LOST, TIMEOUT))
+        df = df.sort_values(["run", "_retried", "_order"], ascending=[True, True, False], kind="stable")
+        df = df.drop_duplicates("run", keep="first").drop(columns=["_retried", "_order"]).reset_index(drop=True)
         missing = sorted(set(range(n_runs)) - set(df["run"]))
         # column order: fixed, then the varied quantities in scenario order, then metrics in the order the
         # lowest successful run gives them (independent of which worker finished first)
