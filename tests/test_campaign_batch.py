@@ -54,3 +54,24 @@ def test_a_bad_job_option_is_one_line(bad, capsys):
         cc.parse_args(["s.toml", "--out", "o", "--jobqueue", "slurm", "--job-option", bad])
     err = capsys.readouterr().err
     assert f"--job-option {bad!r}" in err
+
+
+def test_the_local_cluster_and_its_dashboard_listen_on_loopback_only():
+    """A Dask scheduler runs any code its clients send: the default cluster is reachable from this machine only."""
+    import psutil
+    from urllib.parse import urlparse
+
+    from fmikit.campaign.runner import _Cluster
+    c = _Cluster(workers=1)
+    try:
+        info = c.client.scheduler_info()
+        addresses = [c.client.scheduler.address, *info["workers"]]
+        assert all(urlparse(a).hostname == "127.0.0.1" for a in addresses), addresses
+        dashboard = urlparse(c.cluster.dashboard_link)
+        assert dashboard.hostname == "127.0.0.1", c.cluster.dashboard_link
+        # every socket this process listens on (the scheduler and the dashboard run here) is on loopback
+        ours = [s for s in psutil.Process().net_connections(kind="inet") if s.status == psutil.CONN_LISTEN]
+        assert ours and all(s.laddr.ip == "127.0.0.1" for s in ours), ours
+        assert dashboard.port in {s.laddr.port for s in ours}
+    finally:
+        c.close()
