@@ -39,6 +39,7 @@ SCENARIO = """
 [system]
 name = "paper"
 native = {native}
+{fmu_dir}
 [simulation]
 step = 1e-4
 stop_time = {stop_time}
@@ -101,6 +102,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=48, help="draws per controller (runs = 2 x samples), Python FMUs")
     ap.add_argument("--native-samples", type=int, default=480, help="the same with the native FMUs (0: none)")
+    ap.add_argument("--fmu-dir", default=None,
+                    help="folder of the FMUs (the native ones in its native/; default: the study's fmus/)")
     ap.add_argument("--rounds", type=int, default=3, help="alternating 1-worker / 2-worker rounds")
     ap.add_argument("--stop-time", type=float, default=1.0, help="simulated time per run [s]")
     args = ap.parse_args(argv)
@@ -112,12 +115,14 @@ def main(argv=None):
     build.build(quiet=True)
     tmp = tempfile.mkdtemp(prefix="campaign_bench_")
     kinds = {"python": args.samples}
-    if args.native_samples and uses_native(FMU_DIR):
+    fmu_dir = Path(args.fmu_dir).resolve() if args.fmu_dir else FMU_DIR
+    if args.native_samples and uses_native(fmu_dir):
         kinds["native"] = args.native_samples
     scenarios = {}
     for kind, samples in kinds.items():
         path = Path(tmp) / f"bench_{kind}.toml"
-        path.write_text(textwrap.dedent(SCENARIO.format(stop_time=args.stop_time, samples=samples,
+        folder = f'fmu_dir = "{fmu_dir}"' if args.fmu_dir and kind == "native" else ""
+        path.write_text(textwrap.dedent(SCENARIO.format(stop_time=args.stop_time, samples=samples, fmu_dir=folder,
                                                         native=str(kind == "native").lower())))
         scenarios[kind] = load(path, SYSTEMS)
     load_before = os.getloadavg()

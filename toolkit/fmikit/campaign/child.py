@@ -72,13 +72,16 @@ def main(argv=None):
     from . import worker
     worker.FILES_ROOT = root or None
     send(wfd, "ready")                     # imports done: a run's time limit counts from here
+    common = None
     while True:
         try:
             kind, *args = recv(rfd)
         except Closed:
             return 0
-        if kind == "run":
-            send(wfd, worker.run_one(*args))
+        if kind == "common":                   # what the next runs share, sent once per batch
+            common = args[0]
+        elif kind == "run":
+            send(wfd, worker.run_one(common, *args))
         elif kind == "check":
             send(wfd, worker.check(*args))
         elif kind == "release":

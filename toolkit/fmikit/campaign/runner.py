@@ -154,7 +154,7 @@ def manifest(common):
     return m
 
 
-def batches(pending, n_workers, batch_size=None, factor=4, max_size=64):
+def batches(pending, n_workers, batch_size=None, factor=4, max_size=256):
     """Guided batching of all runs at once: the longest runs first, batches shrinking towards the end.
 
     Without ``batch_size``: each batch takes 1/(factor * n_workers) of what is left (1..max_size runs).
@@ -183,7 +183,7 @@ class Batcher:
     so far (seconds per macro step, from finished runs), at least 1. Before any measurement: 1 run.
     """
 
-    def __init__(self, pending, n_workers, batch_size=None, factor=4, max_size=64, target_s=None):
+    def __init__(self, pending, n_workers, batch_size=None, factor=4, max_size=256, target_s=None):
         wave = max(1, math.ceil((max((r["sample"] for r in pending), default=0) + 1) / 4))
         self.order = sorted(pending, key=lambda r: (r["sample"] // wave, -_cost(r)))
         self.i = 0

@@ -135,6 +135,7 @@ class _Child:
         self.root = root
         self.proc = None
         self.modules = None
+        self.common = None          # the common part the child holds (sent again to a new child)
 
     def _start(self):
         to_child, from_parent = os.pipe()
@@ -163,7 +164,17 @@ class _Child:
             self.proc.kill()
         code = self.proc.wait()
         self.proc = None
+        self.common = None
         return code
+
+    def tell(self, message):
+        """Send ``message`` (no answer)."""
+        if self.proc is None:
+            self._start()
+        try:
+            child.send(self.w, message)
+        except BrokenPipeError:
+            raise _Died(self.stop()) from None
 
     def call(self, message, timeout=None):
         if self.proc is None:
@@ -234,7 +245,10 @@ def run_batch(common, runs):
         for run in runs:
             t0 = time.perf_counter()
             try:
-                r = c.call(("run", common, run), run["timeout_s"])
+                if c.common is not common:
+                    c.tell(("common", common))
+                    c.common = common
+                r = c.call(("run", run), run["timeout_s"])
             except child.Timeout:
                 r = {"run": run["run"], "status": TIMEOUT, "metrics": {}, "trajectory": None,
                      "message": f"timeout: no result within {run['timeout_s']:g} s (simulation.timeout_s); "
