@@ -30,6 +30,7 @@ SCENARIO = """
 [system]
 name = "paper"
 native = {native}
+{fmu_dir}
 [simulation]
 step = 1e-3
 stop_time = {stop_time}
@@ -68,6 +69,7 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--stop-time", type=float, default=0.01)
     ap.add_argument("--python", action="store_true", help="the Python FMUs instead of the native ones")
+    ap.add_argument("--fmu-dir", default=None, help="folder of the FMUs (native ones in its native/; default: fmus/)")
     args = ap.parse_args(argv)
 
     from distributed import Client, LocalCluster
@@ -75,13 +77,15 @@ def main(argv=None):
     from cosim import build, native_build
     from cosim.campaign import SYSTEMS
     from fmikit.campaign import load, run_campaign
-    build.build(quiet=True)
-    if not args.python:
-        native_build.build(quiet=True)
+    if args.fmu_dir is None:
+        build.build(quiet=True)
+        if not args.python:
+            native_build.build(quiet=True)
     tmp = Path(tempfile.mkdtemp(prefix="campaign_large_"))
     path = tmp / "large.toml"
+    folder = f'fmu_dir = "{Path(args.fmu_dir).resolve()}"' if args.fmu_dir else ""
     path.write_text(textwrap.dedent(SCENARIO.format(stop_time=args.stop_time, samples=math.ceil(args.runs / 4),
-                                                    native=str(not args.python).lower())))
+                                                    native=str(not args.python).lower(), fmu_dir=folder)))
     sc = load(path, SYSTEMS)
     load_before = os.getloadavg()
     with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
