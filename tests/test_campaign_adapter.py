@@ -1,5 +1,7 @@
 """The engine's one call into the master: runs on one reused System with per-run parameters equal the runs
 of a fresh System each, bit for bit."""
+from pathlib import Path
+
 import numpy as np
 
 from cosim import study
@@ -24,26 +26,29 @@ def test_reused_system_gives_the_fresh_master_s_runs(fmus):
     assert got["plant.q1"][0] == 0.9
 
 
-def test_a_freed_instance_s_library_is_loaded_once_and_unloaded_with_its_extraction(fmus):
+def test_a_freed_instance_s_library_is_loaded_once_and_unloaded_with_its_extraction(fmus, tmp_path):
     """Instances of later runs reuse the loaded library (fmpy's slave) of freed ones, and their results
     equal a first run's bit for bit; release_extractions unloads the libraries with the folders."""
+    import shutil
+
     from fmikit.master import Simulation, binding, release_extractions
-    paths = {k: str(v) for k, v in study.fmu_paths("proposed", fmus["RobotArmPlant"].parent).items()}
-    system = adapter._system(paths, study.CONNECTIONS)
-    release_extractions()
-    assert not any(k[0] in binding._extracted.values() for k in binding._idle_slaves)
-    slaves, results = [], []
+    # copies of the FMUs: extractions of their own (an earlier test of this process may hold an instance of
+    # the shared FMUs for good, e.g. one that returned fmi2Fatal, which is never freed)
+    paths = {k: shutil.copy(v, tmp_path / Path(v).name)
+             for k, v in study.fmu_paths("proposed", fmus["RobotArmPlant"].parent).items()}
+    system = adapter._system({k: str(v) for k, v in paths.items()}, study.CONNECTIONS)
+    slaves, results, folders = [], [], set()
     for _ in range(3):
         sim = Simulation(system, 1e-3, 0.05, record=RECORD, parameters={"plant": {"m1": 0.55}})
         results.append(sim.run())
         slaves.append({name: inst.slave for name, inst in sim._instances.items()})
+        folders |= {inst.folder for inst in sim._instances.values()}
     for name in slaves[0]:
         assert slaves[0][name] is slaves[1][name] is slaves[2][name], name
     for r in results[1:]:
         for n in RECORD:
             assert np.array_equal(r[n], results[0][n]), n
-    folders = set(binding._extracted.values())
-    assert {k[0] for k in binding._idle_slaves} >= folders and len(folders) == 3
+    assert len(folders) == 3 and {k[0] for k in binding._idle_slaves} >= folders
     unloaded = []
     for s in slaves[0].values():
         def counted(real=s.freeLibrary):
