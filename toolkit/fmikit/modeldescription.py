@@ -160,10 +160,12 @@ def open_bounds_of(xml):
 
 
 def open_bounds(scalar_variable):
-    """(min_open, max_open) of a ScalarVariable element of a model description (the fmikit annotation;
-    (False, False) without it)."""
-    for tool in scalar_variable.iter("Tool"):
-        if tool.get("name") == ANNOTATION_TOOL:
+    """(min_open, max_open) of a variable element of a model description, FMI 2.0 or 3.0 (the fmikit
+    annotation; (False, False) without it)."""
+    for tool in scalar_variable.iter():
+        # FMI 2.0: <Tool name="fmikit">; FMI 3.0: <Annotation type="fmikit">
+        if (tool.tag, tool.get("name") or tool.get("type")) in (("Tool", ANNOTATION_TOOL),
+                                                                 ("Annotation", ANNOTATION_TOOL)):
             b = tool.find("Bounds")
             if b is not None:
                 return b.get("minOpen") == "true", b.get("maxOpen") == "true"
