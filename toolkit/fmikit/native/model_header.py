@@ -49,6 +49,9 @@ def c_double(x: float) -> str:
 def read_variables(xml: str | bytes):
     """(model identifier, guid, [dict per variable]) from a model description."""
     root = ET.fromstring(xml)
+    if root.get("fmiVersion", "").startswith("3."):
+        from fmikit.native.cs.fmi3_build import read_variables3   # FMI 3.0: its own layout
+        return read_variables3(root)
     cs = root.find("CoSimulation")
     if cs is None:
         raise ModelDescriptionError("the model description has no CoSimulation element")

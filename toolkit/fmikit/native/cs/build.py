@@ -125,15 +125,23 @@ def libm_notice() -> bytes:
 
 
 def build_native_fmu(model_description_xml: str, model_sources, out_path, strict_bounds=None,
-                     include_dirs=None, platforms=("linux64", "win64"), continuous_states=None) -> Path:
+                     include_dirs=None, platforms=("linux64", "win64"), continuous_states=None,
+                     fmi_version=2) -> Path:
     """Write the native FMU ``out_path`` (its model identifier is the source description's).
 
     model_sources: the model's C files (one of them defines the ``fmikit_model`` object named
     FMIKIT_MODEL_SYMBOL and includes "fmikit_variables.h"); include_dirs: folders of their headers
     (default: the folders of the sources); strict_bounds: {parameter name: (lower_open, upper_open)};
     continuous_states: [(state variable, unit of its derivative), ...] adds the Model Exchange interface
-    (``model_exchange.py``, ``fmi2_me.c``) over the model's continuous-state hooks.
+    (``model_exchange.py``, ``fmi2_me.c``) over the model's continuous-state hooks; fmi_version: 2, or 3
+    for an FMI 3.0 Co-Simulation FMU from an FMI 3.0 description (``fmi3_build.py``).
     """
+    if fmi_version == 3:   # FMI 3.0 Co-Simulation: fmi3_cs.c, an FMI 3.0 description (fmi3_build.py)
+        from fmikit.native.cs.fmi3_build import build_native_fmu3
+        return build_native_fmu3(model_description_xml, model_sources, out_path, strict_bounds, include_dirs,
+                                 platforms, continuous_states)
+    if fmi_version != 2:
+        raise NativeBuildError(f"fmi_version={fmi_version!r}: 2 or 3")
     model_sources = [Path(s).resolve() for s in model_sources]
     defines = [f"FMIKIT_MODEL_SYMBOL={MODEL_SYMBOL}"]
     if continuous_states:

@@ -1,0 +1,232 @@
+"""Native FMI 3.0 Co-Simulation FMUs (toolkit/fmikit/native/cs/fmi3_cs.c) of the arm's C models.
+
+The FMI 3.0 FMU of a model is built from the same C sources and variable table as its FMI 2.0 twin
+(``build_native_fmu(..., fmi_version=3)`` with the description of fmikit.modeldescription3); fmpy
+validates it, simulates it bit for bit like the FMI 2.0 build, and its FMU3Slave drives the state
+machine: every call outside it is fmi3Error with a logged message naming the call and the state.
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+
+from cosim import native_build as nb
+from fmikit.builder import load_spec
+from fmikit.modeldescription3 import model_description3, time_value_reference
+from fmikit.native.cs.build import build_native_fmu
+
+MODELS = {"RobotArmPlant": "plant_fmu.RobotArmPlant:SPEC",
+          "ProposedANFTSMC": "controller_fmu.ProposedANFTSMC:SPEC"}
+
+
+def _build3(name, out_dir):
+    spec = load_spec(MODELS[name])[1]
+    return build_native_fmu(model_description3(spec).decode(), [nb.NATIVE_CORE / f for f in nb.SOURCES[name]],
+                            Path(out_dir) / "fmi3" / f"{name}.fmu", strict_bounds=nb.strict_bounds(name),
+                            include_dirs=[nb.NATIVE_CORE], platforms=("linux64",), fmi_version=3)
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fmi3_native")
+    return {name: (nb.build_one(name, out / "fmi2", platforms=("linux64",)), _build3(name, out)) for name in MODELS}
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_fmpy_validates_the_native_fmi3_fmu_with_no_problem(fmus, name):
+    fmu3 = fmus[name][1]
+    assert validate_fmu(str(fmu3)) == []
+    md = read_model_description(str(fmu3))
+    assert md.fmiVersion == "3.0" and md.coSimulation.modelIdentifier == name
+
+
+def _inputs(fmu, seed=7):
+    """A piecewise-linear signal on every Float64 input (fixed seed), over 2 s."""
+    md = read_model_description(str(fmu))
+    names = [v.name for v in md.modelVariables if v.causality == "input"]
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 0.2, 11)
+    rows = [(ti, *rng.uniform(-2.0, 2.0, len(names))) for ti in t]
+    return np.array(rows, dtype=[("time", float)] + [(n, float) for n in names])
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_simulate_fmu_of_the_fmi3_build_equals_the_fmi2_build_bit_for_bit(fmus, name):
+    fmu2, fmu3 = fmus[name]
+    inp = _inputs(fmu2)
+    r2 = simulate_fmu(str(fmu2), stop_time=0.2, output_interval=1e-3, input=inp)
+    r3 = simulate_fmu(str(fmu3), stop_time=0.2, output_interval=1e-3, input=inp)
+    assert r2.dtype.names == r3.dtype.names and len(r2) == len(r3) == 201
+    moved = 0
+    for column in r2.dtype.names:
+        assert r2[column].tobytes() == r3[column].tobytes(), column
+        moved += column != "time" and np.ptp(r2[column]) > 0
+    assert moved    # the outputs do change: the equality is not that of constants
+
+
+# ------------------------------------------------------------------------------------------------
+# the state machine, under fmpy's FMU3Slave
+
+class Host:
+    """An FMU3Slave of the plant with the log messages it received."""
+
+    def __init__(self, fmu, tmp_path, **instantiate):
+        self.md = read_model_description(str(fmu))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.dir = extract(str(fmu), unzipdir=str(tmp_path / "x"))
+        self.slave = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="arm")
+        self.messages = []
+        self.slave.instantiate(logMessage=self._log, **instantiate)
+
+    def _log(self, env, status, category, message):
+        self.messages.append((status, message.decode()))
+
+    def fails(self, call, *args):
+        """Call ``call`` on the slave: it must fail with fmi3Error and log one message, returned."""
+        before = len(self.messages)
+        with pytest.raises(FMICallException) as e:
+            call(*args)
+        assert e.value.status == 3
+        assert len(self.messages) == before + 1 and self.messages[-1][0] == 3
+        return self.messages[-1][1]
+
+    def initialized(self, **parameters):
+        for k, v in parameters.items():
+            self.slave.setFloat64([self.vr[k]], [v])
+        self.slave.enterInitializationMode(startTime=0.0)
+        self.slave.exitInitializationMode()
+        return self
+
+    def get(self, *names):
+        return self.slave.getFloat64([self.vr[n] for n in names])
+
+    def close(self):
+        self.slave.freeInstance()
+
+
+@pytest.fixture
+def plant(fmus, tmp_path):
+    h = Host(fmus["RobotArmPlant"][1], tmp_path)
+    yield h
+    h.close()
+
+
+def test_calls_outside_the_state_machine_are_errors_that_name_the_call_and_the_state(plant):
+    s = plant.slave
+    msg = plant.fails(s.doStep, 0.0, 1e-3)
+    assert msg == "arm: fmi3DoStep: not allowed in state Instantiated (FMI 3.0 co-simulation state machine)"
+    assert "fmi3ExitInitializationMode: not allowed in state Instantiated" in plant.fails(s.exitInitializationMode)
+    assert "fmi3Terminate: not allowed in state Instantiated" in plant.fails(s.terminate)
+    # in Instantiated only start values exist
+    assert plant.get("l1") == [1.0]
+    assert "q1 has no value before fmi3EnterInitializationMode" in plant.fails(plant.get, "q1")
+    s.enterInitializationMode(startTime=0.0)
+    assert "fmi3EnterInitializationMode: not allowed in state Initialization Mode" in \
+        plant.fails(s.enterInitializationMode)
+    assert "fmi3DoStep: not allowed in state Initialization Mode" in plant.fails(s.doStep, 0.0, 1e-3)
+    s.exitInitializationMode()
+    s.doStep(0.0, 1e-3)
+    assert "hasEventMode is false" in plant.fails(s.enterEventMode)
+    s.terminate()
+    assert "fmi3DoStep: not allowed in state Terminated" in plant.fails(s.doStep, 1e-3, 1e-3)
+    assert "fmi3SetFloat64: not allowed in state Terminated" in plant.fails(s.setFloat64, [plant.vr["tau1"]], [1.0])
+    assert plant.get("time") == [1e-3]     # values stay readable after fmi3Terminate
+    s.reset()                              # and a reset starts over
+    plant.initialized()
+    s.doStep(0.0, 1e-3)
+
+
+def test_bad_values_are_errors_with_the_one_message_and_the_instance_keeps_or_latches(plant):
+    s = plant.slave
+    plant.initialized()
+    q1 = plant.get("q1")
+    msg = plant.fails(s.setFloat64, [plant.vr["tau1"]], [math.nan])
+    assert msg == ("arm: fmi3SetFloat64: input tau1 = nan rejected: it must be finite (allowed range "
+                   "(-inf, +inf)); the previous value 0.0 is kept")
+    assert "parameter l1 is fixed" in plant.fails(s.setFloat64, [plant.vr["l1"]], [2.0])
+    assert "variable q1 (causality output) cannot be set" in plant.fails(s.setFloat64, [plant.vr["q1"]], [2.0])
+    assert "only fmi3DoStep advances it" in plant.fails(s.setFloat64, [plant.vr["time"]], [2.0])
+    assert "unknown value reference 999" in plant.fails(s.getFloat64, [999])
+    assert "variable q1 is a Float64, not an Int32" in plant.fails(s.getInt32, [plant.vr["q1"]])
+    assert "the step must be finite and > 0" in plant.fails(s.doStep, 0.0, -1.0)
+    # a step failure latches: every later call is refused with its reason, until fmi3Reset
+    assert "refused: the instance stopped after an error" in plant.fails(s.doStep, 0.0, 1e-3)
+    s.reset()
+    plant.initialized()
+    assert plant.get("q1") == q1
+
+
+def test_a_parameter_outside_its_bounds_fails_initialization_with_the_one_message(plant):
+    s = plant.slave
+    s.setFloat64([plant.vr["l1"]], [-1.0])
+    s.enterInitializationMode(startTime=0.0)
+    msg = plant.fails(s.exitInitializationMode)
+    assert msg == "arm: fmi3ExitInitializationMode: l1 = -1.0 m is outside the allowed range (0.0, +inf)"
+    s.reset()
+    plant.initialized(l1=1.5)
+    assert plant.get("l1") == [1.5]
+
+
+def test_instantiation_refuses_a_foreign_token_and_event_mode(fmus, tmp_path):
+    fmu = fmus["RobotArmPlant"][1]
+    md = read_model_description(str(fmu))
+    unzip = extract(str(fmu), unzipdir=str(tmp_path / "y"))
+    log = []
+    slave = FMU3Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=unzip,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="other")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        slave.instantiate(logMessage=lambda env, st, cat, msg: log.append(msg.decode()))
+    assert "instantiationToken {00000000-0000-0000-0000-000000000000} does not match" in log[-1]
+    slave = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName="events")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        slave.instantiate(eventModeUsed=True, logMessage=lambda env, st, cat, msg: log.append(msg.decode()))
+    assert "hasEventMode is false" in log[-1]
+
+
+def _run(plant, n, tau=(0.5, -0.25), t0=0.0, h=1e-3):
+    s = plant.slave
+    s.setFloat64([plant.vr["tau1"], plant.vr["tau2"]], list(tau))
+    t = t0
+    for _ in range(n):
+        s.doStep(t, h)
+        t += h
+    return plant.get("q1", "q2", "dq1", "dq2", "time")
+
+
+def test_fmu_state_restores_and_serializes_everything(fmus, plant, tmp_path):
+    plant.initialized()
+    _run(plant, 20)
+    state = plant.slave.getFMUState()
+    blob = plant.slave.serializeFMUState(state)
+    t = plant.get("time")[0]
+    ahead = _run(plant, 30, t0=t)
+    plant.slave.setFMUState(state)
+    assert plant.get("time") == [t]
+    assert _run(plant, 30, t0=t) == ahead
+    plant.slave.freeFMUState(state)
+    # a fresh instance, from the serialized bytes, continues the same way
+    other = Host(fmus["RobotArmPlant"][1], tmp_path / "other")
+    restored = other.slave.deserializeFMUState(blob)
+    other.slave.setFMUState(restored)
+    assert _run(other, 30, t0=t) == ahead
+    # bytes that are not a state of this model are refused, and the instance is unchanged
+    bad = bytearray(blob)
+    bad[0:8] = b"NOTSTATE"
+    assert "not an FMU state of a native fmikit FMI 3.0 FMU" in other.fails(other.slave.deserializeFMUState, bytes(bad))
+    assert "has 3 bytes" in other.fails(other.slave.deserializeFMUState, b"abc")
+    assert other.get("time") == [ahead[-1]]
+    other.close()
+
+
+def test_time_is_the_independent_variable_after_the_table(fmus, plant):
+    spec = load_spec(MODELS["RobotArmPlant"])[1]
+    assert plant.vr["time"] == time_value_reference(spec) == len(spec.variables)
+    plant.initialized()
+    assert _run(plant, 3)[-1] == 0.003
