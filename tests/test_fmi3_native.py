@@ -20,21 +20,38 @@ from fmikit.builder import load_spec
 from fmikit.modeldescription3 import model_description3, time_value_reference
 from fmikit.native.cs.build import build_native_fmu
 
-MODELS = {"RobotArmPlant": "plant_fmu.RobotArmPlant:SPEC",
-          "ProposedANFTSMC": "controller_fmu.ProposedANFTSMC:SPEC"}
+#: the six arm models: the plant and a controller in every run, the other four with -m slow
+QUICK = ("RobotArmPlant", "ProposedANFTSMC")
+MODELS = [pytest.param(n, marks=() if n in QUICK else pytest.mark.slow) for n in nb.SOURCES]
+SPECS = {"RobotArmPlant": "plant_fmu.RobotArmPlant:SPEC", "ReferenceTrajectory": "reference_fmu.ReferenceTrajectory:SPEC",
+         **{n: f"controller_fmu.{n}:SPEC" for n in ("ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")}}
 
 
-def _build3(name, out_dir):
-    spec = load_spec(MODELS[name])[1]
+def build3(name, out_dir, platforms=("linux64",)):
+    """The native FMI 3.0 FMU of arm model ``name``: its spec's FMI 3.0 description, the C sources of its
+    FMI 2.0 twin (cosim/native_build.py)."""
+    spec = load_spec(SPECS[name])[1]
     return build_native_fmu(model_description3(spec).decode(), [nb.NATIVE_CORE / f for f in nb.SOURCES[name]],
-                            Path(out_dir) / "fmi3" / f"{name}.fmu", strict_bounds=nb.strict_bounds(name),
-                            include_dirs=[nb.NATIVE_CORE], platforms=("linux64",), fmi_version=3)
+                            Path(out_dir) / f"{name}.fmu", strict_bounds=nb.strict_bounds(name),
+                            include_dirs=[nb.NATIVE_CORE], platforms=platforms, fmi_version=3)
+
+
+class Builds:
+    """(FMI 2.0, FMI 3.0) linux64 natives of each model, built when first asked for."""
+
+    def __init__(self, root):
+        self.root, self.built = root, {}
+
+    def __getitem__(self, name):
+        if name not in self.built:
+            self.built[name] = (nb.build_one(name, self.root / "fmi2", platforms=("linux64",)),
+                                build3(name, self.root / "fmi3"))
+        return self.built[name]
 
 
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fmi3_native")
-    return {name: (nb.build_one(name, out / "fmi2", platforms=("linux64",)), _build3(name, out)) for name in MODELS}
+    return Builds(tmp_path_factory.mktemp("fmi3_native"))
 
 
 @pytest.mark.parametrize("name", MODELS)
@@ -226,7 +243,54 @@ def test_fmu_state_restores_and_serializes_everything(fmus, plant, tmp_path):
 
 
 def test_time_is_the_independent_variable_after_the_table(fmus, plant):
-    spec = load_spec(MODELS["RobotArmPlant"])[1]
+    spec = load_spec(SPECS["RobotArmPlant"])[1]
     assert plant.vr["time"] == time_value_reference(spec) == len(spec.variables)
     plant.initialized()
     assert _run(plant, 3)[-1] == 0.003
+
+
+# ------------------------------------------------------------------------------------------------
+# win64 under Wine: the same bits as linux64
+
+HOST3 = Path(__file__).resolve().parent / "c_host" / "fmi3_host.c"
+
+
+@pytest.mark.interop
+@pytest.mark.parametrize("name, steps", [("RobotArmPlant", 20000), ("ProposedANFTSMC", 20000)])
+def test_the_win64_build_under_wine_equals_linux64_bit_for_bit(tmp_path, name, steps):
+    """A C host (tests/c_host/fmi3_host.c) built for both platforms runs the model 2 s at 1e-4 s, inputs
+    at their start values: every output bit at every step equal."""
+    import os
+    import shutil
+    import subprocess
+    import zipfile
+    from fmikit.native.cs.build import fmi_headers, zig_cc
+    wine = next((w for w in (os.environ.get("WINE"), shutil.which("wine64"), "/usr/lib/wine/wine64")
+                 if w and Path(w).exists()), None)
+    if wine is None:
+        pytest.skip("Wine is not installed (apt-get install wine64; .ci/run installs it)")
+    fmu = build3(name, tmp_path, platforms=("linux64", "win64"))
+    md = read_model_description(str(fmu))
+    unzipped = tmp_path / "x"
+    zipfile.ZipFile(fmu).extractall(unzipped)
+    vrs = [str(v.valueReference) for v in md.modelVariables if v.causality == "output"]
+    out = {}
+    for platform, target, exe, binary in (
+            ("linux64", "x86_64-linux-gnu", "host", f"x86_64-linux/{name}.so"),
+            ("win64", "x86_64-windows-gnu", "host.exe", f"x86_64-windows/{name}.dll")):
+        cmd = zig_cc() + ["-target", target, "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror",
+                          "-Wno-unused-parameter", f"-I{fmi_headers()}", "-o", str(tmp_path / exe), str(HOST3)]
+        r = subprocess.run(cmd + (["-ldl"] if platform == "linux64" else []), capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        run = [str(tmp_path / exe), str(unzipped / "binaries" / binary), md.guid, str(steps), "1e-4", *vrs]
+        if platform == "win64":
+            run = [wine] + run[:1] + ["Z:" + run[1]] + run[2:]
+            env = dict(os.environ, WINEDEBUG="-all")
+        else:
+            env = {"PATH": "/usr/bin:/bin"}           # nothing but libc and libm
+        r = subprocess.run(run, capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, f"{platform}: {r.stderr[-2000:]}"
+        out[platform] = r.stdout
+    rows = out["linux64"].splitlines()
+    assert len(rows) == steps and len(set(rows)) > steps // 2     # the outputs move
+    assert out["win64"] == out["linux64"]
