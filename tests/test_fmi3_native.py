@@ -294,3 +294,42 @@ def test_the_win64_build_under_wine_equals_linux64_bit_for_bit(tmp_path, name, s
     rows = out["linux64"].splitlines()
     assert len(rows) == steps and len(set(rows)) > steps // 2     # the outputs move
     assert out["win64"] == out["linux64"]
+
+
+def test_start_values_set_in_instantiated_are_read_back_and_used(plant):
+    s = plant.slave
+    s.setFloat64([plant.vr["q1_start"], plant.vr["tau1"]], [0.25, 1.5])
+    assert plant.get("q1_start", "tau1") == [0.25, 1.5]
+    s.enterInitializationMode(startTime=0.5)
+    assert plant.get("q1", "time") == [0.25, 0.5]       # initialization mode computes from them
+    s.reset()
+    assert "stop time 0.0 s is before the start time 1.0 s" in \
+        plant.fails(s.enterInitializationMode, None, 1.0, 0.0)
+
+
+def test_reset_returns_from_every_state_to_the_start_values(plant):
+    s = plant.slave
+    start = plant.get("q1_start")
+    for leave_in in ("Instantiated", "Initialization Mode", "Step Mode", "Terminated"):
+        s.setFloat64([plant.vr["q1_start"]], [0.75])
+        if leave_in != "Instantiated":
+            s.enterInitializationMode(startTime=0.0)
+        if leave_in in ("Step Mode", "Terminated"):
+            s.exitInitializationMode()
+            s.doStep(0.0, 1e-3)
+        if leave_in == "Terminated":
+            s.terminate()
+        s.reset()
+        assert plant.get("q1_start", "time") == start + [0.0], leave_in
+        assert "not allowed in state Instantiated" in plant.fails(s.doStep, 0.0, 1e-3)
+
+
+def test_features_the_fmu_does_not_have_are_errors_with_the_reason(plant):
+    s = plant.slave
+    plant.initialized()
+    assert "no structural parameters" in plant.fails(s.enterConfigurationMode)
+    assert "maxOutputDerivativeOrder is 0" in plant.fails(s.getOutputDerivatives, [plant.vr["q1"]], [1])
+    assert "Co-Simulation only" in plant.fails(s.fmi3EnterContinuousTimeMode, s.component)
+    assert "variable q1 is a Float64, not a String" in plant.fails(s.getString, [plant.vr["q1"]])
+    s.doStep(0.0, 1e-3)        # none of them changed the instance
+    assert plant.get("time") == [1e-3]
