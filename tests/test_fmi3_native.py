@@ -333,3 +333,20 @@ def test_features_the_fmu_does_not_have_are_errors_with_the_reason(plant):
     assert "variable q1 is a Float64, not a String" in plant.fails(s.getString, [plant.vr["q1"]])
     s.doStep(0.0, 1e-3)        # none of them changed the instance
     assert plant.get("time") == [1e-3]
+
+
+def test_the_build_refuses_a_description_of_the_other_version_and_unknown_versions(tmp_path):
+    from fmikit.modeldescription import model_description
+    from fmikit.native.cs.build import NativeBuildError
+    from fmikit.native.model_header import ModelDescriptionError, read_variables
+    spec = load_spec(SPECS["RobotArmPlant"])[1]
+    sources = [nb.NATIVE_CORE / f for f in nb.SOURCES["RobotArmPlant"]]
+    with pytest.raises(NativeBuildError, match="needs an FMI 3.0 model description.*'2.0'"):
+        build_native_fmu(model_description(spec).decode(), sources, tmp_path / "a.fmu", fmi_version=3)
+    with pytest.raises(NativeBuildError, match="fmi_version=4"):
+        build_native_fmu(model_description3(spec).decode(), sources, tmp_path / "a.fmu", fmi_version=4)
+    # the variable table of an FMI 3.0 description is that of the FMI 2.0 one
+    assert read_variables(model_description3(spec))[2] == read_variables(model_description(spec))[2]
+    xml = model_description3(spec).decode().replace('causality="independent"', 'causality="local"')
+    with pytest.raises(ModelDescriptionError, match="one independent variable"):
+        read_variables(xml)
