@@ -256,7 +256,8 @@ HOST3 = Path(__file__).resolve().parent / "c_host" / "fmi3_host.c"
 
 
 @pytest.mark.interop
-@pytest.mark.parametrize("name, steps", [("RobotArmPlant", 20000), ("ProposedANFTSMC", 20000)])
+@pytest.mark.parametrize("name, steps", [("RobotArmPlant", 20000),
+                                         pytest.param("ProposedANFTSMC", 20000, marks=pytest.mark.slow)])
 def test_the_win64_build_under_wine_equals_linux64_bit_for_bit(tmp_path, name, steps):
     """A C host (tests/c_host/fmi3_host.c) built for both platforms runs the model 2 s at 1e-4 s, inputs
     at their start values: every output bit at every step equal."""
