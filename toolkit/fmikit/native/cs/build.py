@@ -124,8 +124,32 @@ def libm_notice() -> bytes:
             + (LIBM / "COPYING.LIB").read_text(encoding="utf-8")).encode("utf-8")
 
 
+def _with_source_files(xml: str, c_files) -> str:
+    """The description with <SourceFiles> in <CoSimulation> (FMI 2.0: the C files an importer compiles)."""
+    import re
+    files = "".join(f'\n      <File name="{n}"/>' for n in c_files)
+    block = f"\n    <SourceFiles>{files}\n    </SourceFiles>\n  "
+    m = re.search(r"<CoSimulation\b[^>]*?(/?)>", xml)
+    if m.group(1):
+        tag = m.group(0)[:-2].rstrip() + ">"
+        return xml[:m.start()] + tag + block + "</CoSimulation>" + xml[m.end():]
+    return xml[:m.end()] + block + xml[m.end():]
+
+
+SOURCES_README = """C sources of this FMU's binaries (FMI 2.0 Co-Simulation; the model's C was generated from its
+Python core by fmikit.native.compiler). To build the binary for another platform:
+
+    cc -shared -fPIC -O2 -ffp-contract=off -fno-builtin -std=c99 -I. fmi2_cs.c fmikit_util.c <model>_model.c -lm
+
+(-ffp-contract=off: no fused multiply-add, so the results are Python's bit for bit.) The binaries shipped
+for platforms whose C library is not glibc also contain libm/ (glibc's sin, cos, exp and pow); add
+-DFMIKIT_OWN_LIBM -Ilibm/shim -Ilibm/musl -Ilibm/glibc -Ilibm and libm/src/*.c to get glibc's results there.
+"""
+
+
 def build_native_fmu(model_description_xml: str, model_sources, out_path, strict_bounds=None,
-                     include_dirs=None, platforms=("linux64", "win64"), continuous_states=None) -> Path:
+                     include_dirs=None, platforms=("linux64", "win64"), continuous_states=None,
+                     ship_sources=False) -> Path:
     """Write the native FMU ``out_path`` (its model identifier is the source description's).
 
     model_sources: the model's C files (one of them defines the ``fmikit_model`` object named
@@ -141,6 +165,9 @@ def build_native_fmu(model_description_xml: str, model_sources, out_path, strict
         model_description_xml = add_model_exchange(model_description_xml, continuous_states)
         defines.append("FMIKIT_MODEL_EXCHANGE")
     include_dirs = [Path(d).resolve() for d in (include_dirs or sorted({s.parent for s in model_sources}))]
+    if ship_sources:
+        model_description_xml = _with_source_files(
+            model_description_xml, [p.name for p in LAYER_SOURCES] + [p.name for p in model_sources])
     xml = native_model_description(model_description_xml, _source_digest_inputs(model_sources, include_dirs))
     model_identifier, _guid, _vars = read_variables(xml)
     header = variable_table_header(xml, strict_bounds)
@@ -165,4 +192,33 @@ def build_native_fmu(model_description_xml: str, model_sources, out_path, strict
                 entries[f"binaries/{platform}/{model_identifier}{PLATFORMS[platform][1]}"] = data
     if OWN_LIBM.intersection(platforms):
         entries["documentation/licenses/libm.txt"] = libm_notice()
+    if ship_sources:
+        shipped = list(LAYER_SOURCES) + list(LAYER_HEADERS) + list(model_sources)
+        for d in include_dirs:
+            shipped += sorted(Path(d).glob("*.h"))
+        shipped += [LIBM / "fmikit_libm.h"] + [fmi_headers() / f"fmi2{n}.h" for n in ("Functions", "FunctionTypes", "TypesPlatform")]
+        for p in shipped:
+            entries.setdefault(f"sources/{p.name}", p.read_bytes())
+        entries["sources/fmikit_variables.h"] = header.encode()
+        for p in sorted(LIBM.rglob("*")):
+            if p.is_file() and p.suffix in (".c", ".h", ".txt", ".md", ".LIB", ".musl") or p.name.startswith("COPY"):
+                if p.is_file():
+                    entries[f"sources/libm/{p.relative_to(LIBM).as_posix()}"] = p.read_bytes()
+        entries["sources/README.txt"] = SOURCES_README.encode()
     return write_fmu(out_path, entries)
+
+
+def build_compiled_fmu(spec, out_path, platforms=("linux64", "win64"), generation_tool="fmikit") -> Path:
+    """The native FMU of ``spec`` with its model compiled from Python (fmikit.native.compiler; raises its
+    CompileError for a core outside the subset). Same model description as the Python FMU but for the
+    GUID, the generation tool, the capability flags and the <SourceFiles> it ships in sources/."""
+    from fmikit.modeldescription import model_description
+    from fmikit.native.compiler import compile_spec
+    compiled = compile_spec(spec)
+    xml = model_description(spec, generation_tool=generation_tool).decode("utf-8")
+    strict = {p.name: (p.min_open, p.max_open) for p in spec.parameters if p.min_open or p.max_open}
+    with tempfile.TemporaryDirectory(prefix=f"compiled_{spec.model_identifier}_") as tmp:
+        src = Path(tmp) / compiled.file_name
+        src.write_text(compiled.source, encoding="utf-8")
+        return build_native_fmu(xml, [src], out_path, strict_bounds=strict, include_dirs=[Path(tmp), HERE],
+                                 platforms=platforms, ship_sources=True)

@@ -187,31 +187,45 @@ static int check_parameters(instance *c, char *msg, size_t size) {
     return 0;
 }
 
-/* Python's _refresh: (re)configure after a parameter change, evaluate, check the outputs. */
-static fmi2Status refresh(instance *c, const char *call) {
+/* Python's _refresh: (re)configure after a parameter change, evaluate, check the outputs. In fmi2DoStep
+   (step_from: the step's start time) a model error gets Python's " (step from t = ... s)". */
+static fmi2Status refresh_at(instance *c, const char *call, const double *step_from) {
     size_t i;
+    char rt[32];
+    const char *fmt = "%s%s%s%s";
+    const char *pre = step_from ? " (step from t = " : "", *time = step_from ? fmikit_repr(*step_from, rt) : "",
+               *post = step_from ? " s)" : "";
     if (c->s->params_changed || !c->s->configured) {
         char msg[1024];
-        if (check_parameters(c, msg, sizeof msg)) return fail(c, call, "%s", msg);
+        if (!MODEL->skip_parameter_check && check_parameters(c, msg, sizeof msg))
+            return fail(c, call, fmt, msg, pre, time, post);
         memset(c->data, 0, MODEL->data_size);
         c->err.message[0] = 0;
-        if (MODEL->configure(c->data, c->values, &c->err)) return fail(c, call, "%s", c->err.message);
+        c->err.internal = 0;
+        if (MODEL->configure(c->data, c->values, &c->err)) return fail(c, call, fmt, c->err.message, pre, time, post);
         c->s->configured = 1;
         c->s->params_changed = 0;
         c->s->dirty = 1;
     }
     c->err.message[0] = 0;
-    if (MODEL->evaluate(c->data, c->values, c->s->time, &c->err)) return fail(c, call, "%s", c->err.message);
+    c->err.internal = 0;
+    if (MODEL->evaluate(c->data, c->values, c->s->time, &c->err)) {
+        if (step_from && c->err.internal) return fail(c, call, "%s at t = %s s", c->err.message, time);
+        return fail(c, call, fmt, c->err.message, pre, time, post);
+    }
     c->s->dirty = 0;
     for (i = 0; i < N_VARS; i++) {
         double x = c->values[i];
         if (VAR(i)->causality == FMIKIT_OUTPUT && !isfinite(x)) {
             char r[32];
-            return fail(c, call, "output %s = %s is not finite", VAR(i)->name, fmikit_repr(x, r));
+            return fail(c, call, "output %s = %s is not finite%s%s%s", VAR(i)->name, fmikit_repr(x, r), pre, time,
+                        post);
         }
     }
     return fmi2OK;
 }
+
+static fmi2Status refresh(instance *c, const char *call) { return refresh_at(c, call, NULL); }
 
 /* ------------------------------------------------------------------------------------------------ */
 /* FMI 2.0 common functions                                                                          */
@@ -628,13 +642,15 @@ fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoin
     if (!(h > 0.0 && isfinite(h) && isfinite(t)))
         return fail(c, "fmi2DoStep", "communication step %s s at t = %s s: the step must be finite and > 0 "
                     "(step from t = %s s)", fmikit_repr(h, rh), fmikit_repr(t, rt), rt);
-    if (c->s->dirty && refresh(c, "fmi2DoStep") != fmi2OK) return fmi2Error;
+    if (c->s->dirty && refresh_at(c, "fmi2DoStep", &t) != fmi2OK) return fmi2Error;
     c->err.message[0] = 0;
+    c->err.internal = 0;
     if (MODEL->advance(c->data, c->values, t, h, &c->err))
-        return fail(c, "fmi2DoStep", "%s (step from t = %s s)", c->err.message, fmikit_repr(t, rt));
+        return fail(c, "fmi2DoStep", c->err.internal ? "%s at t = %s s" : "%s (step from t = %s s)", c->err.message,
+                    fmikit_repr(t, rt));
     c->s->time = t + h;
     if (MODEL->eager_outputs) {
-        if (refresh(c, "fmi2DoStep") != fmi2OK) return fmi2Error;
+        if (refresh_at(c, "fmi2DoStep", &t) != fmi2OK) return fmi2Error;
     } else {
         c->s->dirty = 1;
     }

@@ -35,6 +35,10 @@
 
 #include <stddef.h>
 
+#ifndef FMIKIT_MODEL_SYMBOL
+#define FMIKIT_MODEL_SYMBOL fmikit_model_object   /* the name the native build defines */
+#endif
+
 enum fmikit_causality { FMIKIT_PARAMETER = 0, FMIKIT_INPUT = 1, FMIKIT_OUTPUT = 2, FMIKIT_LOCAL = 3 };
 enum fmikit_type { FMIKIT_REAL = 0, FMIKIT_BOOLEAN = 1 };
 
@@ -55,6 +59,7 @@ typedef struct {
 /* Reason of a failed model call (one line). */
 typedef struct {
     char message[512];
+    int internal;   /* 1: not a model error (Python's "internal error ..."): fmi2DoStep appends " at t = ..." */
 } fmikit_error;
 
 /* printf-like; returns 1 so a model can write `return fmikit_fail(err, ...)`. */
@@ -87,6 +92,10 @@ typedef struct {
     void (*get_continuous_states)(const void *data, double *x);
     void (*set_continuous_states)(void *data, const double *x);
     int (*derivatives)(const void *data, const double *values, double time, double *dx, fmikit_error *err);
+
+    /* 1: the layer does not check the parameters against the variable table's bounds before configure
+       (a model compiled by fmikit.compiler checks them in its own code, as its Python twin does) */
+    int skip_parameter_check;
 } fmikit_model;
 
 #endif

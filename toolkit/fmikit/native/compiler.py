@@ -1,0 +1,1674 @@
+"""Compile a spec's model core, written in a subset of Python, to C over the native layer (fmikit_model.h).
+
+``compile_spec(spec)`` reads the Python source of what the spec's model reaches (the ``model=`` factory,
+the class it builds and its base classes, ``evaluate``/``advance``, and the functions, methods and module
+constants they call) with :mod:`ast`, and writes one C file whose results are those of CPython bit for
+bit: every float operation is written in Python's order (no reassociation, no fused multiply-add: the
+build uses ``-ffp-contract=off``), ``/ // % **`` and the ``math`` functions go through
+``fmikit_pyfloat.h`` (CPython's special cases and its exceptions), ``sin cos exp pow`` through the libm
+layer (glibc's results on every platform), and a ``raise`` gives Python's message byte for byte.
+
+The subset is stated in docs/COMPILER.md. Anything outside it is a :class:`CompileError` listing every
+offending construct, one ``file:line: construct`` line each: the compiler never writes code that would
+behave differently from the Python.
+
+Types are fixed at compile time: float, int (64-bit; beyond that OverflowError, where Python would grow),
+bool, fixed-size tuples (unpacked into C variables), fixed-size lists of numbers as attributes, and
+objects of the model's classes (a C struct per class, sub-objects embedded). Strings exist at compile
+time only (constant names and the text of error messages). The FMU state is the model object's struct
+(the layer saves and restores it whole), so ``get_state``/``set_state`` are not compiled.
+"""
+from __future__ import annotations
+
+import ast
+import builtins
+import inspect
+import math
+import re
+import types
+from pathlib import Path
+
+#: messages of the errors raised inside fmikit_pyfloat.h: (enum name, exception class, message). The
+#: messages of Python's own are taken from the running interpreter (see _probe), so the generated C
+#: says what this Python says.
+_PROBES = (
+    ("FK_FDIV", "1.0 / 0.0"),
+    ("FK_FFLOORDIV", "1.0 // 0.0"),
+    ("FK_FMOD", "1.0 % 0.0"),
+    ("FK_IDIV", "1 / 0"),
+    ("FK_IFLOORDIV", "1 // 0"),
+    ("FK_IMOD", "1 % 0"),
+    ("FK_POW_ZERO_NEG", "0.0 ** -1.0"),
+    ("FK_POW_OVERFLOW", "10.0 ** 400.0"),
+    ("FK_POW_COMPLEX", None),
+    ("FK_MATH_DOMAIN", "math.sqrt(-1.0)"),
+    ("FK_MATH_RANGE", "math.exp(1000.0)"),
+    ("FK_INT_NAN", "int(math.nan)"),
+    ("FK_INT_INF", "int(math.inf)"),
+    ("FK_INT_OVERFLOW", None),
+    ("FK_INDEX", "[0.0][1]"),
+    ("FK_BIG_INT_FLOAT", None),
+)
+#: errors where the compiled code stops and Python would not (a documented limit of the subset)
+_OWN_ERRORS = {
+    "FK_POW_COMPLEX": (ValueError, "a negative number raised to a fractional power: the result is complex "
+                                   "(compiled models compute real numbers only)"),
+    "FK_INT_OVERFLOW": (OverflowError, "integer beyond 64 bits (compiled models use 64-bit integers)"),
+    "FK_BIG_INT_FLOAT": (OverflowError, "integer beyond 2**53 mixed with a float (compiled models refuse it)"),
+}
+
+
+def _probe(expr):
+    try:
+        eval(expr, {"math": math})
+    except Exception as e:  # noqa: BLE001 - we want exactly what Python raises
+        return type(e), str(e)
+    raise AssertionError(f"{expr} did not raise")
+
+
+class CompileError(Exception):
+    """The model is outside the compilable subset: ``errors`` is the list of ``file:line: construct``."""
+
+    def __init__(self, errors):
+        self.errors = list(errors)
+        super().__init__("\n".join(self.errors))
+
+
+class _Refused(Exception):
+    """One construct outside the subset (recorded; compilation goes on to find the others)."""
+
+
+# --------------------------------------------------------------------------------------------------------
+# values known to the compiler
+
+class V:
+    """A value at compile time.
+
+    kind: 'float' 'int' 'bool' (c: a C expression; py: its value when a compile-time constant),
+    'str' (py), 'none', 'tuple' (items), 'array' (c: pointer to the first element; elem, length,
+    mutable), 'obj' (c: pointer to the struct; cls), 'py' (any other compile-time Python object: module,
+    class, function), 'method' (obj, func), 'closure' (func node, captured scope), 'params' (the
+    factory's parameter mapping), 'fstr' (parts: an f-string, for raise only).
+    """
+
+    __slots__ = ("kind", "c", "py", "items", "elem", "length", "mutable", "cls", "obj", "func", "parts", "scope")
+
+    def __init__(self, kind, c=None, py=None, items=None, elem=None, length=None, mutable=False, cls=None,
+                 obj=None, func=None, parts=None, scope=None):
+        self.kind, self.c, self.py, self.items = kind, c, py, items
+        self.elem, self.length, self.mutable, self.cls = elem, length, mutable, cls
+        self.obj, self.func, self.parts, self.scope = obj, func, parts, scope
+
+    @property
+    def is_num(self):
+        return self.kind in ("float", "int", "bool")
+
+    @property
+    def const(self):
+        return self.kind in ("float", "int", "bool") and self.py is not None
+
+    def signature(self):
+        if self.kind in ("float", "int", "bool"):
+            return (self.kind,)
+        if self.kind == "str":
+            return ("str", self.py)
+        if self.kind == "tuple":
+            return ("tuple",) + tuple(i.signature() for i in self.items)
+        if self.kind == "array":
+            return ("array", self.elem, self.length, self.mutable)
+        if self.kind == "obj":
+            return ("obj", self.cls)
+        if self.kind == "none":
+            return ("none",)
+        if self.kind == "closure":
+            return ("closure", id(self.func))
+        return ("py", id(self.py))
+
+
+C_TYPE = {"float": "double", "int": "long long", "bool": "int"}
+_ZERO = {"float": "0.0", "int": "0", "bool": "0"}
+
+
+def c_float(x):
+    x = float(x)
+    if math.isnan(x):
+        return "NAN"
+    if math.isinf(x):
+        return "INFINITY" if x > 0 else "(-INFINITY)"
+    r = repr(x)
+    return f"({r})" if r.startswith("-") else r
+
+
+def c_int(x):
+    if not -(2 ** 63) < x < 2 ** 63:
+        raise _Refused(f"integer constant {x} beyond 64 bits")
+    return f"({x}LL)" if x < 0 else f"{x}LL"
+
+
+def const_value(x):
+    """A compile-time Python value as a V, or None when it has no compile-time form."""
+    if isinstance(x, bool):
+        return V("bool", "1" if x else "0", py=x)
+    if isinstance(x, int):
+        return V("int", c_int(x), py=x)
+    if isinstance(x, float):
+        return V("float", c_float(x), py=x)
+    if isinstance(x, str):
+        return V("str", py=x)
+    if x is None:
+        return V("none")
+    if isinstance(x, tuple):
+        items = [const_value(i) for i in x]
+        if any(i is None for i in items):
+            return None
+        return V("tuple", items=items)
+    if isinstance(x, (types.ModuleType, type, types.FunctionType, types.BuiltinFunctionType)):
+        return V("py", py=x)
+    return None
+
+
+def c_string(text):
+    out = []
+    for ch in text:
+        if ch in '\\"':
+            out.append("\\" + ch)
+        elif ch == "\n":
+            out.append("\\n")
+        elif 32 <= ord(ch) < 127:
+            out.append(ch)
+        else:
+            out.extend(f"\\{b:03o}" for b in ch.encode("utf-8"))
+    return '"' + "".join(out) + '"'
+
+
+# --------------------------------------------------------------------------------------------------------
+# sources
+
+_TREES = {}
+
+
+def _module_tree(filename):
+    if filename not in _TREES:
+        _TREES[filename] = ast.parse(Path(filename).read_text(encoding="utf-8"), filename)
+    return _TREES[filename]
+
+
+def function_node(func):
+    """(ast node of ``func``'s def or lambda, file name)."""
+    code = func.__code__
+    filename = inspect.getsourcefile(func) or code.co_filename
+    if not filename or not Path(filename).exists():
+        raise _Refused(f"no source for {func.__qualname__}")
+    tree = _module_tree(filename)
+    want = "lambda" if func.__name__ == "<lambda>" else func.__name__
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.Lambda)):
+            name = "lambda" if isinstance(node, ast.Lambda) else node.name
+            first = node.lineno
+            if isinstance(node, ast.FunctionDef) and node.decorator_list:
+                first = node.decorator_list[0].lineno
+            if name == want and first == code.co_firstlineno:
+                args = [a.arg for a in node.args.args]
+                if args == list(code.co_varnames[:code.co_argcount]):
+                    return node, filename
+    raise _Refused(f"source of {func.__qualname__} not found")
+
+
+def _own_nodes(node):
+    """The nodes of a function body, not descending into nested functions and classes."""
+    todo = list(node.body) if isinstance(node.body, list) else [node.body]
+    while todo:
+        n = todo.pop()
+        yield n
+        if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)):
+            continue
+        todo.extend(ast.iter_child_nodes(n))
+
+
+def assigned_names(node):
+    """(names a function assigns, names it assigns at more than one place)."""
+    count = {}
+    for n in _own_nodes(node):
+        if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store):
+            count[n.id] = count.get(n.id, 0) + 1
+        elif isinstance(n, (ast.FunctionDef, ast.ClassDef)):
+            count[n.name] = count.get(n.name, 0) + 1
+    params = {a.arg for a in node.args.args}
+    return set(count) | params, {k for k, c in count.items() if c > 1 or k in params}
+
+
+class ClassInfo:
+    """The C struct of one model class: its fields in first-assignment order."""
+
+    def __init__(self, cls, cname):
+        self.cls, self.cname = cls, cname
+        self.fields = {}   # name -> V template (kind, elem, length, cls)
+
+
+class Scope:
+    def __init__(self, fn):
+        self.fn = fn
+        self.vars = {}
+
+
+class Function:
+    """One specialization of a Python function (for one signature of its arguments) as a C function."""
+
+    def __init__(self, compiler, pyfunc, node, filename, cname, globals_, closure_consts):
+        self.compiler, self.pyfunc, self.node, self.filename = compiler, pyfunc, node, filename
+        self.cname, self.globals, self.closure_consts = cname, globals_, closure_consts
+        self.params = []        # C parameter declarations
+        self.lines = []
+        self.decls = {}         # C local name -> C type
+        self.vars = {}          # Python local name -> V (c: the C variable)
+        self.ret = None         # V template of the return value (None: not yet known; V('none'): none)
+        self.ret_outs = []      # names of the out-parameters
+        self.tmp = 0
+        self.loops = []         # (break label or None, continue label or None)
+        self.depth = 0          # nesting in run-time branches and loops
+        self.locals = set()     # names the function assigns (Python's local variables)
+        self.reassigned = set() # names assigned more than once
+        self.indent = 1
+        self.done = False
+
+    # -- emission ---------------------------------------------------------------------------------------
+    def emit(self, line):
+        self.lines.append("    " * self.indent + line)
+
+    def new_tmp(self, kind):
+        self.tmp += 1
+        name = f"t{self.tmp}"
+        self.decls[name] = C_TYPE[kind]
+        return name
+
+    def new_label(self, what):
+        self.tmp += 1
+        return f"L{self.tmp}_{what}"
+
+    def check(self, call):
+        """Emit a call of a raising fmikit_pyfloat.h helper."""
+        self.emit(f"if ((fk_e = {call}) != 0) return fk_raise(err, fk_e);")
+
+    def where(self, node):
+        return f"{self.filename}:{getattr(node, 'lineno', self.node.lineno)}"
+
+
+class ModelCompiler:
+    def __init__(self, spec):
+        self.spec = spec
+        self.errors = []
+        self.classes = {}       # class -> ClassInfo
+        self.functions = {}     # (pyfunc or node id, signature) -> Function
+        self.order = []         # Functions in completion order (callees first)
+        self.in_progress = set()
+        self.model_errors = tuple(spec.model_errors)
+        self.error_table = []
+        for name, expr in _PROBES:
+            cls, msg = _OWN_ERRORS[name] if expr is None else _probe(expr)
+            self.error_table.append((name, self.exception_text(cls, msg)))
+
+    # -- errors ---------------------------------------------------------------------------------------------
+    def exception_text(self, cls, message):
+        """(text, internal) the Python FMU logs for ``raise cls(message)``."""
+        if issubclass(cls, self.model_errors):
+            return message, False
+        return "internal error " + repr(cls(message)), True
+
+    def refuse(self, fn, node, what):
+        self.errors.append(f"{fn.where(node)}: {what}")
+
+    # -- classes ------------------------------------------------------------------------------------------
+    def class_info(self, cls):
+        if cls not in self.classes:
+            self.classes[cls] = ClassInfo(cls, f"{cls.__name__}_t" if cls.__name__ not in
+                                          {c.cls.__name__ for c in self.classes.values()} else
+                                          f"{cls.__name__}_{len(self.classes)}_t")
+        return self.classes[cls]
+
+    # -- functions ------------------------------------------------------------------------------------------
+    def function(self, pyfunc, args, caller, call_node, node=None, filename=None, globals_=None,
+                 closure_consts=None, captured=()):
+        """The Function compiled for ``pyfunc`` (or a nested def's ``node``) at the argument values
+        ``args`` (a list of V), compiling it if needed."""
+        if node is None:
+            node, filename = function_node(pyfunc)
+            globals_ = pyfunc.__globals__
+            closure_consts = {}
+            if pyfunc.__closure__:
+                for name, cell in zip(pyfunc.__code__.co_freevars, pyfunc.__closure__):
+                    closure_consts[name] = cell.cell_contents
+        key = (id(node), tuple(a.signature() for a in args), tuple(c.signature() for _n, c in captured))
+        if key in self.functions:
+            fn = self.functions[key]
+            if not fn.done:
+                raise _Refused("recursive call")
+            return fn
+        base = node.name if isinstance(node, ast.FunctionDef) else "lambda"
+        cname = f"fk{len(self.functions)}_{base.strip('_') or 'f'}"
+        fn = Function(self, pyfunc, node, filename, cname, globals_, closure_consts)
+        self.functions[key] = fn
+        self._compile_function(fn, args, captured)
+        fn.done = True
+        self.order.append(fn)
+        return fn
+
+    def _bind_params(self, fn, args):
+        node = fn.node
+        a = node.args
+        if a.vararg or a.kwarg or a.kwonlyargs or a.posonlyargs:
+            raise _Refused("*args, **kwargs or keyword-only parameters")
+        names = [p.arg for p in a.args]
+        if len(args) != len(names):
+            raise _Refused(f"{len(args)} arguments for {len(names)} parameters")
+        for name, v in zip(names, args):
+            fn.vars[name] = self._param(fn, name, v)
+
+    def _param(self, fn, name, v):
+        """The parameter ``name`` of C function ``fn`` for the argument value ``v``."""
+        cname = "p_" + name
+        if v.kind in C_TYPE:
+            fn.params.append(f"{C_TYPE[v.kind]} {cname}")
+            return V(v.kind, cname, mutable=True)
+        if v.kind == "array":
+            fn.params.append(f"{'' if v.mutable else 'const '}{C_TYPE[v.elem]} *{cname}")
+            return V("array", cname, elem=v.elem, length=v.length, mutable=v.mutable)
+        if v.kind == "obj":
+            fn.params.append(f"{self.class_info(v.cls).cname} *{cname}")
+            return V("obj", cname, cls=v.cls)
+        if v.kind == "tuple":
+            return V("tuple", items=[self._param(fn, f"{name}_{i}", it) for i, it in enumerate(v.items)])
+        return v   # compile-time values: part of the specialization
+
+    def _compile_function(self, fn, args, captured):
+        node = fn.node
+        fn.locals, fn.reassigned = assigned_names(node)
+        self._bind_params(fn, args)
+        for name, v in captured:
+            fn.vars[name] = self._param(fn, "c_" + name, v)
+        body = [ast.Return(node.body, lineno=node.body.lineno)] if isinstance(node, ast.Lambda) else node.body
+        self.block(fn, body)
+        if fn.ret is None:
+            fn.ret = V("none")
+
+    # -- flattened arguments at a call ------------------------------------------------------------------
+    def flat_args(self, v):
+        if v.kind in C_TYPE:
+            return [v.c]
+        if v.kind in ("array", "obj"):
+            return [v.c]
+        if v.kind == "tuple":
+            return [c for it in v.items for c in self.flat_args(it)]
+        return []
+
+    def call_function(self, fn, pyfunc, args, call_node, **kw):
+        try:
+            callee = self.function(pyfunc, args, fn, call_node, **kw)
+        except _Refused as e:
+            what = getattr(pyfunc, "__qualname__", None) or getattr(kw.get("node"), "name", "function")
+            raise _Refused(f"call of {what}: {e}") from None
+        cargs = ["err"] + [c for a in args for c in self.flat_args(a)]
+        cargs += [c for _n, v in kw.get("captured", ()) for c in self.flat_args(v)]
+        ret = callee.ret
+        outs = []
+        result = V("none")
+        if ret.kind != "none":
+            result, outs = self.out_values(fn, ret)
+        fn.emit(f"if ({callee.cname}({', '.join(cargs + ['&' + o for o in outs])})) return 1;")
+        return result
+
+    def out_values(self, fn, template):
+        """Fresh C variables holding a value shaped like ``template``: (V, [C names])."""
+        if template.kind in C_TYPE:
+            t = fn.new_tmp(template.kind)
+            return V(template.kind, t), [t]
+        if template.kind == "tuple":
+            items, names = [], []
+            for it in template.items:
+                v, n = self.out_values(fn, it)
+                items.append(v)
+                names += n
+            return V("tuple", items=items), names
+        raise _Refused(f"a function returning {template.kind}")
+
+    # ======================================================================================================
+    # statements
+
+    def block(self, fn, stmts):
+        for s in stmts:
+            try:
+                self.stmt(fn, s)
+            except _Refused as e:
+                self.refuse(fn, s, str(e))
+
+    def stmt(self, fn, s):
+        m = getattr(self, "s_" + type(s).__name__, None)
+        if m is None:
+            raise _Refused(f"statement {type(s).__name__}")
+        m(fn, s)
+
+    def s_Pass(self, fn, s):
+        pass
+
+    def s_Expr(self, fn, s):
+        if isinstance(s.value, ast.Constant) and isinstance(s.value.value, str):
+            return   # docstring
+        self.expr(fn, s.value)
+
+    def s_Assign(self, fn, s):
+        v = self.expr(fn, s.value)
+        if len(s.targets) > 1 and v.kind not in C_TYPE and v.kind not in ("tuple", "str", "py", "none"):
+            raise _Refused("chained assignment of a list or object")
+        if len(s.targets) > 1 and v.kind in C_TYPE and not v.const:
+            t = fn.new_tmp(v.kind)
+            fn.emit(f"{t} = {v.c};")
+            v = V(v.kind, t)
+        for target in s.targets:
+            self.assign(fn, target, v, s)
+
+    def s_AnnAssign(self, fn, s):
+        if s.value is None:
+            return
+        self.assign(fn, s.target, self.expr(fn, s.value), s)
+
+    def s_AugAssign(self, fn, s):
+        t = s.target
+        if isinstance(t, ast.Subscript):
+            base = self.expr(fn, t.value)
+            idx = self.index(fn, base, t.slice)
+            cur = self.subscript_value(fn, base, idx)
+            new = self.binop(fn, type(s.op), cur, self.expr(fn, s.value), s)
+            self.store_subscript(fn, base, idx, new)
+            return
+        cur = self.expr(fn, t)
+        new = self.binop(fn, type(s.op), cur, self.expr(fn, s.value), s)
+        self.assign(fn, t, new, s)
+
+    def assign(self, fn, target, v, node):
+        if isinstance(target, ast.Name):
+            self.assign_name(fn, target.id, v)
+        elif isinstance(target, (ast.Tuple, ast.List)):
+            items = self.unpack(fn, v, len(target.elts))
+            # Python evaluates the whole right side first: copy scalars that a target may overwrite
+            safe = []
+            for it in items:
+                if it.kind in C_TYPE and not it.const:
+                    t = fn.new_tmp(it.kind)
+                    fn.emit(f"{t} = {it.c};")
+                    it = V(it.kind, t)
+                safe.append(it)
+            for t, it in zip(target.elts, safe):
+                self.assign(fn, t, it, node)
+        elif isinstance(target, ast.Attribute):
+            obj = self.expr(fn, target.value)
+            if obj.kind != "obj":
+                raise _Refused(f"assignment to attribute {target.attr} of a {obj.kind}")
+            self.store_attribute(fn, obj, target.attr, v)
+        elif isinstance(target, ast.Subscript):
+            base = self.expr(fn, target.value)
+            if isinstance(target.slice, ast.Slice):
+                if target.slice.lower or target.slice.upper or target.slice.step or base.kind != "array":
+                    raise _Refused("slice assignment other than a[:] = ...")
+                items = self.unpack(fn, v, base.length)
+                if not base.mutable:
+                    raise _Refused("assignment into a read-only sequence")
+                for i, it in enumerate(items):
+                    fn.emit(f"{base.c}[{i}] = {self.convert(fn, it, base.elem).c};")
+                return
+            self.store_subscript(fn, base, self.index(fn, base, target.slice), v)
+        else:
+            raise _Refused(f"assignment to {type(target).__name__}")
+
+    def unpack(self, fn, v, n):
+        if v.kind == "tuple":
+            items = v.items
+        elif v.kind == "array":
+            items = [V(v.elem, f"{v.c}[{i}]") for i in range(v.length)]
+        else:
+            raise _Refused(f"unpacking a {v.kind}")
+        if len(items) != n:
+            raise _Refused(f"unpacking {len(items)} values into {n} targets")
+        return items
+
+    def local_variable(self, fn, name, kind):
+        cname = "v_" + name
+        while cname in fn.decls:
+            cname += "_"
+        fn.decls[cname] = C_TYPE[kind]
+        return V(kind, cname, mutable=True)
+
+    def assign_name(self, fn, name, v):
+        """Bind local ``name``: a number lives in one C variable of one type for the whole function,
+        a tuple in one C variable per item (so code compiled once, in a loop body or a branch, reads
+        what any path assigned); other values are compile-time bindings, fixed once bound."""
+        old = fn.vars.get(name)
+        if v.kind in C_TYPE:
+            if old is None:
+                old = fn.vars[name] = self.local_variable(fn, name, v.kind)
+            if old.kind != v.kind or not old.mutable:
+                raise _Refused(f"variable {name} changes type from {old.kind} to {v.kind}")
+            fn.emit(f"{old.c} = {v.c};")
+        elif v.kind == "tuple":
+            if old is None:
+                old = fn.vars[name] = self.tuple_variable(fn, name, v)
+            if old.kind != "tuple" or self.shape(old).signature() != self.shape(v).signature():
+                raise _Refused(f"variable {name} changes type")
+            self.store_tuple(fn, old, v)
+        elif v.kind in ("array", "obj", "str", "py", "none", "method", "closure"):
+            if old is not None and (old.kind != v.kind or old.signature() != v.signature() or old.c != v.c
+                                    or old.py is not v.py or old.obj is not v.obj):
+                if fn.depth > 0 or old.kind in C_TYPE or old.kind == "tuple":
+                    raise _Refused(f"variable {name} is bound to another {v.kind} inside a branch or loop")
+            elif old is None and fn.depth > 0 and name in fn.reassigned:
+                raise _Refused(f"variable {name} (a {v.kind}) is bound inside a branch or loop and again elsewhere")
+            fn.vars[name] = v
+        else:
+            raise _Refused(f"a local variable holding a {v.kind}")
+
+    def tuple_variable(self, fn, name, v):
+        items = []
+        for i, it in enumerate(v.items):
+            if it.kind in C_TYPE:
+                items.append(self.local_variable(fn, f"{name}_{i}", it.kind))
+            elif it.kind == "tuple":
+                items.append(self.tuple_variable(fn, f"{name}_{i}", it))
+            else:
+                raise _Refused(f"a tuple holding a {it.kind} in a variable")
+        return V("tuple", items=items)
+
+    def store_tuple(self, fn, var, v):
+        targets, values = self.flat_values(var), self.flat_values(v)
+        tmps = []
+        for c, it in zip(targets, values):   # the whole right side first: it may read the variable
+            if it == c:
+                tmps.append(None)
+            elif any(t in it for t in targets):
+                t = fn.new_tmp(var.items[0].kind if False else self._kind_of(var, c))
+                fn.emit(f"{t} = {it};")
+                tmps.append(t)
+            else:
+                tmps.append(it)
+        for c, it in zip(targets, tmps):
+            if it is not None:
+                fn.emit(f"{c} = {it};")
+
+    def _kind_of(self, var, cname):
+        for it in var.items:
+            if it.kind in C_TYPE and it.c == cname:
+                return it.kind
+            if it.kind == "tuple":
+                k = self._kind_of(it, cname)
+                if k:
+                    return k
+        return None
+
+    def store_attribute(self, fn, obj, attr, v):
+        info = self.class_info(obj.cls)
+        slots = getattr(obj.cls, "__slots__", None)
+        field = info.fields.get(attr)
+        if v.kind in C_TYPE:
+            if field is None:
+                field = info.fields[attr] = V(v.kind)
+            if field.kind == "float" and v.kind in ("int", "bool") or field.kind != v.kind:
+                raise _Refused(f"attribute {attr} changes type from {field.kind} to {v.kind}")
+            fn.emit(f"{obj.c}->{attr} = {v.c};")
+        elif v.kind in ("tuple", "array"):
+            items = self.unpack(fn, v, v.length if v.kind == "array" else len(v.items))
+            kinds = {i.kind for i in items}
+            elem = "float" if kinds <= {"float"} else ("int" if kinds <= {"int"} else None)
+            if elem is None or not items:
+                raise _Refused(f"attribute {attr}: a sequence of {', '.join(sorted(kinds)) or 'nothing'}")
+            if field is None:
+                field = info.fields[attr] = V("array", elem=elem, length=len(items), mutable=True)
+            if field.kind != "array" or field.elem != elem or field.length != len(items):
+                raise _Refused(f"attribute {attr} changes type")
+            tmps = []
+            for it in items:   # the right side first (it may read the attribute)
+                t = fn.new_tmp(elem)
+                fn.emit(f"{t} = {it.c};")
+                tmps.append(t)
+            for i, t in enumerate(tmps):
+                fn.emit(f"{obj.c}->{attr}[{i}] = {t};")
+        else:
+            raise _Refused(f"attribute {attr} holding a {v.kind}")
+        del slots
+
+    def construct(self, fn, obj, attr, cls, call):
+        """``obj.attr = cls(...)``: the sub-object embedded in obj's struct, initialized in place."""
+        info = self.class_info(obj.cls)
+        field = info.fields.get(attr)
+        if field is None:
+            field = info.fields[attr] = V("obj", cls=cls)
+        if field.kind != "obj" or field.cls is not cls:
+            raise _Refused(f"attribute {attr} changes type")
+        self.init_object(fn, V("obj", f"(&{obj.c}->{attr})", cls=cls), cls, call)
+
+    def init_object(self, fn, target, cls, call):
+        init = cls.__init__
+        if not isinstance(init, types.FunctionType):
+            raise _Refused(f"class {cls.__name__} without an __init__ written in Python")
+        args = self.call_arguments(fn, init, [target], call)
+        self.call_function(fn, init, args, call)
+
+    def store_subscript(self, fn, base, idx, v):
+        if base.kind != "array" or not base.mutable:
+            raise _Refused(f"item assignment into a {base.kind}")
+        fn.emit(f"{base.c}[{idx}] = {self.convert(fn, v, base.elem).c};")
+
+    def s_If(self, fn, s):
+        test = self.truth(fn, self.expr(fn, s.test))
+        if test.const:
+            self.block(fn, s.body if test.py else s.orelse)
+            return
+        fn.emit(f"if ({test.c}) {{")
+        fn.indent += 1
+        fn.depth += 1
+        self.block(fn, s.body)
+        fn.indent -= 1
+        if s.orelse:
+            fn.emit("} else {")
+            fn.indent += 1
+            self.block(fn, s.orelse)
+            fn.indent -= 1
+        fn.depth -= 1
+        fn.emit("}")
+
+    def s_While(self, fn, s):
+        if s.orelse:
+            raise _Refused("while ... else")
+        fn.emit("for (;;) {")
+        fn.indent += 1
+        test = self.truth(fn, self.expr(fn, s.test))
+        fn.emit(f"if (!({test.c})) break;")
+        fn.loops.append((None, None))
+        fn.depth += 1
+        self.block(fn, s.body)
+        fn.depth -= 1
+        fn.loops.pop()
+        fn.indent -= 1
+        fn.emit("}")
+
+    def s_Break(self, fn, s):
+        if not fn.loops:
+            raise _Refused("break outside a loop")
+        brk, _cont = fn.loops[-1]
+        fn.emit(f"goto {brk};" if brk else "break;")
+
+    def s_Continue(self, fn, s):
+        if not fn.loops:
+            raise _Refused("continue outside a loop")
+        _brk, cont = fn.loops[-1]
+        fn.emit(f"goto {cont};" if cont else "continue;")
+
+    def s_For(self, fn, s):
+        if s.orelse:
+            raise _Refused("for ... else")
+        it = s.iter
+        if isinstance(it, ast.Call) and isinstance(it.func, ast.Name) and fn.vars.get(it.func.id) is None:
+            f = self.lookup(fn, it.func.id, it)
+            if f.kind == "py" and f.py is range:
+                return self.for_range(fn, s, it)
+            if f.kind == "py" and f.py is enumerate:
+                if len(it.args) != 1 or it.keywords:
+                    raise _Refused("enumerate with a start")
+                seq = self.expr(fn, it.args[0])
+                return self.for_sequence(fn, s, seq, enumerate_=True)
+        return self.for_sequence(fn, s, self.expr(fn, it))
+
+    def for_range(self, fn, s, call):
+        if call.keywords or not 1 <= len(call.args) <= 3:
+            raise _Refused("range() with these arguments")
+        vals = [self.expr(fn, a) for a in call.args]
+        for v in vals:
+            if v.kind not in ("int", "bool"):
+                raise _Refused(f"range() of a {v.kind}")
+        vals = [self.convert(fn, v, "int") for v in vals]
+        start, stop, step = (V("int", "0LL", py=0), vals[0], V("int", "1LL", py=1)) if len(vals) == 1 else (
+            (vals[0], vals[1], V("int", "1LL", py=1)) if len(vals) == 2 else vals)
+        if not step.const or step.py == 0:
+            raise _Refused("range() with a step that is not a non-zero constant")
+        k = fn.new_tmp("int")
+        n = fn.new_tmp("int")
+        fn.emit(f"{n} = {stop.c};")
+        cmp = "<" if step.py > 0 else ">"
+        # the index never overflows: it stops at stop + step at most, and stop is a long long
+        fn.emit(f"for ({k} = {start.c}; {k} {cmp} {n}; {k} += {step.c}) {{")
+        fn.indent += 1
+        self.assign(fn, s.target, V("int", k), s)
+        cont = fn.new_label("next")
+        fn.loops.append((None, cont))
+        fn.depth += 1
+        self.block(fn, s.body)
+        fn.depth -= 1
+        fn.loops.pop()
+        fn.emit(f"{cont}:;")
+        fn.indent -= 1
+        fn.emit("}")
+
+    def for_sequence(self, fn, s, seq, enumerate_=False):
+        if seq.kind == "tuple":
+            end = fn.new_label("end")
+            for i, item in enumerate(seq.items):
+                cont = fn.new_label("next")
+                fn.emit("{")
+                fn.indent += 1
+                value = V("tuple", items=[const_value(i), item]) if enumerate_ else item
+                self.assign(fn, s.target, value, s)
+                fn.loops.append((end, cont))
+                self.block(fn, s.body)
+                fn.loops.pop()
+                fn.emit(f"{cont}:;")
+                fn.indent -= 1
+                fn.emit("}")
+            fn.emit(f"{end}:;")
+            return
+        if seq.kind == "array":
+            k = fn.new_tmp("int")
+            fn.emit(f"for ({k} = 0; {k} < {seq.length}; {k}++) {{")
+            fn.indent += 1
+            item = V(seq.elem, f"{seq.c}[{k}]")
+            value = V("tuple", items=[V("int", k), item]) if enumerate_ else item
+            self.assign(fn, s.target, value, s)
+            cont = fn.new_label("next")
+            fn.loops.append((None, cont))
+            fn.depth += 1
+            self.block(fn, s.body)
+            fn.depth -= 1
+            fn.loops.pop()
+            fn.emit(f"{cont}:;")
+            fn.indent -= 1
+            fn.emit("}")
+            return
+        raise _Refused(f"for over a {seq.kind}")
+
+    def s_Return(self, fn, s):
+        v = V("none") if s.value is None else self.expr(fn, s.value)
+        if v.kind == "array":
+            v = V("tuple", items=[V(v.elem, f"{v.c}[{i}]") for i in range(v.length)])
+        shape = self.shape(v)
+        if fn.ret is None:
+            fn.ret = shape
+            if shape.kind != "none":
+                _v, names = self.shape_outs(fn, shape, "r")
+                fn.ret_outs = names
+        elif self.shape(fn.ret).signature() != shape.signature():
+            raise _Refused("return values of different types")
+        if v.kind != "none":
+            for name, c in zip(fn.ret_outs, self.flat_values(v)):
+                fn.emit(f"*{name} = {c};")
+        fn.emit("return 0;")
+
+    def shape(self, v):
+        if v.kind in C_TYPE:
+            return V(v.kind)
+        if v.kind == "tuple":
+            return V("tuple", items=[self.shape(i) for i in v.items])
+        if v.kind == "none":
+            return V("none")
+        raise _Refused(f"returning a {v.kind}")
+
+    def shape_outs(self, fn, shape, prefix):
+        if shape.kind in C_TYPE:
+            name = f"{prefix}{len(fn.ret_outs) + len(fn.params)}"
+            fn.params.append(f"{C_TYPE[shape.kind]} *{name}")
+            return V(shape.kind, name), [name]
+        names = []
+        for it in shape.items:
+            _v, n = self.shape_outs(fn, it, prefix)
+            names += n
+        return None, names
+
+    def flat_values(self, v):
+        if v.kind in C_TYPE:
+            return [v.c]
+        if v.kind != "tuple":
+            raise _Refused(f"a {v.kind} inside a tuple value")
+        return [c for it in v.items for c in self.flat_values(it)]
+
+    def s_Raise(self, fn, s):
+        if s.cause is not None:
+            raise _Refused("raise ... from ...")
+        exc = s.exc
+        args = []
+        if isinstance(exc, ast.Call):
+            if exc.keywords or len(exc.args) > 1:
+                raise _Refused("an exception with more than one argument")
+            args = exc.args
+            exc = exc.func
+        cls = self.expr(fn, exc)
+        if cls.kind != "py" or not (isinstance(cls.py, type) and issubclass(cls.py, Exception)):
+            raise _Refused("raise of something that is not an exception class")
+        cls = cls.py
+        for klass in cls.__mro__:
+            if klass.__module__ != "builtins" and {"__init__", "__new__", "__str__", "__repr__"} & set(vars(klass)):
+                raise _Refused(f"exception class {cls.__name__} with its own __init__, __new__, __str__ or __repr__")
+        parts = self.message_parts(fn, args[0]) if args else [""]
+        model_error = issubclass(cls, self.model_errors)
+        static = "".join(p for p in parts if isinstance(p, str))
+        if model_error:
+            head, tail = "", ""
+        else:
+            if not args:
+                head, tail = f"internal error {cls.__name__}(", ")"
+            else:
+                quote = '"' if "'" in static and '"' not in static else "'"
+                if any(ch == "\\" or not 32 <= ord(ch) < 127 for ch in static):
+                    raise _Refused("an internal-error message with a backslash or a non-ASCII character")
+                parts = [p.replace(quote, "\\" + quote) if isinstance(p, str) else p for p in parts]
+                head, tail = f"internal error {cls.__name__}({quote}", f"{quote})"
+        fmt, cargs = [head.replace("%", "%%")], []
+        bufs = 0
+        for p in [*parts]:
+            if isinstance(p, str):
+                fmt.append(p.replace("%", "%%"))
+                continue
+            if p.kind == "float":
+                fmt.append("%s")
+                cargs.append(f"fmikit_repr({p.c}, fk_b{bufs})")
+                bufs += 1
+            elif p.kind == "int":
+                fmt.append("%lld")
+                cargs.append(p.c)
+            elif p.kind == "bool":
+                fmt.append("%s")
+                cargs.append(f'({p.c} ? "True" : "False")')
+        fmt.append(tail)
+        fn.emit("{")
+        fn.indent += 1
+        if bufs:
+            fn.emit(f"char {', '.join(f'fk_b{i}[32]' for i in range(bufs))};")
+        fn.emit(f"fmikit_fail(err, {', '.join([c_string(''.join(fmt))] + cargs)});")
+        fn.emit(f"err->internal = {0 if model_error else 1};")
+        fn.emit("return 1;")
+        fn.indent -= 1
+        fn.emit("}")
+
+    def message_parts(self, fn, node):
+        """The parts of an exception message: str (fixed text) or V (a number written at run time)."""
+        if isinstance(node, ast.JoinedStr):
+            parts = []
+            for piece in node.values:
+                if isinstance(piece, ast.Constant):
+                    parts.append(piece.value)
+                    continue
+                if piece.format_spec is not None:
+                    raise _Refused("a format specification in an f-string")
+                v = self.expr(fn, piece.value)
+                conv = piece.conversion
+                if v.kind == "str":
+                    parts.append(repr(v.py) if conv == ord("r") else v.py)
+                elif v.const or v.kind in ("none",):
+                    py = None if v.kind == "none" else v.py
+                    parts.append(repr(py) if conv == ord("r") else str(py))
+                elif v.kind in C_TYPE and conv in (-1, ord("r"), ord("s")):
+                    parts.append(v)
+                else:
+                    raise _Refused(f"a {v.kind} in an f-string")
+            return parts
+        v = self.expr(fn, node)
+        if v.kind == "str":
+            return [v.py]
+        if v.kind in C_TYPE:
+            return [v]
+        raise _Refused("an exception message that is not a string")
+
+    def s_FunctionDef(self, fn, s):
+        if s.decorator_list:
+            raise _Refused("a decorated nested function")
+        fn.vars[s.name] = V("closure", func=s, scope=fn)
+
+    # ======================================================================================================
+    # expressions
+
+    def expr(self, fn, e):
+        m = getattr(self, "e_" + type(e).__name__, None)
+        if m is None:
+            raise _Refused(f"expression {type(e).__name__}")
+        return m(fn, e)
+
+    def e_Constant(self, fn, e):
+        v = const_value(e.value)
+        if v is None:
+            raise _Refused(f"constant {e.value!r}")
+        return v
+
+    def e_Name(self, fn, e):
+        if e.id in fn.vars:
+            return fn.vars[e.id]
+        return self.lookup(fn, e.id, e)
+
+    def lookup(self, fn, name, node):
+        if name in fn.vars:
+            return fn.vars[name]
+        if name in fn.locals:
+            raise _Refused(f"variable {name} read before it is assigned")
+        if name in fn.closure_consts:
+            obj = fn.closure_consts[name]
+        elif name in fn.globals:
+            obj = fn.globals[name]
+        elif hasattr(builtins, name):
+            obj = getattr(builtins, name)
+        else:
+            raise _Refused(f"name {name} is not defined")
+        v = const_value(obj)
+        if v is None:
+            raise _Refused(f"module-level {type(obj).__name__} {name} (only numbers, strings, tuples, functions, "
+                           "classes and modules are constants)")
+        return v
+
+    def e_Tuple(self, fn, e):
+        items = []
+        for el in e.elts:
+            if isinstance(el, ast.Starred):
+                v = self.expr(fn, el.value)
+                items += self.unpack(fn, v, v.length if v.kind == "array" else len(v.items or ()))
+            else:
+                items.append(self.expr(fn, el))
+        return V("tuple", items=items)
+
+    e_List = e_Tuple
+
+    def e_Attribute(self, fn, e):
+        base = self.expr(fn, e.value)
+        attr = e.attr
+        if base.kind == "obj":
+            info = self.class_info(base.cls)
+            field = info.fields.get(attr)
+            if field is not None:
+                if field.kind in C_TYPE:
+                    return V(field.kind, f"{base.c}->{attr}")
+                if field.kind == "array":
+                    return V("array", f"{base.c}->{attr}", elem=field.elem, length=field.length, mutable=True)
+                if field.kind == "obj":
+                    return V("obj", f"(&{base.c}->{attr})", cls=field.cls)
+            for klass in base.cls.__mro__:
+                if attr in klass.__dict__:
+                    obj = klass.__dict__[attr]
+                    if isinstance(obj, types.FunctionType):
+                        return V("method", obj=base, func=obj)
+                    if isinstance(obj, (staticmethod, classmethod, property)):
+                        raise _Refused(f"{type(obj).__name__} {attr}")
+                    v = const_value(obj)
+                    if v is None:
+                        raise _Refused(f"class attribute {attr} of type {type(obj).__name__}")
+                    return v
+            raise _Refused(f"attribute {attr} read before it is assigned")
+        if base.kind == "py":
+            if not hasattr(base.py, attr):
+                raise _Refused(f"{getattr(base.py, '__name__', base.py)} has no attribute {attr}")
+            obj = getattr(base.py, attr)
+            if base.py is math and attr in _MATH_FUNCTIONS:
+                return V("py", py=obj)
+            v = const_value(obj)
+            if v is None:
+                raise _Refused(f"attribute {attr} of type {type(obj).__name__}")
+            return v
+        raise _Refused(f"attribute {attr} of a {base.kind}")
+
+    def index(self, fn, base, node):
+        """C index expression (checked) into ``base`` for the subscript ``node``."""
+        if isinstance(node, ast.Slice):
+            raise _Refused("a slice")
+        i = self.expr(fn, node)
+        n = base.length if base.kind == "array" else len(base.items or ())
+        if i.kind not in ("int", "bool"):
+            raise _Refused(f"an index of type {i.kind}")
+        if i.const:
+            k = int(i.py)
+            if not -n <= k < n:
+                raise _Refused(f"index {k} out of range of a sequence of {n}")
+            return str(k + n if k < 0 else k)
+        if base.kind != "array":
+            raise _Refused("a run-time index into a tuple")
+        t = fn.new_tmp("int")
+        fn.emit(f"{t} = {i.c};")
+        fn.emit(f"if ({t} < 0) {t} += {n};")
+        fn.emit(f"if ({t} < 0 || {t} >= {n}) return fk_raise(err, FK_INDEX);")
+        return t
+
+    def subscript_value(self, fn, base, idx):
+        if base.kind == "tuple":
+            return base.items[int(idx)]
+        return V(base.elem, f"{base.c}[{idx}]")
+
+    def e_Subscript(self, fn, e):
+        base = self.expr(fn, e.value)
+        if base.kind == "params":
+            key = self.expr(fn, e.slice)
+            if key.kind != "str" or key.py not in base.items:
+                raise _Refused("a parameter subscript that is not a parameter name")
+            return base.items[key.py]
+        if base.kind not in ("tuple", "array"):
+            raise _Refused(f"subscript of a {base.kind}")
+        return self.subscript_value(fn, base, self.index(fn, base, e.slice))
+
+    # -- numbers --------------------------------------------------------------------------------------------
+    def convert(self, fn, v, kind):
+        """v as a value of kind 'float' or 'int' (Python's implicit conversions)."""
+        if v.kind == kind:
+            return v
+        if kind == "float":
+            if v.kind == "bool":
+                return V("float", f"((double){v.c})", py=None if v.py is None else float(v.py))
+            if v.kind == "int":
+                if v.const:
+                    if abs(v.py) > 2 ** 53:
+                        raise _Refused(f"integer constant {v.py} beyond 2**53 mixed with a float")
+                    return V("float", c_float(float(v.py)), py=float(v.py))
+                t = fn.new_tmp("float")
+                fn.check(f"fk_itof({v.c}, &{t})")
+                return V("float", t)
+        if kind == "int" and v.kind == "bool":
+            return V("int", f"((long long){v.c})", py=None if v.py is None else int(v.py))
+        raise _Refused(f"a {v.kind} where a {kind} is needed")
+
+    def truth(self, fn, v):
+        if v.kind == "bool":
+            return v
+        if v.kind == "int":
+            return V("bool", f"({v.c} != 0)", py=None if v.py is None else bool(v.py))
+        if v.kind == "float":
+            return V("bool", f"({v.c} != 0.0)", py=None if v.py is None else bool(v.py))
+        if v.kind == "tuple":
+            return const_value(bool(v.items))
+        if v.kind == "array":
+            return const_value(v.length > 0)
+        if v.kind in ("none",):
+            return const_value(False)
+        if v.kind == "str":
+            return const_value(bool(v.py))
+        raise _Refused(f"truth value of a {v.kind}")
+
+    def e_BinOp(self, fn, e):
+        return self.binop(fn, type(e.op), self.expr(fn, e.left), self.expr(fn, e.right), e)
+
+    def binop(self, fn, op, a, b, node):
+        if a.kind == "str" and b.kind == "str" and op is ast.Add:
+            return V("str", py=a.py + b.py)
+        if a.kind == "tuple" and b.kind == "tuple" and op is ast.Add:
+            return V("tuple", items=a.items + b.items)
+        if (a.kind in ("tuple",) and b.kind == "int" and b.const) and op is ast.Mult:
+            return V("tuple", items=a.items * max(0, b.py))
+        if not (a.is_num and b.is_num):
+            raise _Refused(f"operator {op.__name__} on {a.kind} and {b.kind}")
+        if a.const and b.const:
+            try:
+                r = _PY_OPS[op](a.py, b.py)
+            except Exception:   # noqa: BLE001 - not folded: the run-time code raises as Python does
+                r = None
+            if r is not None and not isinstance(r, complex):
+                v = const_value(r)
+                if v is not None:
+                    return v
+        kind = "float" if "float" in (a.kind, b.kind) else "int"
+        if op is ast.Div:
+            if kind == "int":
+                t = fn.new_tmp("float")
+                fn.check(f"fk_idiv({self.convert(fn, a, 'int').c}, {self.convert(fn, b, 'int').c}, &{t})")
+                return V("float", t)
+            kind = "float"
+        if op is ast.Pow and kind == "int":
+            b = self.convert(fn, b, "int")
+            if not b.const:
+                raise _Refused("int ** int with an exponent that is not a constant (the result's type depends "
+                               "on its sign)")
+            if b.py < 0:
+                kind = "float"
+            else:
+                t = fn.new_tmp("int")
+                fn.check(f"fk_ipow({self.convert(fn, a, 'int').c}, {b.c}, &{t})")
+                return V("int", t)
+        x, y = self.convert(fn, a, kind), self.convert(fn, b, kind)
+        if kind == "float":
+            if op in (ast.Add, ast.Sub, ast.Mult):
+                return V("float", f"({x.c} {_C_OPS[op]} {y.c})")
+            helper = {ast.Div: "fk_div", ast.FloorDiv: "fk_floordiv", ast.Mod: "fk_mod", ast.Pow: "fk_pow"}.get(op)
+            if helper is None:
+                raise _Refused(f"operator {op.__name__} on floats")
+            t = fn.new_tmp("float")
+            fn.check(f"{helper}({x.c}, {y.c}, &{t})")
+            return V("float", t)
+        helper = {ast.Add: "fk_iadd", ast.Sub: "fk_isub", ast.Mult: "fk_imul", ast.FloorDiv: "fk_ifloordiv",
+                  ast.Mod: "fk_imod"}.get(op)
+        if helper is None:
+            raise _Refused(f"operator {op.__name__} on ints")
+        t = fn.new_tmp("int")
+        fn.check(f"{helper}({x.c}, {y.c}, &{t})")
+        return V("int", t)
+
+    def e_UnaryOp(self, fn, e):
+        v = self.expr(fn, e.operand)
+        op = type(e.op)
+        if op is ast.Not:
+            t = self.truth(fn, v)
+            return V("bool", f"(!{t.c})", py=None if t.py is None else (not t.py))
+        if not v.is_num:
+            raise _Refused(f"unary {op.__name__} on a {v.kind}")
+        if v.const:
+            r = const_value(-v.py if op is ast.USub else (+v.py if op is ast.UAdd else ~v.py))
+            if r is not None:
+                return r
+        if op is ast.UAdd:
+            return self.convert(fn, v, "int") if v.kind == "bool" else v
+        if op is ast.USub:
+            if v.kind == "float":
+                return V("float", f"(-{v.c})")
+            t = fn.new_tmp("int")
+            fn.check(f"fk_ineg({self.convert(fn, v, 'int').c}, &{t})")
+            return V("int", t)
+        raise _Refused(f"unary {op.__name__}")
+
+    def e_BoolOp(self, fn, e):
+        is_and = isinstance(e.op, ast.And)
+        # fold compile-time operands as Python would
+        values = []
+        for operand in e.values:
+            values.append(operand)
+        first = self.expr(fn, values[0])
+        if len(values) == 1:
+            return first
+        t0 = self.truth(fn, first)
+        if t0.const:
+            if t0.py != is_and:     # `False and x` / `True or x`: the first operand
+                return first
+            rest = ast.BoolOp(op=e.op, values=values[1:], lineno=e.lineno) if len(values) > 2 else values[1]
+            return self.expr(fn, rest)
+        kind = first.kind
+        if kind not in C_TYPE:
+            raise _Refused(f"and/or on a {kind}")
+        t = fn.new_tmp(kind)
+        fn.emit(f"{t} = {first.c};")
+        fn.emit(f"if ({'' if is_and else '!'}{self.truth(fn, V(kind, t)).c}) {{")
+        fn.indent += 1
+        rest = ast.BoolOp(op=e.op, values=values[1:], lineno=e.lineno) if len(values) > 2 else values[1]
+        second = self.expr(fn, rest)
+        if second.kind != kind:
+            raise _Refused(f"and/or of a {kind} and a {second.kind} (the result's type depends on the values)")
+        fn.emit(f"{t} = {second.c};")
+        fn.indent -= 1
+        fn.emit("}")
+        return V(kind, t)
+
+    def e_Compare(self, fn, e):
+        left = self.expr(fn, e.left)
+        result = None
+        end_checks = []
+        t = None
+        for op, right_node in zip(e.ops, e.comparators):
+            right = self.expr(fn, right_node)
+            c = self.compare(fn, type(op), left, right)
+            if c.const and not c.py:
+                if t is None:
+                    return const_value(False)
+            if t is None and len(e.ops) == 1:
+                return c
+            if t is None:
+                t = fn.new_tmp("bool")
+                fn.emit(f"{t} = 0;")
+            fn.emit(f"if ({c.c}) {{")
+            fn.indent += 1
+            end_checks.append(1)
+            if right.kind in C_TYPE and not right.const:
+                tmp = fn.new_tmp(right.kind)
+                fn.emit(f"{tmp} = {right.c};")
+                right = V(right.kind, tmp)
+            left = right
+        fn.emit(f"{t} = 1;")
+        for _ in end_checks:
+            fn.indent -= 1
+            fn.emit("}")
+        del result
+        return V("bool", t)
+
+    def compare(self, fn, op, a, b):
+        if op in (ast.Is, ast.IsNot):
+            if a.kind == "none" or b.kind == "none":
+                same = a.kind == b.kind
+                return const_value(same if op is ast.Is else not same)
+            raise _Refused("`is` on something other than None")
+        if a.kind == "str" and b.kind == "str":
+            r = _PY_CMP[op](a.py, b.py)
+            return const_value(bool(r))
+        if op in (ast.In, ast.NotIn):
+            if b.kind == "tuple" and all(i.kind == "str" for i in b.items) and a.kind == "str":
+                r = a.py in [i.py for i in b.items]
+                return const_value(r if op is ast.In else not r)
+            raise _Refused("`in` other than a constant string in a tuple of strings")
+        if not (a.is_num and b.is_num):
+            raise _Refused(f"comparison of a {a.kind} and a {b.kind}")
+        if a.const and b.const:
+            return const_value(bool(_PY_CMP[op](a.py, b.py)))
+        kind = "float" if "float" in (a.kind, b.kind) else "int"
+        x, y = self.convert(fn, a, kind), self.convert(fn, b, kind)
+        return V("bool", f"({x.c} {_C_CMP[op]} {y.c})")
+
+    def e_IfExp(self, fn, e):
+        test = self.truth(fn, self.expr(fn, e.test))
+        if test.const:
+            return self.expr(fn, e.body if test.py else e.orelse)
+        fn.emit(f"if ({test.c}) {{")
+        fn.indent += 1
+        a = self.expr(fn, e.body)
+        if a.kind not in C_TYPE:
+            raise _Refused(f"a conditional expression giving a {a.kind}")
+        t = fn.new_tmp(a.kind)
+        fn.emit(f"{t} = {a.c};")
+        fn.indent -= 1
+        fn.emit("} else {")
+        fn.indent += 1
+        b = self.expr(fn, e.orelse)
+        if b.kind != a.kind:
+            raise _Refused(f"a conditional expression giving a {a.kind} or a {b.kind}")
+        fn.emit(f"{t} = {b.c};")
+        fn.indent -= 1
+        fn.emit("}")
+        return V(a.kind, t)
+
+    def e_JoinedStr(self, fn, e):
+        parts = self.message_parts(fn, e)
+        if all(isinstance(p, str) for p in parts):
+            return V("str", py="".join(parts))
+        raise _Refused("an f-string outside a raise")
+
+    # -- calls ------------------------------------------------------------------------------------------------
+    def call_arguments(self, fn, pyfunc, leading, call):
+        """Bind a call's arguments to ``pyfunc``'s parameters: the list of V in parameter order."""
+        sig_node, _file = function_node(pyfunc)
+        a = sig_node.args
+        if a.vararg or a.kwarg or a.kwonlyargs or a.posonlyargs:
+            raise _Refused(f"{pyfunc.__qualname__}: *args, **kwargs or keyword-only parameters")
+        names = [p.arg for p in a.args]
+        bound = dict(zip(names, leading))
+        pos = []
+        for arg in call.args:
+            if isinstance(arg, ast.Starred):
+                v = self.expr(fn, arg.value)
+                pos += self.unpack(fn, v, v.length if v.kind == "array" else len(v.items or ()))
+            else:
+                pos.append(self.expr(fn, arg))
+        rest = names[len(leading):]
+        if len(pos) > len(rest):
+            raise _Refused(f"{pyfunc.__qualname__}: too many arguments")
+        bound.update(zip(rest, pos))
+        for kw in call.keywords:
+            v = self.expr(fn, kw.value)
+            if kw.arg is None:
+                if v.kind != "params":
+                    raise _Refused("** of something other than the factory's parameters")
+                items = v.items.items()
+            else:
+                items = [(kw.arg, v)]
+            for k, val in items:
+                if k not in names or k in bound:
+                    raise _Refused(f"{pyfunc.__qualname__}: unexpected or repeated argument {k}")
+                bound[k] = val
+        defaults = pyfunc.__defaults__ or ()
+        for name, d in zip(names[len(names) - len(defaults):], defaults):
+            if name not in bound:
+                v = const_value(d)
+                if v is None:
+                    raise _Refused(f"{pyfunc.__qualname__}: default of {name} is a {type(d).__name__}")
+                bound[name] = v
+        missing = [n for n in names if n not in bound]
+        if missing:
+            raise _Refused(f"{pyfunc.__qualname__}: missing argument {', '.join(missing)}")
+        return [bound[n] for n in names]
+
+    def e_Call(self, fn, e):
+        f = self.expr(fn, e.func)
+        if f.kind == "method":
+            args = self.call_arguments(fn, f.func, [f.obj], e)
+            return self.call_function(fn, f.func, args, e)
+        if f.kind == "closure":
+            node = f.func
+            if node.args.vararg or node.args.kwarg or node.args.kwonlyargs or node.args.defaults or e.keywords:
+                raise _Refused("a nested function with defaults, keywords or * parameters")
+            args = [self.expr(fn, a) for a in e.args]
+            params = {p.arg for p in node.args.args}
+            assigned = {n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+            free = sorted({n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+                          - params - assigned)
+            captured = [(n, f.scope.vars[n]) for n in free if n in f.scope.vars]
+            return self.call_function(fn, None, args, e, node=node, filename=fn.filename, globals_=fn.globals,
+                                      closure_consts=fn.closure_consts, captured=captured)
+        if f.kind != "py":
+            raise _Refused(f"call of a {f.kind}")
+        obj = f.py
+        if isinstance(obj, types.FunctionType):
+            args = self.call_arguments(fn, obj, [], e)
+            return self.call_function(fn, obj, args, e)
+        if isinstance(obj, type) and not issubclass(obj, BaseException):
+            raise _Refused(f"creating a {obj.__name__} outside `self.attribute = {obj.__name__}(...)`")
+        builtin = _BUILTINS.get(obj)
+        if builtin is None:
+            raise _Refused(f"call of {getattr(obj, '__name__', obj)}")
+        if e.keywords:
+            raise _Refused(f"keyword arguments to {obj.__name__}")
+        args = [self.expr(fn, a) for a in e.args]
+        return getattr(self, "b_" + builtin)(fn, args, e)
+
+    def _one_float(self, fn, args, name):
+        if len(args) != 1 or not args[0].is_num:
+            raise _Refused(f"{name}() of these arguments")
+        return self.convert(fn, args[0], "float")
+
+    def b_float(self, fn, args, e):
+        return self._one_float(fn, args, "float")
+
+    def b_int(self, fn, args, e):
+        if len(args) != 1 or not args[0].is_num:
+            raise _Refused("int() of these arguments")
+        v = args[0]
+        if v.kind in ("int", "bool"):
+            return self.convert(fn, v, "int")
+        t = fn.new_tmp("int")
+        fn.check(f"fk_ftoi({v.c}, &{t})")
+        return V("int", t)
+
+    def b_bool(self, fn, args, e):
+        if len(args) != 1:
+            raise _Refused("bool() of these arguments")
+        return self.truth(fn, args[0])
+
+    def b_len(self, fn, args, e):
+        if len(args) != 1 or args[0].kind not in ("tuple", "array", "str"):
+            raise _Refused("len() of these arguments")
+        v = args[0]
+        return const_value(v.length if v.kind == "array" else len(v.items if v.kind == "tuple" else v.py))
+
+    def b_abs(self, fn, args, e):
+        if len(args) != 1 or not args[0].is_num:
+            raise _Refused("abs() of these arguments")
+        v = args[0]
+        if v.kind == "float":
+            return V("float", f"fabs({v.c})")
+        t = fn.new_tmp("int")
+        fn.check(f"fk_iabs({self.convert(fn, v, 'int').c}, &{t})")
+        return V("int", t)
+
+    def _minmax(self, fn, args, which):
+        if len(args) == 1 and args[0].kind == "tuple":
+            args = args[0].items
+        if len(args) < 2 or not all(a.is_num for a in args):
+            raise _Refused(f"{which}() of these arguments")
+        kinds = {a.kind for a in args}
+        if len(kinds) > 1:
+            raise _Refused(f"{which}() of mixed {', '.join(sorted(kinds))} (the result's type depends on the values)")
+        kind = kinds.pop()
+        prefix = "fk_f" if kind == "float" else "fk_i"
+        acc = args[0]
+        for b in args[1:]:
+            t = fn.new_tmp(kind)
+            fn.emit(f"{t} = {prefix}{which}2({acc.c}, {b.c});")
+            acc = V(kind, t)
+        return acc
+
+    def b_min(self, fn, args, e):
+        return self._minmax(fn, args, "min")
+
+    def b_max(self, fn, args, e):
+        return self._minmax(fn, args, "max")
+
+    def _math_1(self, fn, args, name):
+        x = self._one_float(fn, args, "math." + name)
+        t = fn.new_tmp("float")
+        fn.check(f"fk_{name}({x.c}, &{t})")
+        return V("float", t)
+
+    def b_sqrt(self, fn, args, e):
+        return self._math_1(fn, args, "sqrt")
+
+    def b_sin(self, fn, args, e):
+        return self._math_1(fn, args, "sin")
+
+    def b_cos(self, fn, args, e):
+        return self._math_1(fn, args, "cos")
+
+    def b_exp(self, fn, args, e):
+        return self._math_1(fn, args, "exp")
+
+    def b_fabs(self, fn, args, e):
+        return V("float", f"fabs({self._one_float(fn, args, 'math.fabs').c})")
+
+    def b_copysign(self, fn, args, e):
+        if len(args) != 2 or not all(a.is_num for a in args):
+            raise _Refused("math.copysign() of these arguments")
+        x, y = (self.convert(fn, a, "float") for a in args)
+        return V("float", f"copysign({x.c}, {y.c})")
+
+    def _to_int(self, fn, args, name, helper):
+        if len(args) != 1 or not args[0].is_num:
+            raise _Refused(f"math.{name}() of these arguments")
+        v = args[0]
+        if v.kind != "float":
+            return self.convert(fn, v, "int")
+        t = fn.new_tmp("int")
+        fn.check(f"{helper}({v.c}, &{t})")
+        return V("int", t)
+
+    def b_ceil(self, fn, args, e):
+        return self._to_int(fn, args, "ceil", "fk_ceil")
+
+    def b_floor(self, fn, args, e):
+        return self._to_int(fn, args, "floor", "fk_floor")
+
+    def b_trunc(self, fn, args, e):
+        return self._to_int(fn, args, "trunc", "fk_ftoi")
+
+    def _predicate(self, fn, args, name):
+        if len(args) != 1 or not args[0].is_num:
+            raise _Refused(f"math.{name}() of these arguments")
+        v = args[0]
+        if v.kind != "float":
+            return const_value(name == "isfinite")
+        return V("bool", f"fk_{name}({v.c})")
+
+    def b_isfinite(self, fn, args, e):
+        return self._predicate(fn, args, "isfinite")
+
+    def b_isnan(self, fn, args, e):
+        return self._predicate(fn, args, "isnan")
+
+    def b_isinf(self, fn, args, e):
+        return self._predicate(fn, args, "isinf")
+
+
+_BUILTINS = {float: "float", int: "int", bool: "bool", len: "len", abs: "abs", min: "min", max: "max",
+             math.sqrt: "sqrt", math.sin: "sin", math.cos: "cos", math.exp: "exp", math.fabs: "fabs",
+             math.copysign: "copysign", math.ceil: "ceil", math.floor: "floor", math.trunc: "trunc",
+             math.isfinite: "isfinite", math.isnan: "isnan", math.isinf: "isinf"}
+_MATH_FUNCTIONS = {f.__name__ for f in _BUILTINS if getattr(f, "__module__", None) == "math" or f in
+                   (math.sqrt, math.sin, math.cos, math.exp, math.fabs, math.copysign, math.ceil, math.floor,
+                    math.trunc, math.isfinite, math.isnan, math.isinf)}
+_C_OPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}
+_C_CMP = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==", ast.NotEq: "!="}
+_PY_OPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+           ast.Div: lambda a, b: a / b, ast.FloorDiv: lambda a, b: a // b, ast.Mod: lambda a, b: a % b,
+           ast.Pow: lambda a, b: a ** b}
+_PY_CMP = {ast.Lt: lambda a, b: a < b, ast.LtE: lambda a, b: a <= b, ast.Gt: lambda a, b: a > b,
+           ast.GtE: lambda a, b: a >= b, ast.Eq: lambda a, b: a == b, ast.NotEq: lambda a, b: a != b}
+
+
+# --------------------------------------------------------------------------------------------------------
+# the model's C file
+
+class CompiledModel:
+    """The C source of a model (``source``) and what the build needs to know of it."""
+
+    def __init__(self, source, file_name):
+        self.source, self.file_name = source, file_name
+
+
+def _factory(mc, spec):
+    """(class, node of the call building it, Function context) from the spec's ``model=`` factory."""
+    factory = spec.model
+    if not isinstance(factory, types.FunctionType):
+        raise _Refused("the model factory is not a Python function")
+    node, filename = function_node(factory)
+    fn = Function(mc, factory, node, filename, "configure", factory.__globals__, {})
+    if factory.__closure__:
+        for name, cell in zip(factory.__code__.co_freevars, factory.__closure__):
+            fn.closure_consts[name] = cell.cell_contents
+    if isinstance(node, ast.Lambda):
+        body = node.body
+    else:
+        stmts = [s for s in node.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
+        if len(stmts) != 1 or not isinstance(stmts[0], ast.Return) or stmts[0].value is None:
+            raise _Refused("a model factory other than `return ModelClass(...)`")
+        body = stmts[0].value
+    if len(node.args.args) != 1:
+        raise _Refused("a model factory with other than one parameter")
+    if not isinstance(body, ast.Call):
+        raise _Refused("a model factory other than `ModelClass(...)`")
+    cls = mc.expr(fn, body.func)
+    if cls.kind != "py" or not isinstance(cls.py, type):
+        raise _Refused("a model factory that does not call a class")
+    return cls.py, body, fn, node.args.args[0].arg
+
+
+def compile_spec(spec) -> CompiledModel:
+    """The C source of ``spec``'s model over fmikit_model.h; raises CompileError listing every construct
+    outside the subset."""
+    mc = ModelCompiler(spec)
+    n_params, n_inputs, n_outputs = len(spec.parameters), len(spec.inputs), len(spec.outputs)
+    glue = []
+    cls = None
+    try:
+        cls, call, fn, pname = _factory(mc, spec)
+        params = {}
+        for vr, p in enumerate(spec.parameters):
+            params[p.name] = V("bool", f"(v[{vr}] != 0.0)") if p.kind == "bool" else V("float", f"v[{vr}]")
+        fn.vars[pname] = V("params", items=params)
+        fn.emit("int fk_e;")
+        fn.emit("(void)fk_e;")
+        mc.init_object(fn, V("obj", "self", cls=cls), cls, call)
+        fn.emit("return 0;")
+        glue.append(("configure", fn))
+    except _Refused as e:
+        mc.errors.append(f"{spec.model_identifier}: model factory: {e}")
+    model = V("obj", "self", cls=cls) if cls else None
+    if model is not None:
+        for what in ("evaluate", "advance"):
+            pyfunc = getattr(spec, what)
+            fn = Function(mc, pyfunc, None, "", what, {}, {})
+            fn.emit("int fk_e;")
+            fn.emit("(void)fk_e;")
+            if pyfunc is None:
+                fn.emit("return 0;")
+                glue.append((what, fn))
+                continue
+            try:
+                node, filename = function_node(pyfunc)
+                fn.node, fn.filename = node, filename
+                inputs = V("array", f"(v + {n_params})", elem="float", length=n_inputs, mutable=False)
+                args = [model, V("float", "time")] + ([V("float", "h")] if what == "advance" else []) + [inputs]
+                result = mc.call_function(fn, pyfunc, args, node)
+                if what == "evaluate":
+                    outs = mc.unpack(fn, result, n_outputs) if result.kind in ("tuple", "array") else None
+                    if outs is None:
+                        raise _Refused(f"evaluate returns a {result.kind}, not the {n_outputs} outputs")
+                    for k, o in enumerate(outs):
+                        if not o.is_num:
+                            raise _Refused(f"output {spec.outputs[k].name} is a {o.kind}")
+                        fn.emit(f"v[{n_params + n_inputs + k}] = {mc.convert(fn, o, 'float').c};")
+                fn.emit("return 0;")
+            except _Refused as e:
+                mc.errors.append(f"{spec.model_identifier}: {what}: {e}")
+            glue.append((what, fn))
+    if mc.errors:
+        raise CompileError(mc.errors)
+    return CompiledModel(_write(mc, spec, cls, glue), f"{spec.model_identifier}_model.c")
+
+
+def _struct_order(mc):
+    """ClassInfos with embedded sub-objects first."""
+    done, out = set(), []
+
+    def visit(info):
+        if info.cls in done:
+            return
+        done.add(info.cls)
+        for f in info.fields.values():
+            if f.kind == "obj":
+                visit(mc.class_info(f.cls))
+        out.append(info)
+    for info in list(mc.classes.values()):
+        visit(info)
+    return out
+
+
+def _write(mc, spec, cls, glue):
+    out = [f"/* {spec.model_identifier}: generated by fmikit.native.compiler from the Python model core "
+           f"({cls.__module__}.{cls.__qualname__}); do not edit. */",
+           "#include <math.h>", "#include <stdio.h>", "", '#include "fmikit_model.h"',
+           '#include "fmikit_variables.h"', '#include "fmikit_pyfloat.h"', ""]
+    out.append("/* what the Python FMU logs for each error of fmikit_pyfloat.h */")
+    out.append("static const char *const FK_MESSAGES[FK_N_CODES] = {")
+    out.append("    \"\",")
+    for name, (text, _internal) in mc.error_table:
+        out.append(f"    {c_string(text)},   /* {name} */")
+    out.append("};")
+    out.append("static const int FK_INTERNAL[FK_N_CODES] = {0, " +
+               ", ".join("1" if internal else "0" for _n, (_t, internal) in mc.error_table) + "};")
+    out += ["", "static int fk_raise(fmikit_error *err, int code) {",
+            "    fmikit_fail(err, \"%s\", FK_MESSAGES[code]);", "    err->internal = FK_INTERNAL[code];",
+            "    return 1;", "}", ""]
+    for info in _struct_order(mc):
+        out.append(f"/* {info.cls.__module__}.{info.cls.__qualname__} */")
+        out.append(f"typedef struct {{")
+        if not info.fields:
+            out.append("    char unused;")
+        for name, f in info.fields.items():
+            if f.kind in C_TYPE:
+                out.append(f"    {C_TYPE[f.kind]} {name};")
+            elif f.kind == "array":
+                out.append(f"    {C_TYPE[f.elem]} {name}[{f.length}];")
+            else:
+                out.append(f"    {mc.class_info(f.cls).cname} {name};")
+        out.append(f"}} {info.cname};")
+        out.append("")
+    for fn in mc.order:
+        out.append(f"static int {fn.cname}({', '.join(['fmikit_error *err'] + fn.params)});")
+    out.append("")
+    for fn in mc.order:
+        name = fn.node.name if isinstance(fn.node, ast.FunctionDef) else "lambda"
+        out.append(f"/* {fn.filename.rsplit('/', 1)[-1]}:{fn.node.lineno} {name} */")
+        out.append(f"static int {fn.cname}({', '.join(['fmikit_error *err'] + fn.params)}) {{")
+        for cname, ctype in fn.decls.items():
+            out.append(f"    {ctype} {cname} = 0;")
+        if fn.decls:
+            out.append("    " + ", ".join(f"(void){c}" for c in fn.decls) + ";")
+        out.append("    int fk_e;")
+        out.append("    (void)fk_e;")
+        out += fn.lines
+        out.append("    return 0;")
+        out.append("}")
+        out.append("")
+    model_t = mc.class_info(cls).cname
+    signatures = {"configure": "void *data, const double *v, fmikit_error *err",
+                  "evaluate": "void *data, double *v, double time, fmikit_error *err",
+                  "advance": "void *data, const double *v, double time, double h, fmikit_error *err"}
+    for what, fn in glue:
+        out.append(f"static int model_{what}({signatures[what]}) {{")
+        out.append(f"    {model_t} *self = ({model_t} *)data;")
+        for cname, ctype in fn.decls.items():
+            out.append(f"    {ctype} {cname} = 0;")
+        out.append("    (void)self, (void)v, (void)fk_raise;")
+        if what != "configure":
+            out.append("    (void)time;")
+        if what == "advance":
+            out.append("    (void)h;")
+        out += fn.lines
+        out.append("}")
+        out.append("")
+    names = {w for w, _f in glue}
+    text = "\n".join(out)
+    used = set(re.findall(r"goto (L\w+);", text))
+    out = [line for line in out if not (line.strip().endswith(":;") and line.strip()[:-2] not in used)]
+    out += ["const fmikit_model FMIKIT_MODEL_SYMBOL = {",
+            f"    FMIKIT_MODEL_IDENTIFIER, FMIKIT_GUID, FMIKIT_N_VARIABLES, FMIKIT_VARIABLES, sizeof({model_t}),",
+            f"    {1 if spec.feedthrough else 0} /* feedthrough */, {1 if spec.eager_outputs else 0} /* eager outputs */,",
+            "    " + ", ".join(f"model_{w}" if w in names else "NULL" for w in ("configure", "evaluate", "advance")) + ",",
+            "    0, NULL, NULL, NULL,",
+            "    1 /* the compiled model checks its parameters itself, as its Python twin */,",
+            "};", ""]
+    return "\n".join(out)
