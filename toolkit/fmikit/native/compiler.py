@@ -129,6 +129,19 @@ C_TYPE = {"float": "double", "int": "long long", "bool": "int"}
 _ZERO = {"float": "0.0", "int": "0", "bool": "0"}
 
 
+def _cond(c):
+    """``(c)`` for an if: without doubled parentheses (clang's -Wparentheses-equality)."""
+    if c.startswith("(") and c.endswith(")"):
+        depth = 0
+        for i, ch in enumerate(c):
+            depth += ch == "("
+            depth -= ch == ")"
+            if depth == 0 and i < len(c) - 1:
+                return f"({c})"
+        return c
+    return f"({c})"
+
+
 def c_float(x):
     x = float(x)
     if math.isnan(x):
@@ -443,7 +456,8 @@ class ModelCompiler:
     def stmt(self, fn, s):
         m = getattr(self, "s_" + type(s).__name__, None)
         if m is None:
-            raise _Refused(f"statement {type(s).__name__}")
+            name = type(s).__name__
+            raise _Refused(_CONSTRUCTS.get(name, f"statement {name}"))
         m(fn, s)
 
     def s_Pass(self, fn, s):
@@ -455,6 +469,15 @@ class ModelCompiler:
         self.expr(fn, s.value)
 
     def s_Assign(self, fn, s):
+        if (len(s.targets) == 1 and isinstance(s.targets[0], ast.Attribute) and isinstance(s.value, ast.Call)):
+            f = self.expr(fn, s.value.func)
+            if f.kind == "py" and isinstance(f.py, type) and f.py not in _BUILTINS and \
+                    not issubclass(f.py, BaseException):
+                obj = self.expr(fn, s.targets[0].value)
+                if obj.kind != "obj":
+                    raise _Refused("an object stored outside the model object")
+                self.construct(fn, obj, s.targets[0].attr, f.py, s.value)
+                return
         v = self.expr(fn, s.value)
         if len(s.targets) > 1 and v.kind not in C_TYPE and v.kind not in ("tuple", "str", "py", "none"):
             raise _Refused("chained assignment of a list or object")
@@ -659,7 +682,7 @@ class ModelCompiler:
         if test.const:
             self.block(fn, s.body if test.py else s.orelse)
             return
-        fn.emit(f"if ({test.c}) {{")
+        fn.emit(f"if {_cond(test.c)} {{")
         fn.indent += 1
         fn.depth += 1
         self.block(fn, s.body)
@@ -922,7 +945,8 @@ class ModelCompiler:
     def expr(self, fn, e):
         m = getattr(self, "e_" + type(e).__name__, None)
         if m is None:
-            raise _Refused(f"expression {type(e).__name__}")
+            name = type(e).__name__
+            raise _Refused(_CONSTRUCTS.get(name, f"expression {name}"))
         return m(fn, e)
 
     def e_Constant(self, fn, e):
@@ -1017,8 +1041,9 @@ class ModelCompiler:
             if not -n <= k < n:
                 raise _Refused(f"index {k} out of range of a sequence of {n}")
             return str(k + n if k < 0 else k)
-        if base.kind != "array":
-            raise _Refused("a run-time index into a tuple")
+        if base.kind != "array" and len({it.kind for it in base.items}) != 1 or \
+                base.kind == "tuple" and base.items[0].kind not in C_TYPE:
+            raise _Refused("a run-time index into a tuple of mixed items")
         t = fn.new_tmp("int")
         fn.emit(f"{t} = {i.c};")
         fn.emit(f"if ({t} < 0) {t} += {n};")
@@ -1027,7 +1052,11 @@ class ModelCompiler:
 
     def subscript_value(self, fn, base, idx):
         if base.kind == "tuple":
-            return base.items[int(idx)]
+            if idx.isdigit():
+                return base.items[int(idx)]
+            kind = base.items[0].kind
+            items = ", ".join(it.c for it in base.items)
+            return V(kind, f"((const {C_TYPE[kind]}[]){{{items}}})[{idx}]")
         return V(base.elem, f"{base.c}[{idx}]")
 
     def e_Subscript(self, fn, e):
@@ -1177,7 +1206,8 @@ class ModelCompiler:
             raise _Refused(f"and/or on a {kind}")
         t = fn.new_tmp(kind)
         fn.emit(f"{t} = {first.c};")
-        fn.emit(f"if ({'' if is_and else '!'}{self.truth(fn, V(kind, t)).c}) {{")
+        fn.emit(f"if ({'' if is_and else '!'}{self.truth(fn, V(kind, t)).c}) {{" if not is_and else
+                f"if {_cond(self.truth(fn, V(kind, t)).c)} {{")
         fn.indent += 1
         rest = ast.BoolOp(op=e.op, values=values[1:], lineno=e.lineno) if len(values) > 2 else values[1]
         second = self.expr(fn, rest)
@@ -1204,7 +1234,7 @@ class ModelCompiler:
             if t is None:
                 t = fn.new_tmp("bool")
                 fn.emit(f"{t} = 0;")
-            fn.emit(f"if ({c.c}) {{")
+            fn.emit(f"if {_cond(c.c)} {{")
             fn.indent += 1
             end_checks.append(1)
             if right.kind in C_TYPE and not right.const:
@@ -1245,7 +1275,7 @@ class ModelCompiler:
         test = self.truth(fn, self.expr(fn, e.test))
         if test.const:
             return self.expr(fn, e.body if test.py else e.orelse)
-        fn.emit(f"if ({test.c}) {{")
+        fn.emit(f"if {_cond(test.c)} {{")
         fn.indent += 1
         a = self.expr(fn, e.body)
         if a.kind not in C_TYPE:
@@ -1336,9 +1366,9 @@ class ModelCompiler:
         if isinstance(obj, types.FunctionType):
             args = self.call_arguments(fn, obj, [], e)
             return self.call_function(fn, obj, args, e)
-        if isinstance(obj, type) and not issubclass(obj, BaseException):
-            raise _Refused(f"creating a {obj.__name__} outside `self.attribute = {obj.__name__}(...)`")
         builtin = _BUILTINS.get(obj)
+        if builtin is None and isinstance(obj, type) and not issubclass(obj, BaseException):
+            raise _Refused(f"creating a {obj.__name__} outside `self.attribute = {obj.__name__}(...)`")
         if builtin is None:
             raise _Refused(f"call of {getattr(obj, '__name__', obj)}")
         if e.keywords:
@@ -1479,6 +1509,17 @@ _BUILTINS = {float: "float", int: "int", bool: "bool", len: "len", abs: "abs", m
 _MATH_FUNCTIONS = {f.__name__ for f in _BUILTINS if getattr(f, "__module__", None) == "math" or f in
                    (math.sqrt, math.sin, math.cos, math.exp, math.fabs, math.copysign, math.ceil, math.floor,
                     math.trunc, math.isfinite, math.isnan, math.isinf)}
+#: how an error names a construct outside the subset
+_CONSTRUCTS = {
+    "Dict": "dict display", "Set": "set display", "ListComp": "list comprehension",
+    "DictComp": "dict comprehension", "SetComp": "set comprehension", "GeneratorExp": "generator expression",
+    "Lambda": "lambda expression", "Await": "await", "Yield": "yield", "YieldFrom": "yield from",
+    "NamedExpr": "assignment expression (:=)", "Slice": "slice", "Starred": "starred expression",
+    "Try": "try statement", "With": "with statement", "Assert": "assert statement", "Delete": "del statement",
+    "Global": "global statement", "Nonlocal": "nonlocal statement", "ClassDef": "class definition in a function",
+    "Import": "import in a function", "ImportFrom": "import in a function", "Match": "match statement",
+    "AsyncFunctionDef": "async function", "TryStar": "try statement",
+}
 _C_OPS = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*"}
 _C_CMP = {ast.Lt: "<", ast.LtE: "<=", ast.Gt: ">", ast.GtE: ">=", ast.Eq: "==", ast.NotEq: "!="}
 _PY_OPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
@@ -1561,8 +1602,9 @@ def compile_spec(spec) -> CompiledModel:
                 fn.node, fn.filename = node, filename
                 inputs = V("array", f"(v + {n_params})", elem="float", length=n_inputs, mutable=False)
                 args = [model, V("float", "time")] + ([V("float", "h")] if what == "advance" else []) + [inputs]
+                before = len(mc.errors)
                 result = mc.call_function(fn, pyfunc, args, node)
-                if what == "evaluate":
+                if what == "evaluate" and len(mc.errors) == before:
                     outs = mc.unpack(fn, result, n_outputs) if result.kind in ("tuple", "array") else None
                     if outs is None:
                         raise _Refused(f"evaluate returns a {result.kind}, not the {n_outputs} outputs")

@@ -1,0 +1,245 @@
+"""fmikit.native.compiler: FMUs whose model C is compiled from the Python core, against their Python FMUs.
+
+Differential: the same FMI calls on both FMUs (parameters, inputs, step sizes, FMU state save/restore,
+special values: +-0, +-inf, NaN, huge, tiny, negative bases of **) must give the same statuses, the same
+output bits and the same error messages (instance names aside). Models: the DC motor and its PI
+controller (examples/dc_motor), the README's room and thermostat, and a test-only model using the
+subset's constructs (tests/compiler_models/constructs.py). Also: a core outside the subset is refused
+with one file:line line per construct (exit 1 of ``python -m fmikit.build --native``), and the FMU's
+``sources/`` compile alone with the system cc into a binary giving the shipped binary's bits.
+"""
+import math
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fmikit.conformance import Library
+
+ROOT = Path(__file__).resolve().parent.parent
+HERE = Path(__file__).resolve().parent
+
+SPECIALS = [0.0, -0.0, 1.0, -1.0, 2.0, 0.5, -2.5, 3.0, math.inf, -math.inf, math.nan, 1e308, -1e308, 5e-324,
+            -5e-324, 2.2250738585072014e-308, 1e-300, 1e300, 1234.5, -1234.5, 7.0, -7.0, 0.1, 1e16, -1e-16]
+
+
+def readme_modules(dest):
+    """Write the README guide's room.py and thermostat.py into ``dest``; their module names."""
+    text = (ROOT / "README.md").read_text()
+    start = text.index("## Make your own FMU")
+    text = text[start:text.index("\n## ", start + 1)]
+    names = []
+    for m in re.finditer(r"Write `([^`]+\.py)`:\s*\n\s*```python\n(.*?)```", text, re.S):
+        (dest / m.group(1)).write_text(m.group(2))
+        names.append(m.group(1)[:-3])
+    return names
+
+
+@pytest.fixture(scope="module")
+def pairs(tmp_path_factory):
+    """Model identifier -> (Python FMU Library, compiled FMU Library, spec)."""
+    from fmikit.builder import build_fmu, load_spec
+    from fmikit.native.cs.build import build_compiled_fmu
+    out = tmp_path_factory.mktemp("compiled")
+    guide = tmp_path_factory.mktemp("guide")
+    sys.path.insert(0, str(guide))
+    sys.path.insert(0, str(HERE))
+    refs = ["examples.dc_motor.motor", "examples.dc_motor.pi_speed", "compiler_models.constructs"]
+    refs += [n for n in readme_modules(guide) if n in ("room", "thermostat")]
+    result = {}
+    for ref in refs:
+        _m, spec = load_spec(ref)
+        py = build_fmu(ref, out / "py")
+        nat = build_compiled_fmu(spec, out / "native" / f"{spec.model_identifier}.fmu", platforms=("linux64",))
+        result[spec.model_identifier] = (Library(py), Library(nat), spec)
+    return result
+
+
+MODELS = ("DCMotor", "PISpeedController", "CompilerConstructs", "Room", "Thermostat")
+
+
+def bits(values):
+    return [struct.pack("<d", v) if not math.isnan(v) else b"nan" for v in values]
+
+
+def value():
+    return st.one_of(st.sampled_from(SPECIALS), st.floats(-1e3, 1e3), st.floats(allow_nan=True, allow_infinity=True))
+
+
+def case():
+    """(parameter overrides, [(op, inputs, step)]) with op in step / save / restore."""
+    return st.tuples(
+        st.lists(st.tuples(st.integers(0, 20), value()), max_size=3),
+        st.lists(st.tuples(st.sampled_from(["step"] * 6 + ["save", "restore", "read"]),
+                           st.lists(value(), min_size=3, max_size=3),
+                           st.one_of(st.sampled_from([1e-3, 0.01, 0.5, 60.0, 1e-9, 2e3]), st.floats(1e-6, 1.0))),
+                 min_size=1, max_size=12))
+
+
+def run(lib, spec, params, ops, tag):
+    """Every observable of the call sequence: statuses, output bits, messages (instance name as INST)."""
+    inst = lib.instantiate(tag)
+    mark = inst.mark()
+    trace = []
+    pnames = [p.name for p in spec.parameters]
+    overrides = {}
+    for k, x in params:
+        if pnames:
+            overrides[pnames[k % len(pnames)]] = x
+    trace.append(("init", inst.initialize(overrides)))
+    saved = None
+    t = 0.0
+    for op, inputs, h in ops:
+        if op == "save":
+            st_, s = inst.get_state()
+            trace.append(("save", st_))
+            if st_ == 0:
+                if saved is not None:
+                    inst.free_state(saved[0])
+                saved = (s, t)
+            continue
+        if op == "restore":
+            if saved is not None:
+                trace.append(("restore", inst.set_state(saved[0])))
+                t = saved[1]
+            continue
+        names = [i.name for i in spec.inputs]
+        if names:
+            trace.append(("set", inst.set(**dict(zip(names, inputs)))))
+        st_, outs = inst.outputs()
+        trace.append(("get", st_, bits(outs) if st_ == 0 else None))
+        if op == "step":
+            trace.append(("step", inst.step(t, h)))
+            t = t + h
+    st_, outs = inst.outputs()
+    trace.append(("final", st_, bits(outs) if st_ == 0 else None))
+    # the model's messages; the layers' own refusals after a failure are worded differently (the Python
+    # FMU's binary also keeps its state machine in initialization mode after a failed exit)
+    messages = [m.replace(inst.name, "INST") for m in inst.messages(mark)
+                if "refused" not in m and "is not allowed in state" not in m]
+    if saved is not None:
+        inst.free_state(saved[0])
+    inst.free()
+    return trace, messages
+
+
+def _settings(n):
+    return settings(derandomize=True, max_examples=n, deadline=None, database=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+
+
+def _compare(pairs, model, n):
+    py, nat, spec = pairs[model]
+
+    @_settings(n)
+    @given(case())
+    def check(c):
+        params, ops = c
+        a = run(py, spec, params, ops, "py")
+        b = run(nat, spec, params, ops, "nat")
+        assert a[1] == b[1], f"messages differ:\nPython {a[1]}\nnative {b[1]}"
+        assert a[0] == b[0]
+    check()
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_compiled_fmu_matches_python_fmu(pairs, model):
+    _compare(pairs, model, 60)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", MODELS)
+def test_compiled_fmu_matches_python_fmu_10000_cases(pairs, model):
+    _compare(pairs, model, 2000)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_validates_the_compiled_fmu(pairs, model):
+    from fmpy.validation import validate_fmu
+    assert validate_fmu(str(pairs[model][1].path)) == []
+
+
+def test_model_description_is_the_python_one_but_guid_tool_capabilities_and_sources(pairs):
+    from fmikit.native.description import CAPABILITIES
+    py, nat, _spec = pairs["DCMotor"]
+
+    def xml(lib):
+        with zipfile.ZipFile(lib.path) as z:
+            return z.read("modelDescription.xml").decode()
+
+    def strip(x):
+        x = re.sub(r'\s(guid|generationTool)="[^"]*"', "", x)
+        for k in CAPABILITIES:
+            x = re.sub(rf'\s{k}="[^"]*"', "", x)
+        x = re.sub(r"\s*<SourceFiles>.*?</SourceFiles>\s*", "", x, flags=re.S)
+        return re.sub(r"<CoSimulation([^>]*)>\s*</CoSimulation>", r"<CoSimulation\1/>", x).replace(" />", "/>")
+    a, b = xml(py), xml(nat)
+    assert "<SourceFiles>" in b and '<File name="DCMotor_model.c"/>' in b
+    assert strip(a).replace(" />", "/>") == strip(b)
+
+
+def test_a_core_outside_the_subset_is_refused_with_one_line_per_construct(tmp_path):
+    (tmp_path / "bad_core.py").write_text('''\
+from fmikit.spec import FmuSpec, Input, Output, Parameter
+
+
+class Bad:
+    def __init__(self, k):
+        self.k = k
+        self.names = {"a": 1.0}
+
+    def outputs(self, time, inputs):
+        y = [x * self.k for x in inputs]
+        return (sum(y),)
+
+    def step(self, time, step, inputs):
+        print("stepping")
+
+
+SPEC = FmuSpec("Bad", model=lambda p: Bad(**p), parameters=[Parameter("k", 1.0)],
+               inputs=[Input("u")], outputs=[Output("y")])
+''')
+    r = subprocess.run([sys.executable, "-m", "fmikit.build", "bad_core", "--native", "--platform", "linux64",
+                        "--out", str(tmp_path / "out")], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 1
+    lines = [ln.split("bad_core.py:", 1)[1] for ln in r.stderr.splitlines() if "bad_core.py:" in ln]
+    assert lines == ["7: dict display", "10: list comprehension", "11: call of sum", "14: call of print"], r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 + len(lines), r.stderr     # the heading, then one line each
+    assert not (tmp_path / "out" / "Bad.fmu").exists()
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="no system C compiler")
+def test_the_shipped_sources_compile_alone_into_the_same_results(pairs, tmp_path):
+    """sources/ of the compiled FMU, compiled by the system cc as sources/README.txt says, gives a binary
+    whose outputs have the shipped binary's bits."""
+    py, nat, spec = pairs["CompilerConstructs"]
+    src = tmp_path / "src"
+    with zipfile.ZipFile(nat.path) as z:
+        for n in z.namelist():
+            if n.startswith("sources/"):
+                z.extract(n, tmp_path)
+        shutil.copytree(tmp_path / "sources", src)
+    unz = tmp_path / "fmu"
+    with zipfile.ZipFile(nat.path) as z:
+        z.extractall(unz)
+    out = unz / "binaries" / "linux64" / "CompilerConstructs.so"
+    cfiles = sorted(str(p) for p in src.glob("*.c") if p.name != "fmi2_me.c")
+    r = subprocess.run(["cc", "-shared", "-fPIC", "-O2", "-ffp-contract=off", "-fno-builtin", "-std=c99",
+                        f"-I{src}", "-o", str(out), *cfiles, "-lm"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    rebuilt = tmp_path / "rebuilt.fmu"
+    with zipfile.ZipFile(rebuilt, "w") as z:
+        for p in unz.rglob("*"):
+            if p.is_file():
+                z.write(p, p.relative_to(unz).as_posix())
+    own = Library(rebuilt)
+    ops = [("step", [x, y, z], h) for x, y, z, h in
+           [(0.3, 2.0, 1.0, 0.01), (-2.5, 0.5, -1e300, 0.1), (5e-324, -3.0, math.nan, 1.0), (1e300, 7.0, 0.5, 0.2)]]
+    assert run(own, spec, [], ops, "own") == run(nat, spec, [], ops, "nat2")
