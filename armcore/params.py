@@ -87,3 +87,9 @@ def validated(spec, values, owner=""):
     for p in spec:
         out[p.name] = p.check(values.get(p.name, p.default), owner)
     return out
+
+
+# For fmikit.native.compiler: ``validated`` checks the values of its argument ``values`` against the spec's
+# bounds and returns them; the native layer makes the same check, with the same message, from the FMU's
+# variable table (the spec's bounds), so the compiled model uses ``values`` as they are.
+validated.fmikit_checks_parameters = "values"

@@ -53,5 +53,5 @@ const fmikit_model FMIKIT_MODEL_SYMBOL = {
     FMIKIT_MODEL_IDENTIFIER, FMIKIT_GUID, FMIKIT_N_VARIABLES, FMIKIT_VARIABLES, sizeof(plant_t),
     0 /* feedthrough: outputs are the state */, 1 /* eager outputs */,
     configure, evaluate, advance,
-    4, get_states, set_states, derivatives,
+    4, get_states, set_states, derivatives, 0,
 };

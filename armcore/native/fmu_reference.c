@@ -31,5 +31,5 @@ static int advance(void *data, const double *v, double time, double h, fmikit_er
 
 const fmikit_model FMIKIT_MODEL_SYMBOL = {
     FMIKIT_MODEL_IDENTIFIER, FMIKIT_GUID, FMIKIT_N_VARIABLES, FMIKIT_VARIABLES, sizeof(reference_t),
-    0, 1, configure, evaluate, advance, 0, NULL, NULL, NULL,
+    0, 1, configure, evaluate, advance, 0, NULL, NULL, NULL, 0,
 };

@@ -122,6 +122,8 @@ class V:
             return ("none",)
         if self.kind == "closure":
             return ("closure", id(self.func))
+        if self.kind == "dict":
+            return ("dict",) + tuple((k, v.signature()) for k, v in self.items.items())
         return ("py", id(self.py))
 
 
@@ -177,7 +179,9 @@ def const_value(x):
         return V("tuple", items=items)
     if isinstance(x, (types.ModuleType, type, types.FunctionType, types.BuiltinFunctionType)):
         return V("py", py=x)
-    return None
+    if isinstance(x, (list, dict, set, bytearray)):
+        return None     # mutable: not a constant
+    return V("py", py=x)   # any other object: a compile-time constant (its attributes are read at compile time)
 
 
 def c_string(text):
@@ -279,6 +283,8 @@ class Function:
         self.tmp = 0
         self.loops = []         # (break label or None, continue label or None)
         self.depth = 0          # nesting in run-time branches and loops
+        self.is_factory = False
+        self.model_class = None
         self.locals = set()     # names the function assigns (Python's local variables)
         self.reassigned = set() # names assigned more than once
         self.indent = 1
@@ -314,6 +320,7 @@ class ModelCompiler:
         self.functions = {}     # (pyfunc or node id, signature) -> Function
         self.order = []         # Functions in completion order (callees first)
         self.in_progress = set()
+        self.layer_checks_parameters = False
         self.model_errors = tuple(spec.model_errors)
         self.error_table = []
         for name, expr in _PROBES:
@@ -368,9 +375,9 @@ class ModelCompiler:
     def _bind_params(self, fn, args):
         node = fn.node
         a = node.args
-        if a.vararg or a.kwarg or a.kwonlyargs or a.posonlyargs:
-            raise _Refused("*args, **kwargs or keyword-only parameters")
-        names = [p.arg for p in a.args]
+        if a.vararg or a.kwonlyargs or a.posonlyargs:
+            raise _Refused("*args or keyword-only parameters")
+        names = [p.arg for p in a.args] + ([a.kwarg.arg] if a.kwarg else [])
         if len(args) != len(names):
             raise _Refused(f"{len(args)} arguments for {len(names)} parameters")
         for name, v in zip(names, args):
@@ -390,6 +397,8 @@ class ModelCompiler:
             return V("obj", cname, cls=v.cls)
         if v.kind == "tuple":
             return V("tuple", items=[self._param(fn, f"{name}_{i}", it) for i, it in enumerate(v.items)])
+        if v.kind == "dict":
+            return V("dict", items={k: self._param(fn, f"{name}_{i}", it) for i, (k, it) in enumerate(v.items.items())})
         return v   # compile-time values: part of the specialization
 
     def _compile_function(self, fn, args, captured):
@@ -411,6 +420,8 @@ class ModelCompiler:
             return [v.c]
         if v.kind == "tuple":
             return [c for it in v.items for c in self.flat_args(it)]
+        if v.kind == "dict":
+            return [c for it in v.items.values() for c in self.flat_args(it)]
         return []
 
     def call_function(self, fn, pyfunc, args, call_node, **kw):
@@ -576,7 +587,7 @@ class ModelCompiler:
             if old.kind != "tuple" or self.shape(old).signature() != self.shape(v).signature():
                 raise _Refused(f"variable {name} changes type")
             self.store_tuple(fn, old, v)
-        elif v.kind in ("array", "obj", "str", "py", "none", "method", "closure"):
+        elif v.kind in ("array", "obj", "str", "py", "none", "method", "closure", "dict"):
             if old is not None and (old.kind != v.kind or old.signature() != v.signature() or old.c != v.c
                                     or old.py is not v.py or old.obj is not v.obj):
                 if fn.depth > 0 or old.kind in C_TYPE or old.kind == "tuple":
@@ -638,8 +649,10 @@ class ModelCompiler:
             items = self.unpack(fn, v, v.length if v.kind == "array" else len(v.items))
             kinds = {i.kind for i in items}
             elem = "float" if kinds <= {"float"} else ("int" if kinds <= {"int"} else None)
-            if elem is None or not items:
-                raise _Refused(f"attribute {attr}: a sequence of {', '.join(sorted(kinds)) or 'nothing'}")
+            if not items:
+                elem = "float"
+            if elem is None:
+                raise _Refused(f"attribute {attr}: a sequence of {', '.join(sorted(kinds))}")
             if field is None:
                 field = info.fields[attr] = V("array", elem=elem, length=len(items), mutable=True)
             if field.kind != "array" or field.elem != elem or field.length != len(items):
@@ -651,6 +664,24 @@ class ModelCompiler:
                 tmps.append(t)
             for i, t in enumerate(tmps):
                 fn.emit(f"{obj.c}->{attr}[{i}] = {t};")
+        elif v.kind == "dict":
+            if field is None:
+                field = info.fields[attr] = V("dict", items={})
+                for i, (k, it) in enumerate(v.items.items()):
+                    if it.kind not in C_TYPE:
+                        raise _Refused(f"attribute {attr}: a dict holding a {it.kind}")
+                    field.items[k] = V(it.kind, c=f"{attr}_{i}")
+            if field.kind != "dict" or list(field.items) != list(v.items):
+                raise _Refused(f"attribute {attr} changes type")
+            tmps = []
+            for k, it in v.items.items():
+                if field.items[k].kind != it.kind:
+                    raise _Refused(f"attribute {attr}[{k!r}] changes type")
+                t = fn.new_tmp(it.kind)
+                fn.emit(f"{t} = {it.c};")
+                tmps.append(t)
+            for (k, f), t in zip(field.items.items(), tmps):
+                fn.emit(f"{obj.c}->{f.c} = {t};")
         else:
             raise _Refused(f"attribute {attr} holding a {v.kind}")
         del slots
@@ -804,6 +835,17 @@ class ModelCompiler:
         raise _Refused(f"for over a {seq.kind}")
 
     def s_Return(self, fn, s):
+        if fn.is_factory:
+            call = s.value
+            f = self.expr(fn, call.func) if isinstance(call, ast.Call) else None
+            if f is None or f.kind != "py" or not isinstance(f.py, type):
+                raise _Refused("a model factory returning something other than `ModelClass(...)`")
+            if fn.model_class is not None and fn.model_class is not f.py:
+                raise _Refused("a model factory returning objects of two classes")
+            fn.model_class = f.py
+            self.init_object(fn, V("obj", "self", cls=f.py), f.py, call)
+            fn.emit("return 0;")
+            return
         v = V("none") if s.value is None else self.expr(fn, s.value)
         if v.kind == "array":
             v = V("tuple", items=[V(v.elem, f"{v.c}[{i}]") for i in range(v.length)])
@@ -1004,6 +1046,8 @@ class ModelCompiler:
                     return V("array", f"{base.c}->{attr}", elem=field.elem, length=field.length, mutable=True)
                 if field.kind == "obj":
                     return V("obj", f"(&{base.c}->{attr})", cls=field.cls)
+                if field.kind == "dict":
+                    return V("dict", items={k: V(f.kind, f"{base.c}->{f.c}") for k, f in field.items.items()})
             for klass in base.cls.__mro__:
                 if attr in klass.__dict__:
                     obj = klass.__dict__[attr]
@@ -1061,11 +1105,21 @@ class ModelCompiler:
 
     def e_Subscript(self, fn, e):
         base = self.expr(fn, e.value)
-        if base.kind == "params":
+        if base.kind == "dict":
             key = self.expr(fn, e.slice)
             if key.kind != "str" or key.py not in base.items:
                 raise _Refused("a parameter subscript that is not a parameter name")
             return base.items[key.py]
+        if base.kind == "str":
+            if isinstance(e.slice, ast.Slice):
+                parts = [None if x is None else self.expr(fn, x) for x in (e.slice.lower, e.slice.upper, e.slice.step)]
+                if any(p is not None and not (p.kind == "int" and p.const) for p in parts):
+                    raise _Refused("a string slice with bounds not known at compile time")
+                return V("str", py=base.py[slice(*[None if p is None else p.py for p in parts])])
+            i = self.expr(fn, e.slice)
+            if not (i.kind == "int" and i.const):
+                raise _Refused("a string index not known at compile time")
+            return V("str", py=base.py[i.py])
         if base.kind not in ("tuple", "array"):
             raise _Refused(f"subscript of a {base.kind}")
         return self.subscript_value(fn, base, self.index(fn, base, e.slice))
@@ -1103,6 +1157,8 @@ class ModelCompiler:
             return const_value(v.length > 0)
         if v.kind in ("none",):
             return const_value(False)
+        if v.kind == "dict":
+            return const_value(bool(v.items))
         if v.kind == "str":
             return const_value(bool(v.py))
         raise _Refused(f"truth value of a {v.kind}")
@@ -1304,8 +1360,9 @@ class ModelCompiler:
         """Bind a call's arguments to ``pyfunc``'s parameters: the list of V in parameter order."""
         sig_node, _file = function_node(pyfunc)
         a = sig_node.args
-        if a.vararg or a.kwarg or a.kwonlyargs or a.posonlyargs:
-            raise _Refused(f"{pyfunc.__qualname__}: *args, **kwargs or keyword-only parameters")
+        if a.vararg or a.kwonlyargs or a.posonlyargs:
+            raise _Refused(f"{pyfunc.__qualname__}: *args or keyword-only parameters")
+        extra = {}
         names = [p.arg for p in a.args]
         bound = dict(zip(names, leading))
         pos = []
@@ -1322,15 +1379,20 @@ class ModelCompiler:
         for kw in call.keywords:
             v = self.expr(fn, kw.value)
             if kw.arg is None:
-                if v.kind != "params":
-                    raise _Refused("** of something other than the factory's parameters")
+                if v.kind != "dict":
+                    raise _Refused("** of something other than a dict")
                 items = v.items.items()
             else:
                 items = [(kw.arg, v)]
             for k, val in items:
-                if k not in names or k in bound:
-                    raise _Refused(f"{pyfunc.__qualname__}: unexpected or repeated argument {k}")
-                bound[k] = val
+                if k in bound or k in extra:
+                    raise _Refused(f"{pyfunc.__qualname__}: repeated argument {k}")
+                if k in names:
+                    bound[k] = val
+                elif a.kwarg:
+                    extra[k] = val
+                else:
+                    raise _Refused(f"{pyfunc.__qualname__}: unexpected argument {k}")
         defaults = pyfunc.__defaults__ or ()
         for name, d in zip(names[len(names) - len(defaults):], defaults):
             if name not in bound:
@@ -1341,9 +1403,13 @@ class ModelCompiler:
         missing = [n for n in names if n not in bound]
         if missing:
             raise _Refused(f"{pyfunc.__qualname__}: missing argument {', '.join(missing)}")
-        return [bound[n] for n in names]
+        return [bound[n] for n in names] + ([V("dict", items=extra)] if a.kwarg else [])
 
     def e_Call(self, fn, e):
+        if isinstance(e.func, ast.Attribute):
+            base = self.expr(fn, e.func.value)
+            if base.kind in ("dict", "str"):
+                return self.compile_time_method(fn, base, e.func.attr, e)
         f = self.expr(fn, e.func)
         if f.kind == "method":
             args = self.call_arguments(fn, f.func, [f.obj], e)
@@ -1364,6 +1430,9 @@ class ModelCompiler:
             raise _Refused(f"call of a {f.kind}")
         obj = f.py
         if isinstance(obj, types.FunctionType):
+            checked = getattr(obj, "fmikit_checks_parameters", None)
+            if checked is not None:
+                return self.parameter_check(fn, obj, checked, e)
             args = self.call_arguments(fn, obj, [], e)
             return self.call_function(fn, obj, args, e)
         builtin = _BUILTINS.get(obj)
@@ -1375,6 +1444,99 @@ class ModelCompiler:
             raise _Refused(f"keyword arguments to {obj.__name__}")
         args = [self.expr(fn, a) for a in e.args]
         return getattr(self, "b_" + builtin)(fn, args, e)
+
+    def parameter_check(self, fn, func, argument, call):
+        """A call of a function marked ``func.fmikit_checks_parameters = "<argument>"``: it checks the
+        parameter values of its argument ``<argument>`` (a dict) against the spec's bounds and returns
+        them. The native layer makes the same check with the same message before the model is built
+        (the variable table has the spec's bounds), so the compiled call is the argument itself."""
+        node, _f = function_node(func)
+        names = [a.arg for a in node.args.args]
+        if argument not in names:
+            raise _Refused(f"{func.__qualname__}: fmikit_checks_parameters names no parameter")
+        k = names.index(argument)
+        kw = {a.arg: a.value for a in call.keywords}
+        arg = kw.get(argument, call.args[k] if k < len(call.args) else None)
+        if arg is None:
+            raise _Refused(f"{func.__qualname__}: no {argument} argument")
+        v = self.expr(fn, arg)
+        if v.kind != "dict":
+            raise _Refused(f"{func.__qualname__}: {argument} is a {v.kind}, not a dict")
+        self.layer_checks_parameters = True
+        return v
+
+    def compile_time_method(self, fn, base, name, e):
+        """Methods of compile-time dicts (str keys) and strings."""
+        if any(isinstance(a, ast.Starred) for a in e.args) or e.keywords:
+            raise _Refused(f".{name}() with * or keyword arguments")
+        args = [self.expr(fn, a) for a in e.args]
+        if base.kind == "dict":
+            if name == "items" and not args:
+                return V("tuple", items=[V("tuple", items=[V("str", py=k), v]) for k, v in base.items.items()])
+            if name == "keys" and not args:
+                return V("tuple", items=[V("str", py=k) for k in base.items])
+            if name == "values" and not args:
+                return V("tuple", items=list(base.items.values()))
+            if name == "get" and 1 <= len(args) <= 2 and args[0].kind == "str":
+                return base.items.get(args[0].py, args[1] if len(args) == 2 else V("none"))
+            raise _Refused(f"dict method {name}")
+        if name in ("startswith", "endswith", "upper", "lower", "strip") and all(a.kind == "str" for a in args):
+            return const_value(getattr(base.py, name)(*[a.py for a in args]))
+        raise _Refused(f"str method {name}")
+
+    def e_Dict(self, fn, e):
+        items = {}
+        for k, v in zip(e.keys, e.values):
+            if k is None:
+                d = self.expr(fn, v)
+                if d.kind != "dict":
+                    raise _Refused("** of something other than a dict")
+                items.update(d.items)
+                continue
+            key = self.expr(fn, k)
+            if key.kind != "str":
+                raise _Refused("a dict key that is not a constant string")
+            items[key.py] = self.expr(fn, v)
+        return V("dict", items=items)
+
+    def e_DictComp(self, fn, e):
+        """``{k: v for target in SEQUENCE if CONDITION}`` over a compile-time sequence (a tuple, a dict's
+        items): unrolled; every key and condition must be known at compile time."""
+        if len(e.generators) != 1 or e.generators[0].is_async:
+            raise _Refused("a dict comprehension with more than one for")
+        gen = e.generators[0]
+        seq = self.expr(fn, gen.iter)
+        if seq.kind != "tuple":
+            raise _Refused(f"a dict comprehension over a {seq.kind}")
+        saved = dict(fn.vars)
+        items = {}
+        try:
+            for item in seq.items:
+                self.bind_alias(fn, gen.target, item)
+                if not all(self._compile_time_truth(fn, c) for c in gen.ifs):
+                    continue
+                key = self.expr(fn, e.key)
+                if key.kind != "str":
+                    raise _Refused("a dict comprehension key that is not a constant string")
+                items[key.py] = self.expr(fn, e.value)
+        finally:
+            fn.vars = saved
+        return V("dict", items=items)
+
+    def _compile_time_truth(self, fn, node):
+        t = self.truth(fn, self.expr(fn, node))
+        if not t.const:
+            raise _Refused("a comprehension condition not known at compile time")
+        return t.py
+
+    def bind_alias(self, fn, target, v):
+        if isinstance(target, ast.Name):
+            fn.vars[target.id] = v
+        elif isinstance(target, (ast.Tuple, ast.List)):
+            for t, it in zip(target.elts, self.unpack(fn, v, len(target.elts))):
+                self.bind_alias(fn, t, it)
+        else:
+            raise _Refused("a comprehension target other than names")
 
     def _one_float(self, fn, args, name):
         if len(args) != 1 or not args[0].is_num:
@@ -1540,7 +1702,8 @@ class CompiledModel:
 
 
 def _factory(mc, spec):
-    """(class, node of the call building it, Function context) from the spec's ``model=`` factory."""
+    """The Function context of the spec's ``model=`` factory (its body is compiled as configure; its
+    ``return ModelClass(...)`` initializes the model object in place)."""
     factory = spec.model
     if not isinstance(factory, types.FunctionType):
         raise _Refused("the model factory is not a Python function")
@@ -1549,47 +1712,44 @@ def _factory(mc, spec):
     if factory.__closure__:
         for name, cell in zip(factory.__code__.co_freevars, factory.__closure__):
             fn.closure_consts[name] = cell.cell_contents
-    if isinstance(node, ast.Lambda):
-        body = node.body
-    else:
-        stmts = [s for s in node.body if not (isinstance(s, ast.Expr) and isinstance(s.value, ast.Constant))]
-        if len(stmts) != 1 or not isinstance(stmts[0], ast.Return) or stmts[0].value is None:
-            raise _Refused("a model factory other than `return ModelClass(...)`")
-        body = stmts[0].value
     if len(node.args.args) != 1:
         raise _Refused("a model factory with other than one parameter")
-    if not isinstance(body, ast.Call):
-        raise _Refused("a model factory other than `ModelClass(...)`")
-    cls = mc.expr(fn, body.func)
-    if cls.kind != "py" or not isinstance(cls.py, type):
-        raise _Refused("a model factory that does not call a class")
-    return cls.py, body, fn, node.args.args[0].arg
+    fn.locals, fn.reassigned = assigned_names(node)
+    fn.is_factory = True
+    body = [ast.Return(node.body, lineno=node.body.lineno)] if isinstance(node, ast.Lambda) else node.body
+    return fn, node.args.args[0].arg, body
 
 
-def compile_spec(spec) -> CompiledModel:
+def compile_spec(spec, model_exchange=None) -> CompiledModel:
     """The C source of ``spec``'s model over fmikit_model.h; raises CompileError listing every construct
-    outside the subset."""
+    outside the subset.
+
+    model_exchange: None, or (state attribute names, derivatives) for the Model Exchange hooks: the
+    continuous states are the model object's float attributes of those names, and
+    ``derivatives(model, time, inputs)`` returns their time derivatives (compiled like ``evaluate``)."""
     mc = ModelCompiler(spec)
     n_params, n_inputs, n_outputs = len(spec.parameters), len(spec.inputs), len(spec.outputs)
     glue = []
     cls = None
     try:
-        cls, call, fn, pname = _factory(mc, spec)
+        fn, pname, body = _factory(mc, spec)
         params = {}
         for vr, p in enumerate(spec.parameters):
             params[p.name] = V("bool", f"(v[{vr}] != 0.0)") if p.kind == "bool" else V("float", f"v[{vr}]")
-        fn.vars[pname] = V("params", items=params)
+        fn.vars[pname] = V("dict", items=params)
         fn.emit("int fk_e;")
         fn.emit("(void)fk_e;")
-        mc.init_object(fn, V("obj", "self", cls=cls), cls, call)
-        fn.emit("return 0;")
+        mc.block(fn, body)
+        cls = fn.model_class
+        if cls is None:
+            raise _Refused("the model factory does not return `ModelClass(...)`")
         glue.append(("configure", fn))
     except _Refused as e:
         mc.errors.append(f"{spec.model_identifier}: model factory: {e}")
     model = V("obj", "self", cls=cls) if cls else None
     if model is not None:
-        for what in ("evaluate", "advance"):
-            pyfunc = getattr(spec, what)
+        for what in ("evaluate", "advance") + (("derivatives",) if model_exchange else ()):
+            pyfunc = model_exchange[1] if what == "derivatives" else getattr(spec, what)
             fn = Function(mc, pyfunc, None, "", what, {}, {})
             fn.emit("int fk_e;")
             fn.emit("(void)fk_e;")
@@ -1604,21 +1764,30 @@ def compile_spec(spec) -> CompiledModel:
                 args = [model, V("float", "time")] + ([V("float", "h")] if what == "advance" else []) + [inputs]
                 before = len(mc.errors)
                 result = mc.call_function(fn, pyfunc, args, node)
-                if what == "evaluate" and len(mc.errors) == before:
-                    outs = mc.unpack(fn, result, n_outputs) if result.kind in ("tuple", "array") else None
+                if what in ("evaluate", "derivatives") and len(mc.errors) == before:
+                    n = n_outputs if what == "evaluate" else len(model_exchange[0])
+                    outs = mc.unpack(fn, result, n) if result.kind in ("tuple", "array") else None
                     if outs is None:
-                        raise _Refused(f"evaluate returns a {result.kind}, not the {n_outputs} outputs")
+                        raise _Refused(f"{what} returns a {result.kind}, not {n} values")
                     for k, o in enumerate(outs):
                         if not o.is_num:
-                            raise _Refused(f"output {spec.outputs[k].name} is a {o.kind}")
-                        fn.emit(f"v[{n_params + n_inputs + k}] = {mc.convert(fn, o, 'float').c};")
+                            raise _Refused(f"{what}: value {k} is a {o.kind}")
+                        target = f"v[{n_params + n_inputs + k}]" if what == "evaluate" else f"dx[{k}]"
+                        fn.emit(f"{target} = {mc.convert(fn, o, 'float').c};")
                 fn.emit("return 0;")
             except _Refused as e:
                 mc.errors.append(f"{spec.model_identifier}: {what}: {e}")
             glue.append((what, fn))
     if mc.errors:
         raise CompileError(mc.errors)
-    return CompiledModel(_write(mc, spec, cls, glue), f"{spec.model_identifier}_model.c")
+    states = list(model_exchange[0]) if model_exchange else []
+    if states:
+        fields = mc.class_info(cls).fields
+        bad = [a for a in states if a not in fields or fields[a].kind != "float"]
+        if bad:
+            raise CompileError([f"{spec.model_identifier}: continuous state {', '.join(bad)} is not a float "
+                                "attribute of the model object"])
+    return CompiledModel(_write(mc, spec, cls, glue, states), f"{spec.model_identifier}_model.c")
 
 
 def _struct_order(mc):
@@ -1638,7 +1807,7 @@ def _struct_order(mc):
     return out
 
 
-def _write(mc, spec, cls, glue):
+def _write(mc, spec, cls, glue, states=()):
     out = [f"/* {spec.model_identifier}: generated by fmikit.native.compiler from the Python model core "
            f"({cls.__module__}.{cls.__qualname__}); do not edit. */",
            "#include <math.h>", "#include <stdio.h>", "", '#include "fmikit_model.h"',
@@ -1663,7 +1832,10 @@ def _write(mc, spec, cls, glue):
             if f.kind in C_TYPE:
                 out.append(f"    {C_TYPE[f.kind]} {name};")
             elif f.kind == "array":
-                out.append(f"    {C_TYPE[f.elem]} {name}[{f.length}];")
+                out.append(f"    {C_TYPE[f.elem]} {name}[{max(1, f.length)}];")
+            elif f.kind == "dict":
+                for key, item in f.items.items():
+                    out.append(f"    {C_TYPE[item.kind]} {item.c};   /* {name}[{key!r}] */")
             else:
                 out.append(f"    {mc.class_info(f.cls).cname} {name};")
         out.append(f"}} {info.cname};")
@@ -1686,12 +1858,14 @@ def _write(mc, spec, cls, glue):
         out.append("}")
         out.append("")
     model_t = mc.class_info(cls).cname
-    signatures = {"configure": "void *data, const double *v, fmikit_error *err",
+    signatures = {"derivatives": "const void *data, const double *v, double time, double *dx, fmikit_error *err",
+                  "configure": "void *data, const double *v, fmikit_error *err",
                   "evaluate": "void *data, double *v, double time, fmikit_error *err",
                   "advance": "void *data, const double *v, double time, double h, fmikit_error *err"}
     for what, fn in glue:
         out.append(f"static int model_{what}({signatures[what]}) {{")
-        out.append(f"    {model_t} *self = ({model_t} *)data;")
+        out.append(f"    {model_t} *self = ({model_t} *)data;" if what != "derivatives" else
+                   f"    {model_t} *self = ({model_t} *)(void *)(size_t)data;   /* read only */")
         for cname, ctype in fn.decls.items():
             out.append(f"    {ctype} {cname} = 0;")
         out.append("    (void)self, (void)v, (void)fk_raise;")
@@ -1699,10 +1873,20 @@ def _write(mc, spec, cls, glue):
             out.append("    (void)time;")
         if what == "advance":
             out.append("    (void)h;")
+        if what == "derivatives":
+            out.append("    (void)dx;")
         out += fn.lines
         out.append("}")
         out.append("")
     names = {w for w, _f in glue}
+    if states:
+        out.append("static void model_get_states(const void *data, double *x) {")
+        out.append(f"    const {model_t} *self = (const {model_t} *)data;")
+        out += [f"    x[{k}] = self->{a};" for k, a in enumerate(states)]
+        out += ["}", "", "static void model_set_states(void *data, const double *x) {",
+                f"    {model_t} *self = ({model_t} *)data;"]
+        out += [f"    self->{a} = x[{k}];" for k, a in enumerate(states)]
+        out += ["}", ""]
     text = "\n".join(out)
     used = set(re.findall(r"goto (L\w+);", text))
     out = [line for line in out if not (line.strip().endswith(":;") and line.strip()[:-2] not in used)]
@@ -1710,7 +1894,10 @@ def _write(mc, spec, cls, glue):
             f"    FMIKIT_MODEL_IDENTIFIER, FMIKIT_GUID, FMIKIT_N_VARIABLES, FMIKIT_VARIABLES, sizeof({model_t}),",
             f"    {1 if spec.feedthrough else 0} /* feedthrough */, {1 if spec.eager_outputs else 0} /* eager outputs */,",
             "    " + ", ".join(f"model_{w}" if w in names else "NULL" for w in ("configure", "evaluate", "advance")) + ",",
-            "    0, NULL, NULL, NULL,",
-            "    1 /* the compiled model checks its parameters itself, as its Python twin */,",
+            (f"    {len(states)}, model_get_states, model_set_states, model_derivatives," if states else
+             "    0, NULL, NULL, NULL,"),
+            ("    0 /* the layer checks the parameters against the spec's bounds (the core's check is marked "
+             "fmikit_checks_parameters) */," if mc.layer_checks_parameters else
+             "    1 /* the compiled model checks its parameters itself, as its Python twin */,"),
             "};", ""]
     return "\n".join(out)

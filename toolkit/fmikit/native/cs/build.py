@@ -208,17 +208,25 @@ def build_native_fmu(model_description_xml: str, model_sources, out_path, strict
     return write_fmu(out_path, entries)
 
 
-def build_compiled_fmu(spec, out_path, platforms=("linux64", "win64"), generation_tool="fmikit") -> Path:
+def build_compiled_fmu(spec, out_path, platforms=("linux64", "win64"), generation_tool="fmikit",
+                       continuous_states=None, derivatives=None, xml=None) -> Path:
     """The native FMU of ``spec`` with its model compiled from Python (fmikit.native.compiler; raises its
-    CompileError for a core outside the subset). Same model description as the Python FMU but for the
-    GUID, the generation tool, the capability flags and the <SourceFiles> it ships in sources/."""
+    CompileError for a core outside the subset). Same model description as the Python FMU (``xml``,
+    default: written from the spec) but for the GUID, the generation tool, the capability flags and the
+    <SourceFiles> it ships in sources/.
+
+    continuous_states: [(state, unit of its derivative), ...] adds Model Exchange: each state is an
+    output and the model object's attribute of the same name; ``derivatives(model, time, inputs)``
+    returns their derivatives."""
     from fmikit.modeldescription import model_description
     from fmikit.native.compiler import compile_spec
-    compiled = compile_spec(spec)
-    xml = model_description(spec, generation_tool=generation_tool).decode("utf-8")
+    me = ([n for n, _u in continuous_states], derivatives) if continuous_states else None
+    compiled = compile_spec(spec, model_exchange=me)
+    if xml is None:
+        xml = model_description(spec, generation_tool=generation_tool).decode("utf-8")
     strict = {p.name: (p.min_open, p.max_open) for p in spec.parameters if p.min_open or p.max_open}
     with tempfile.TemporaryDirectory(prefix=f"compiled_{spec.model_identifier}_") as tmp:
         src = Path(tmp) / compiled.file_name
         src.write_text(compiled.source, encoding="utf-8")
         return build_native_fmu(xml, [src], out_path, strict_bounds=strict, include_dirs=[Path(tmp), HERE],
-                                 platforms=platforms, ship_sources=True)
+                                 platforms=platforms, ship_sources=True, continuous_states=continuous_states)

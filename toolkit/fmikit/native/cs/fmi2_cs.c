@@ -187,39 +187,42 @@ static int check_parameters(instance *c, char *msg, size_t size) {
     return 0;
 }
 
-/* Python's _refresh: (re)configure after a parameter change, evaluate, check the outputs. In fmi2DoStep
-   (step_from: the step's start time) a model error gets Python's " (step from t = ... s)". */
+/* The failure of a refresh: in fmi2DoStep (step_from: the step's start time) a model error gets Python's
+   " (step from t = ... s)", an internal error " at t = ... s" (formatted here only: not on the hot path). */
+static fmi2Status refresh_failed(instance *c, const char *call, const double *step_from, const char *msg,
+                                 int internal) {
+    char rt[32];
+    if (!step_from) return fail(c, call, "%s", msg);
+    return fail(c, call, internal ? "%s at t = %s s" : "%s (step from t = %s s)", msg, fmikit_repr(*step_from, rt));
+}
+
+/* Python's _refresh: (re)configure after a parameter change, evaluate, check the outputs. */
 static fmi2Status refresh_at(instance *c, const char *call, const double *step_from) {
     size_t i;
-    char rt[32];
-    const char *fmt = "%s%s%s%s";
-    const char *pre = step_from ? " (step from t = " : "", *time = step_from ? fmikit_repr(*step_from, rt) : "",
-               *post = step_from ? " s)" : "";
     if (c->s->params_changed || !c->s->configured) {
         char msg[1024];
         if (!MODEL->skip_parameter_check && check_parameters(c, msg, sizeof msg))
-            return fail(c, call, fmt, msg, pre, time, post);
+            return refresh_failed(c, call, step_from, msg, 0);
         memset(c->data, 0, MODEL->data_size);
         c->err.message[0] = 0;
         c->err.internal = 0;
-        if (MODEL->configure(c->data, c->values, &c->err)) return fail(c, call, fmt, c->err.message, pre, time, post);
+        if (MODEL->configure(c->data, c->values, &c->err))
+            return refresh_failed(c, call, step_from, c->err.message, c->err.internal);
         c->s->configured = 1;
         c->s->params_changed = 0;
         c->s->dirty = 1;
     }
     c->err.message[0] = 0;
     c->err.internal = 0;
-    if (MODEL->evaluate(c->data, c->values, c->s->time, &c->err)) {
-        if (step_from && c->err.internal) return fail(c, call, "%s at t = %s s", c->err.message, time);
-        return fail(c, call, fmt, c->err.message, pre, time, post);
-    }
+    if (MODEL->evaluate(c->data, c->values, c->s->time, &c->err))
+        return refresh_failed(c, call, step_from, c->err.message, c->err.internal);
     c->s->dirty = 0;
     for (i = 0; i < N_VARS; i++) {
         double x = c->values[i];
         if (VAR(i)->causality == FMIKIT_OUTPUT && !isfinite(x)) {
-            char r[32];
-            return fail(c, call, "output %s = %s is not finite%s%s%s", VAR(i)->name, fmikit_repr(x, r), pre, time,
-                        post);
+            char r[32], msg[256];
+            snprintf(msg, sizeof msg, "output %s = %s is not finite", VAR(i)->name, fmikit_repr(x, r));
+            return refresh_failed(c, call, step_from, msg, 0);
         }
     }
     return fmi2OK;

@@ -212,34 +212,21 @@ static inline int fk_ceil(double x, long long *out) { return fk_ftoi(ceil(x), ou
 static inline int fk_floor(double x, long long *out) { return fk_ftoi(floor(x), out); }
 
 /* math_1 of mathmodule.c: a NaN from a non-NaN is a domain error; an infinity from a finite value a
-   range error when the function can overflow, else a domain error; a finite result with errno set is a
-   domain error (EDOM) or, when |r| >= 1.5, a range error (underflow is ignored). */
+   range error when the function can overflow, else a domain error. CPython then also looks at errno for
+   a finite result, but only |r| >= 1.5 with ERANGE or EDOM counts: for sqrt, sin, cos and exp a finite
+   result never carries either (sin and cos are bounded by 1, exp's ERANGE with a finite result is an
+   underflow, sqrt and the domain errors of sin and cos give NaN), so errno is not read: it is a
+   thread-local access per call on the hot path. */
 static inline int fk_math_1(double x, double r, int can_overflow, double *out) {
     if (isnan(r) && !isnan(x)) return FK_MATH_DOMAIN;
     if (isinf(r) && isfinite(x)) return can_overflow ? FK_MATH_RANGE : FK_MATH_DOMAIN;
-    if (isfinite(r) && errno) {
-        if (errno == EDOM) return FK_MATH_DOMAIN;
-        if (errno == ERANGE && fabs(r) >= 1.5) return FK_MATH_RANGE;
-    }
     *out = r;
     return 0;
 }
-static inline int fk_sqrt(double x, double *out) {
-    errno = 0;
-    return fk_math_1(x, sqrt(x), 0, out);
-}
-static inline int fk_sin(double x, double *out) {
-    errno = 0;
-    return fk_math_1(x, fmikit_sin(x), 0, out);
-}
-static inline int fk_cos(double x, double *out) {
-    errno = 0;
-    return fk_math_1(x, fmikit_cos(x), 0, out);
-}
-static inline int fk_exp(double x, double *out) {
-    errno = 0;
-    return fk_math_1(x, fmikit_exp(x), 1, out);
-}
+static inline int fk_sqrt(double x, double *out) { return fk_math_1(x, sqrt(x), 0, out); }
+static inline int fk_sin(double x, double *out) { return fk_math_1(x, fmikit_sin(x), 0, out); }
+static inline int fk_cos(double x, double *out) { return fk_math_1(x, fmikit_cos(x), 0, out); }
+static inline int fk_exp(double x, double *out) { return fk_math_1(x, fmikit_exp(x), 1, out); }
 
 /* min(a, b) and max(a, b): Python keeps the first argument unless the second is strictly smaller
    (larger) */
