@@ -63,6 +63,15 @@ def pairs(tmp_path_factory):
 
 
 MODELS = ("DCMotor", "PISpeedController", "CompilerConstructs", "Room", "Thermostat")
+ARM = ("RobotArmPlant", "ReferenceTrajectory", "ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")
+
+
+@pytest.fixture(scope="module")
+def arm_pairs(fmus, native_fmus):
+    """The arm's Python FMUs (fmus/) and native FMUs (fmus/native/, compiled by cosim/native_build.py)."""
+    from fmikit.builder import load_spec
+    from cosim.fmu_specs import SPECS
+    return {n: (Library(fmus[n]), Library(native_fmus[n]), load_spec(SPECS[n])[1]) for n in ARM}
 
 
 def bits(values):
@@ -73,13 +82,15 @@ def value():
     return st.one_of(st.sampled_from(SPECIALS), st.floats(-1e3, 1e3), st.floats(allow_nan=True, allow_infinity=True))
 
 
-def case():
-    """(parameter overrides, [(op, inputs, step)]) with op in step / save / restore."""
+def case(max_step=2e3):
+    """(parameter overrides, [(op, inputs, step)]) with op in step / save / restore / read; steps up to
+    ``max_step`` (the arm's plant makes one RK4 substep per 1e-4 s)."""
+    steps = [h for h in (1e-3, 0.01, 0.5, 60.0, 1e-9, 2e3, 5e-5) if h <= max_step]
     return st.tuples(
-        st.lists(st.tuples(st.integers(0, 20), value()), max_size=3),
+        st.lists(st.tuples(st.integers(0, 40), value()), max_size=3),
         st.lists(st.tuples(st.sampled_from(["step"] * 6 + ["save", "restore", "read"]),
-                           st.lists(value(), min_size=3, max_size=3),
-                           st.one_of(st.sampled_from([1e-3, 0.01, 0.5, 60.0, 1e-9, 2e3]), st.floats(1e-6, 1.0))),
+                           st.lists(value(), min_size=10, max_size=10),
+                           st.one_of(st.sampled_from(steps), st.floats(1e-6, min(1.0, max_step)))),
                  min_size=1, max_size=12))
 
 
@@ -139,7 +150,7 @@ def _compare(pairs, model, n):
     py, nat, spec = pairs[model]
 
     @_settings(n)
-    @given(case())
+    @given(case(0.01 if model == "RobotArmPlant" else 2e3))
     def check(c):
         params, ops = c
         a = run(py, spec, params, ops, "py")
@@ -157,7 +168,18 @@ def test_compiled_fmu_matches_python_fmu(pairs, model):
 @pytest.mark.slow
 @pytest.mark.parametrize("model", MODELS)
 def test_compiled_fmu_matches_python_fmu_10000_cases(pairs, model):
-    _compare(pairs, model, 2000)
+    _compare(pairs, model, 10000)
+
+
+@pytest.mark.parametrize("model", ARM)
+def test_compiled_arm_fmu_matches_python_fmu(arm_pairs, model):
+    _compare(arm_pairs, model, 40)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ARM)
+def test_compiled_arm_fmu_matches_python_fmu_10000_cases(arm_pairs, model):
+    _compare(arm_pairs, model, 10000)
 
 
 @pytest.mark.parametrize("model", MODELS)
@@ -193,7 +215,7 @@ from fmikit.spec import FmuSpec, Input, Output, Parameter
 class Bad:
     def __init__(self, k):
         self.k = k
-        self.names = {"a": 1.0}
+        self.names = {1.0, 2.0}
 
     def outputs(self, time, inputs):
         y = [x * self.k for x in inputs]
@@ -210,7 +232,7 @@ SPEC = FmuSpec("Bad", model=lambda p: Bad(**p), parameters=[Parameter("k", 1.0)]
                         "--out", str(tmp_path / "out")], cwd=tmp_path, capture_output=True, text=True)
     assert r.returncode == 1
     lines = [ln.split("bad_core.py:", 1)[1] for ln in r.stderr.splitlines() if "bad_core.py:" in ln]
-    assert lines == ["7: dict display", "10: list comprehension", "11: call of sum", "14: call of print"], r.stderr
+    assert lines == ["7: set display", "10: list comprehension", "11: call of sum", "14: call of print"], r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 + len(lines), r.stderr     # the heading, then one line each
     assert not (tmp_path / "out" / "Bad.fmu").exists()
 

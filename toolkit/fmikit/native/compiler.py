@@ -231,6 +231,11 @@ def function_node(func):
     raise _Refused(f"source of {func.__qualname__} not found")
 
 
+def _may_call(node):
+    """True when compiling ``node`` may emit a call of the model's code (which may assign attributes)."""
+    return any(isinstance(n, ast.Call) for n in ast.walk(node))
+
+
 def _own_nodes(node):
     """The nodes of a function body, not descending into nested functions and classes."""
     todo = list(node.body) if isinstance(node.body, list) else [node.body]
@@ -1021,14 +1026,27 @@ class ModelCompiler:
                            "classes and modules are constants)")
         return v
 
+    def stable(self, fn, v):
+        """``v`` read now: a number read from memory (an attribute, a list item) is copied to a temporary,
+        so that a call compiled later in the same expression cannot change it before it is used (Python
+        evaluates operands left to right)."""
+        if v.kind in C_TYPE and not v.const and ("->" in v.c or "[" in v.c):
+            t = fn.new_tmp(v.kind)
+            fn.emit(f"{t} = {v.c};")
+            return V(v.kind, t)
+        if v.kind == "tuple":
+            return V("tuple", items=[self.stable(fn, i) for i in v.items])
+        return v
+
     def e_Tuple(self, fn, e):
         items = []
         for el in e.elts:
             if isinstance(el, ast.Starred):
                 v = self.expr(fn, el.value)
-                items += self.unpack(fn, v, v.length if v.kind == "array" else len(v.items or ()))
+                items += [self.stable(fn, i) for i in
+                          self.unpack(fn, v, v.length if v.kind == "array" else len(v.items or ()))]
             else:
-                items.append(self.expr(fn, el))
+                items.append(self.stable(fn, self.expr(fn, el)))
         return V("tuple", items=items)
 
     e_List = e_Tuple
@@ -1108,7 +1126,7 @@ class ModelCompiler:
         if base.kind == "dict":
             key = self.expr(fn, e.slice)
             if key.kind != "str" or key.py not in base.items:
-                raise _Refused("a parameter subscript that is not a parameter name")
+                raise _Refused("a dict subscript that is not a constant key of the dict")
             return base.items[key.py]
         if base.kind == "str":
             if isinstance(e.slice, ast.Slice):
@@ -1164,7 +1182,10 @@ class ModelCompiler:
         raise _Refused(f"truth value of a {v.kind}")
 
     def e_BinOp(self, fn, e):
-        return self.binop(fn, type(e.op), self.expr(fn, e.left), self.expr(fn, e.right), e)
+        left = self.expr(fn, e.left)
+        if _may_call(e.right):
+            left = self.stable(fn, left)
+        return self.binop(fn, type(e.op), left, self.expr(fn, e.right), e)
 
     def binop(self, fn, op, a, b, node):
         if a.kind == "str" and b.kind == "str" and op is ast.Add:
@@ -1276,6 +1297,8 @@ class ModelCompiler:
 
     def e_Compare(self, fn, e):
         left = self.expr(fn, e.left)
+        if any(_may_call(c) for c in e.comparators):
+            left = self.stable(fn, left)
         result = None
         end_checks = []
         t = None
@@ -1369,9 +1392,10 @@ class ModelCompiler:
         for arg in call.args:
             if isinstance(arg, ast.Starred):
                 v = self.expr(fn, arg.value)
-                pos += self.unpack(fn, v, v.length if v.kind == "array" else len(v.items or ()))
+                pos += [self.stable(fn, i) for i in
+                        self.unpack(fn, v, v.length if v.kind == "array" else len(v.items or ()))]
             else:
-                pos.append(self.expr(fn, arg))
+                pos.append(self.stable(fn, self.expr(fn, arg)))
         rest = names[len(leading):]
         if len(pos) > len(rest):
             raise _Refused(f"{pyfunc.__qualname__}: too many arguments")
@@ -1418,7 +1442,7 @@ class ModelCompiler:
             node = f.func
             if node.args.vararg or node.args.kwarg or node.args.kwonlyargs or node.args.defaults or e.keywords:
                 raise _Refused("a nested function with defaults, keywords or * parameters")
-            args = [self.expr(fn, a) for a in e.args]
+            args = [self.stable(fn, self.expr(fn, a)) for a in e.args]
             params = {p.arg for p in node.args.args}
             assigned = {n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
             free = sorted({n.id for n in ast.walk(node) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
@@ -1442,7 +1466,7 @@ class ModelCompiler:
             raise _Refused(f"call of {getattr(obj, '__name__', obj)}")
         if e.keywords:
             raise _Refused(f"keyword arguments to {obj.__name__}")
-        args = [self.expr(fn, a) for a in e.args]
+        args = [self.stable(fn, self.expr(fn, a)) for a in e.args]
         return getattr(self, "b_" + builtin)(fn, args, e)
 
     def parameter_check(self, fn, func, argument, call):
