@@ -10,19 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from armcore.controllers.catalog import CONTROLLERS
-from cosim import project_dir
+from cosim.fmu_specs import FMU_DIR, GENERATION_TOOL, SPECS  # noqa: F401 - re-exported
 from fmikit.builder import BuildError, build_fmu, source_files
-
-FMU_DIR = project_dir() / "fmus"
-
-#: model identifier -> spec reference, in build order
-SPECS = {
-    "RobotArmPlant": "plant_fmu.RobotArmPlant:SPEC",
-    "ReferenceTrajectory": "reference_fmu.ReferenceTrajectory:SPEC",
-    **{law.__name__: f"controller_fmu.{law.__name__}:SPEC" for law in CONTROLLERS.values()},
-}
-GENERATION_TOOL = "fmi-arm-cosim build (fmikit)"
 
 
 def is_stale(name, out_dir=FMU_DIR):

@@ -160,26 +160,19 @@ def _compare(pairs, model, n):
     check()
 
 
-@pytest.mark.parametrize("model", MODELS)
-def test_compiled_fmu_matches_python_fmu(pairs, model):
-    _compare(pairs, model, 60)
+def _pairs(request, model):
+    return request.getfixturevalue("arm_pairs" if model in ARM else "pairs")
+
+
+@pytest.mark.parametrize("model", MODELS + ARM)
+def test_compiled_fmu_matches_python_fmu(request, model):
+    _compare(_pairs(request, model), model, 40)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("model", MODELS)
-def test_compiled_fmu_matches_python_fmu_10000_cases(pairs, model):
-    _compare(pairs, model, 10000)
-
-
-@pytest.mark.parametrize("model", ARM)
-def test_compiled_arm_fmu_matches_python_fmu(arm_pairs, model):
-    _compare(arm_pairs, model, 40)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("model", ARM)
-def test_compiled_arm_fmu_matches_python_fmu_10000_cases(arm_pairs, model):
-    _compare(arm_pairs, model, 10000)
+@pytest.mark.parametrize("model", MODELS + ARM)
+def test_compiled_fmu_matches_python_fmu_10000_cases(request, model):
+    _compare(_pairs(request, model), model, 10000)
 
 
 @pytest.mark.parametrize("model", MODELS)

@@ -75,7 +75,10 @@ def test_model_description_is_the_python_one_but_guid_tool_and_capabilities(fmus
         x = re.sub(r'\s(guid|generationTool)="[^"]*"', "", x)
         for k in CAPABILITIES:
             x = re.sub(rf'\s{k}="[^"]*"', "", x)
-        return x
+        # the native FMU declares the C sources it ships (sources/)
+        x = re.sub(r"\s*<SourceFiles>.*?</SourceFiles>\s*", "", x, flags=re.S)
+        return re.sub(r"<CoSimulation([^>]*?)\s*>\s*</CoSimulation>", r"<CoSimulation\1 />", x)
+    assert "<SourceFiles>" in nat
     assert strip(py) == strip(nat)
 
 

@@ -793,6 +793,10 @@ class ModelCompiler:
         fn.emit(f"for ({k} = {start.c}; {k} {cmp} {n}; {k} += {step.c}) {{")
         fn.indent += 1
         self.assign(fn, s.target, V("int", k), s)
+        self.loop_body(fn, s)
+
+    def loop_body(self, fn, s):
+        """The body of a C loop (opened by the caller) and its end."""
         cont = fn.new_label("next")
         fn.loops.append((None, cont))
         fn.depth += 1
@@ -827,15 +831,7 @@ class ModelCompiler:
             item = V(seq.elem, f"{seq.c}[{k}]")
             value = V("tuple", items=[V("int", k), item]) if enumerate_ else item
             self.assign(fn, s.target, value, s)
-            cont = fn.new_label("next")
-            fn.loops.append((None, cont))
-            fn.depth += 1
-            self.block(fn, s.body)
-            fn.depth -= 1
-            fn.loops.pop()
-            fn.emit(f"{cont}:;")
-            fn.indent -= 1
-            fn.emit("}")
+            self.loop_body(fn, s)
             return
         raise _Refused(f"for over a {seq.kind}")
 
@@ -1108,6 +1104,9 @@ class ModelCompiler:
             raise _Refused("a run-time index into a tuple of mixed items")
         t = fn.new_tmp("int")
         fn.emit(f"{t} = {i.c};")
+        if n == 0:     # every index is out of range of an empty list
+            fn.emit("return fk_raise(err, FK_INDEX);")
+            return t
         fn.emit(f"if ({t} < 0) {t} += {n};")
         fn.emit(f"if ({t} < 0 || {t} >= {n}) return fk_raise(err, FK_INDEX);")
         return t
