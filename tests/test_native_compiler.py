@@ -181,6 +181,15 @@ def test_fmpy_validates_the_compiled_fmu(pairs, model):
     assert validate_fmu(str(pairs[model][1].path)) == []
 
 
+@pytest.mark.parametrize("model", MODELS)
+def test_conformance_suite_passes_on_the_compiled_fmu(pairs, model):
+    from fmikit import conformance
+    foreign = pairs[MODELS[(MODELS.index(model) + 1) % len(MODELS)]][1].path
+    results = conformance.run(str(pairs[model][1].path), foreign=str(foreign))
+    assert {r.check for r in results} >= set(conformance.CHECKS), results
+    assert not [r for r in results if not r.ok]
+
+
 def test_model_description_is_the_python_one_but_guid_tool_capabilities_and_sources(pairs):
     from fmikit.native.description import CAPABILITIES
     py, nat, _spec = pairs["DCMotor"]

@@ -30,7 +30,7 @@ class Base:
         for name, x in (("gain", gain), ("offset", offset)):
             if not math.isfinite(x):
                 raise ValueError(f"{name} = {x!r} is not finite")
-        if not (hysteresis >= 0):
+        if not (math.isfinite(hysteresis) and hysteresis >= 0):
             raise ValueError(f"hysteresis = {hysteresis!r} must be >= 0")
         self.gain, self.offset, self.hysteresis = gain, offset, hysteresis
         self.on = False
