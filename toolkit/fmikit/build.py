@@ -5,7 +5,8 @@ the current folder (``python -m`` puts it first on the import path) or from an i
 becomes ``DIR/<ModelIdentifier>.fmu`` (:func:`fmikit.builder.build_fmu`). Exit code 0 when every FMU was built.
 
 ``--native``: the FMU is Python-free instead: its model core is compiled to C (fmikit.native.compiler,
-the subset of docs/COMPILER.md) and built for linux64 and win64 (``--platform`` to choose), with its C
+the subset of docs/COMPILER.md) and built for linux64, win64, aarch64-linux and darwin64 (``--platform`` to
+choose), with its C
 sources in ``sources/``. A core outside the subset: exit code 1, one ``file:line: construct`` line per
 construct on stderr.
 """
@@ -25,12 +26,13 @@ def main(argv=None):
     ap.add_argument("--native", action="store_true",
                     help="compile the model core to C: a Python-free FMU (docs/COMPILER.md)")
     ap.add_argument("--platform", action="append", default=None, metavar="PLATFORM",
-                    help="with --native: a platform to build (linux64, win64; default both)")
+                    help="with --native: a platform to build (linux64, win64, aarch64-linux, darwin64; default all)")
     args = ap.parse_args(argv)
     for ref in args.specs:
         try:
             if args.native:
-                path = _build_native(ref, args.out, tuple(args.platform or ("linux64", "win64")))
+                path = _build_native(ref, args.out, tuple(args.platform or ("linux64", "win64", "aarch64-linux",
+                                                                           "darwin64")))
             else:
                 path = build_fmu(ref, args.out, requires=tuple(args.requires))
         except BuildError as e:

@@ -36,12 +36,14 @@ LIBM = HERE.parent / "libm"
 LIBM_SOURCES = tuple(sorted((LIBM / "src").glob("*.c")))
 LIBM_INCLUDES = (LIBM, LIBM / "shim", LIBM / "musl", LIBM / "glibc")
 #: platforms whose C runtime is not glibc: fmikit/native/libm is compiled into their binaries
-OWN_LIBM = frozenset({"win64"})
+OWN_LIBM = frozenset({"win64", "darwin64"})
 
 #: platform folder -> (zig target, file suffix)
 PLATFORMS = {
     "linux64": ("x86_64-linux-gnu", ".so"),
     "win64": ("x86_64-windows-gnu", ".dll"),
+    "aarch64-linux": ("aarch64-linux-gnu", ".so"),
+    "darwin64": ("x86_64-macos", ".dylib"),
 }
 
 CFLAGS = ("-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-builtin", "-mcpu=baseline", "-std=c99",
@@ -92,7 +94,9 @@ def compile_shared_library(platform: str, sources, include_dirs, out_file, defin
     out_file = Path(out_file)
     cmd = zig_cc() + ["-target", target, *CFLAGS, "-shared"]
     if platform != "win64":
-        cmd += ["-fPIC", "-Wl,--build-id=none"]
+        cmd += ["-fPIC"]
+    if "linux" in target:
+        cmd += ["-Wl,--build-id=none"]
     objects = []
     if platform in OWN_LIBM:
         objects = libm_objects(platform, out_file.parent / f"libm-{platform}")
