@@ -369,6 +369,12 @@ def validated(parameters, values, owner=""):
     return {p.name: p.check(values[p.name], owner) if p.name in values else p.start for p in parameters}
 
 
+# For fmikit.native.compiler: ``validated`` checks its argument ``values`` against the declared bounds and
+# returns them; the native layer makes the same check, with the same message, from the FMU's variable table
+# (the spec's bounds), so compiled code takes ``values`` as they are.
+validated.fmikit_checks_parameters = "values"
+
+
 def variability(v):
     """The FMI 2.0 variability of a spec variable (FMI 2.0 Table: Real outputs, inputs and locals are
     continuous, other types discrete; parameters fixed or tunable)."""
