@@ -4,8 +4,9 @@ pyenv's 3.11.7), each with the toolkit installed from its folder and the same pi
 byte-identical, and identical to the FMUs of this test environment (an editable install): nothing of the
 building machine (interpreter path, installation, site-packages folder) reaches an FMU's content or GUID.
 
-Builds the binaries twice more with zig (a few minutes on a loaded 2-core machine); needs PyPI (or pip's
-cache) for the two venvs. Under CI=true a missing second Python installation fails instead of skipping.
+The binaries come from the machine's binary cache (fmikit.native: keyed by the C sources, the build code and
+the zig version, nothing of the interpreter); that a cold cache compiles the same bytes in another folder is
+tests/test_fmus.py's whole-FMU reproducibility test. Needs PyPI (or pip's cache) for the two venvs. Under CI=true a missing second Python installation fails instead of skipping.
 """
 import hashlib
 import subprocess
