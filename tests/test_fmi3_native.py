@@ -15,25 +15,23 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
+import conftest
 from cosim import native_build as nb
+from cosim.fmu_specs import SPECS
 from fmikit.builder import load_spec
 from fmikit.modeldescription3 import model_description3, time_value_reference
-from fmikit.native.cs.build import build_native_fmu
+from fmikit.native.cs.build import build_compiled_fmu, build_native_fmu
 
 #: the six arm models: the plant and a controller in every run, the other four with -m slow
 QUICK = ("RobotArmPlant", "ProposedANFTSMC")
-MODELS = [pytest.param(n, marks=() if n in QUICK else pytest.mark.slow) for n in nb.SOURCES]
-SPECS = {"RobotArmPlant": "plant_fmu.RobotArmPlant:SPEC", "ReferenceTrajectory": "reference_fmu.ReferenceTrajectory:SPEC",
-         **{n: f"controller_fmu.{n}:SPEC" for n in ("ProposedANFTSMC", "ANFTSMC16", "FNTSMC17", "SFSMC21")}}
+MODELS = [pytest.param(n, marks=() if n in QUICK else pytest.mark.slow) for n in SPECS]
 
 
 def build3(name, out_dir, platforms=("linux64",)):
-    """The native FMI 3.0 FMU of arm model ``name``: its spec's FMI 3.0 description, the C sources of its
-    FMI 2.0 twin (cosim/native_build.py)."""
+    """The native FMI 3.0 FMU of arm model ``name``: its spec's core compiled to C (as its FMI 2.0 twin,
+    cosim/native_build.py) over the FMI 3.0 layer, with the spec's FMI 3.0 description."""
     spec = load_spec(SPECS[name])[1]
-    return build_native_fmu(model_description3(spec).decode(), [nb.NATIVE_CORE / f for f in nb.SOURCES[name]],
-                            Path(out_dir) / f"{name}.fmu", strict_bounds=nb.strict_bounds(name),
-                            include_dirs=[nb.NATIVE_CORE], platforms=platforms, fmi_version=3)
+    return build_compiled_fmu(spec, Path(out_dir) / f"{name}.fmu", platforms=platforms, fmi_version=3)
 
 
 class Builds:
@@ -262,14 +260,10 @@ def test_the_win64_build_under_wine_equals_linux64_bit_for_bit(tmp_path, name, s
     """A C host (tests/c_host/fmi3_host.c) built for both platforms runs the model 2 s at 1e-4 s, inputs
     at their start values: every output bit at every step equal."""
     import os
-    import shutil
     import subprocess
     import zipfile
     from fmikit.native.cs.build import fmi_headers, zig_cc
-    wine = next((w for w in (os.environ.get("WINE"), shutil.which("wine64"), "/usr/lib/wine/wine64")
-                 if w and Path(w).exists()), None)
-    if wine is None:
-        pytest.skip("Wine is not installed (apt-get install wine64; .ci/run installs it)")
+    wine = conftest.wine()
     fmu = build3(name, tmp_path, platforms=("linux64", "win64"))
     md = read_model_description(str(fmu))
     unzipped = tmp_path / "x"
@@ -341,7 +335,7 @@ def test_the_build_refuses_a_description_of_the_other_version_and_unknown_versio
     from fmikit.native.cs.build import NativeBuildError
     from fmikit.native.model_header import ModelDescriptionError, read_variables
     spec = load_spec(SPECS["RobotArmPlant"])[1]
-    sources = [nb.NATIVE_CORE / f for f in nb.SOURCES["RobotArmPlant"]]
+    sources = [Path("RobotArmPlant_model.c")]     # refused before any source is read
     with pytest.raises(NativeBuildError, match="needs an FMI 3.0 model description.*'2.0'"):
         build_native_fmu(model_description(spec).decode(), sources, tmp_path / "a.fmu", fmi_version=3)
     with pytest.raises(NativeBuildError, match="fmi_version=4"):

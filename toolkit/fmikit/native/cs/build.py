@@ -220,7 +220,7 @@ def build_native_fmu(model_description_xml: str, model_sources, out_path, strict
 
 
 def build_compiled_fmu(spec, out_path, platforms=("linux64", "win64"), generation_tool="fmikit",
-                       continuous_states=None, derivatives=None, xml=None) -> Path:
+                       continuous_states=None, derivatives=None, xml=None, fmi_version=2) -> Path:
     """The native FMU of ``spec`` with its model compiled from Python (fmikit.native.compiler; raises its
     CompileError for a core outside the subset). Same model description as the Python FMU (``xml``,
     default: written from the spec) but for the GUID, the generation tool, the capability flags and the
@@ -228,9 +228,16 @@ def build_compiled_fmu(spec, out_path, platforms=("linux64", "win64"), generatio
 
     continuous_states: [(state, unit of its derivative), ...] adds Model Exchange: each state is an
     output and the model object's attribute of the same name; ``derivatives(model, time, inputs)``
-    returns their derivatives."""
+    returns their derivatives. fmi_version 3: an FMI 3.0 Co-Simulation FMU (default description from
+    fmikit.modeldescription3; Model Exchange is FMI 2.0 only here)."""
     from fmikit.modeldescription import model_description
     from fmikit.native.compiler import compile_spec
+    if fmi_version == 3:
+        from fmikit.modeldescription3 import model_description3
+        if continuous_states:
+            raise NativeBuildError(f"{spec.model_identifier}: Model Exchange is built for FMI 2.0 only")
+        if xml is None:
+            xml = model_description3(spec, generation_tool=generation_tool).decode("utf-8")
     me = ([n for n, _u in continuous_states], derivatives) if continuous_states else None
     compiled = compile_spec(spec, model_exchange=me)
     if xml is None:
@@ -240,4 +247,5 @@ def build_compiled_fmu(spec, out_path, platforms=("linux64", "win64"), generatio
         src = Path(tmp) / compiled.file_name
         src.write_text(compiled.source, encoding="utf-8")
         return build_native_fmu(xml, [src], out_path, strict_bounds=strict, include_dirs=[Path(tmp), HERE],
-                                 platforms=platforms, ship_sources=True, continuous_states=continuous_states)
+                                 platforms=platforms, ship_sources=True, continuous_states=continuous_states,
+                                 fmi_version=fmi_version)
