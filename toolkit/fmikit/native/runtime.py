@@ -11,6 +11,7 @@ sources are compiled from a private copy under relative names, stripped, without
 """
 
 import os
+import platform
 import shutil
 import struct
 import subprocess
