@@ -25,6 +25,7 @@ from pathlib import Path
 
 
 from cosim import build, native_build, robustness_report, study
+from cosim.fmu_specs import SPECS
 from fmikit.campaign import CampaignError, OptionError, ScenarioError, SystemSpec, Tls, load, run_campaign
 
 #: the recorded variables the metrics need (plant state, reference position, torque)
@@ -75,7 +76,7 @@ def campaign_metrics(result, run):
 def uses_native(fmu_dir) -> bool:
     """The default of option ``native``: whether the native twins of every FMU of the study are in fmu_dir/native."""
     native = native_build.native_dir(fmu_dir)
-    return all((native / f"{name}.fmu").is_file() for name in native_build.SOURCES)
+    return all((native / f"{name}.fmu").is_file() for name in SPECS)
 
 
 def _needs_build(sc):
