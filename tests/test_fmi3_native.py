@@ -254,8 +254,9 @@ HOST3 = Path(__file__).resolve().parent / "c_host" / "fmi3_host.c"
 
 
 @pytest.mark.interop
-@pytest.mark.parametrize("name, steps", [("RobotArmPlant", 20000),
-                                         pytest.param("ProposedANFTSMC", 20000, marks=pytest.mark.slow)])
+# the plant only: the host drives no input, so a law (here with constant inputs) would give one constant row,
+# and the comparison would prove little; the FMI 2.0 natives' Wine tests drive the laws' inputs
+@pytest.mark.parametrize("name, steps", [("RobotArmPlant", 20000)])
 def test_the_win64_build_under_wine_equals_linux64_bit_for_bit(tmp_path, name, steps):
     """A C host (tests/c_host/fmi3_host.c) built for both platforms runs the model 2 s at 1e-4 s, inputs
     at their start values: every output bit at every step equal."""
