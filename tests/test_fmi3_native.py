@@ -162,8 +162,8 @@ def test_bad_values_are_errors_with_the_one_message_and_the_instance_keeps_or_la
     plant.initialized()
     q1 = plant.get("q1")
     msg = plant.fails(s.setFloat64, [plant.vr["tau1"]], [math.nan])
-    assert msg == ("arm: fmi3SetFloat64: input tau1 = nan rejected: it must be finite (allowed range "
-                   "(-inf, +inf)); the previous value 0.0 is kept")
+    assert msg == ("arm: fmi3SetFloat64: input tau1 = nan N.m is outside the allowed range (-inf, +inf); the "
+                   "previous value 0.0 is kept")
     assert "parameter l1 is fixed" in plant.fails(s.setFloat64, [plant.vr["l1"]], [2.0])
     assert "variable q1 (causality output) cannot be set" in plant.fails(s.setFloat64, [plant.vr["q1"]], [2.0])
     assert "only fmi3DoStep advances it" in plant.fails(s.setFloat64, [plant.vr["time"]], [2.0])

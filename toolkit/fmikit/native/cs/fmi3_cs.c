@@ -166,6 +166,14 @@ static void set_start_values(instance *c) {
     for (i = 0; i < N_VARS; i++) c->values[i] = VAR(i)->start;
 }
 
+/* x inside the variable's declared range (finite, and each end open or closed as the spec declares). */
+static int in_range(const fmikit_variable *v, double x) {
+    if (!isfinite(x)) return 0;
+    if (v->has_min && (v->min_open ? !(x > v->min) : !(x >= v->min))) return 0;
+    if (v->has_max && (v->max_open ? !(x < v->max) : !(x <= v->max))) return 0;
+    return 1;
+}
+
 /* The first parameter (in value-reference order) outside its range, in the one message format:
    "<name> = <repr(value)>[ <unit>] is outside the allowed range <range>". */
 static int check_parameters(instance *c, char *msg, size_t size) {
@@ -176,9 +184,7 @@ static int check_parameters(instance *c, char *msg, size_t size) {
         int ok;
         char r[32];
         if (v->causality != FMIKIT_PARAMETER || v->type != FMIKIT_REAL) continue;
-        ok = isfinite(x);
-        if (ok && v->has_min) ok = v->min_open ? x > v->min : x >= v->min;
-        if (ok && v->has_max) ok = v->max_open ? x < v->max : x <= v->max;
+        ok = in_range(v, x);
         if (!ok) {
             snprintf(msg, size, "%s = %s%s is outside the allowed range %s", v->name, fmikit_repr(x, r),
                      v->unit_suffix, v->range_text);
@@ -482,11 +488,11 @@ fmi3Status fmi3SetFloat64(fmi3Instance inst, const fmi3ValueReference vr[], size
         }
         v = VAR(vr[i]);
         if (v->causality == FMIKIT_INPUT && v->type == FMIKIT_REAL) {
-            if (isfinite(x)) {
+            if (in_range(v, x)) {
                 c->values[vr[i]] = x;
-            } else {
-                status = error(c, "fmi3SetFloat64", "input %s = %s rejected: it must be finite (allowed range "
-                               "(-inf, +inf)); the previous value %s is kept", v->name, fmikit_repr(x, r1),
+            } else {   /* the one message of the toolkit (fmikit.spec.out_of_range) */
+                status = error(c, "fmi3SetFloat64", "input %s = %s%s is outside the allowed range %s; the previous value "
+                               "%s is kept", v->name, fmikit_repr(x, r1), v->unit_suffix, v->range_text,
                                fmikit_repr(c->values[vr[i]], r2));
             }
         } else if (v->causality == FMIKIT_PARAMETER && v->type == FMIKIT_REAL) {
