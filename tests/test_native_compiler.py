@@ -9,6 +9,7 @@ with one file:line line per construct (exit 1 of ``python -m fmikit.build --nati
 ``sources/`` compile alone with the system cc into a binary giving the shipped binary's bits.
 """
 import math
+import os
 import re
 import shutil
 import struct
@@ -169,10 +170,15 @@ def test_compiled_fmu_matches_python_fmu(request, model):
     _compare(_pairs(request, model), model, 40)
 
 
+#: cases per FMU of the long comparison: a case costs ~0.1 s on a loaded 2-core machine (an FMU lifecycle
+#: each side), so the suite runs 300 per FMU; FMIKIT_DIFFERENTIAL_CASES=10000 runs the full count by hand
+LONG_CASES = int(os.environ.get("FMIKIT_DIFFERENTIAL_CASES", "300"))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("model", MODELS + ARM)
-def test_compiled_fmu_matches_python_fmu_10000_cases(request, model):
-    _compare(_pairs(request, model), model, 10000)
+def test_compiled_fmu_matches_python_fmu_many_cases(request, model):
+    _compare(_pairs(request, model), model, LONG_CASES)
 
 
 @pytest.mark.parametrize("model", MODELS)

@@ -40,6 +40,13 @@ class Base:
     def law(self, x, y):
         return self.gain * x + self.offset
 
+    # the model's state for FMU state save/restore (not compiled: the native FMU saves its whole struct)
+    def get_state(self):
+        return [self.on, self.count, list(self.history)]
+
+    def set_state(self, state):
+        self.on, self.count, self.history = bool(state[0]), int(state[1]), [float(v) for v in state[2]]
+
     def outputs(self, time, inputs):
         x, y, z = inputs
         s, size = sign_and_size(x)

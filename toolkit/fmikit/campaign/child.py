@@ -1,4 +1,5 @@
-"""The process that runs a worker's simulations (:func:`main`, arguments IN_FD OUT_FD ROOT), and its pipes.
+"""The pipes between a worker and the process that runs its simulations (its entry point is
+:func:`fmikit.campaign.worker.child_main`, arguments IN_FD OUT_FD ROOT).
 
 A C call into an FMU cannot be interrupted, so a worker runs its simulations in this child process and
 kills it when a run passes its time limit; a new child takes the next run. The child holds the FMUs'
@@ -13,8 +14,6 @@ import os
 import pickle
 import select
 import struct
-import sys
-import threading
 import time
 
 _HEADER = struct.Struct("<Q")
@@ -56,37 +55,3 @@ def recv(fd, timeout=None):
     deadline = None if timeout is None else time.monotonic() + timeout
     (n,) = _HEADER.unpack(_read(fd, _HEADER.size, deadline))
     return pickle.loads(_read(fd, n, deadline))
-
-
-def _watch_parent(parent):
-    while True:
-        if os.getppid() != parent:
-            os._exit(1)
-        time.sleep(0.5)
-
-
-def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    rfd, wfd, root = int(argv[0]), int(argv[1]), argv[2]
-    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
-    from . import worker
-    worker.FILES_ROOT = root or None
-    send(wfd, "ready")                     # imports done: a run's time limit counts from here
-    common = None
-    while True:
-        try:
-            kind, *args = recv(rfd)
-        except Closed:
-            return 0
-        if kind == "common":                   # what the next runs share, sent once per batch
-            common = args[0]
-        elif kind == "run":
-            send(wfd, worker.run_one(common, *args))
-        elif kind == "check":
-            send(wfd, worker.check(*args))
-        elif kind == "release":
-            from fmikit.master import release_extractions
-            send(wfd, release_extractions())
-        else:
-            send(wfd, ValueError(f"unknown message {kind!r}"))
-

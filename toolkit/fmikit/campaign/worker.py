@@ -2,7 +2,7 @@
 
 Everything here is a plain module-level function of picklable data, so it runs in any Dask worker
 process (or in the client's process) without shipping code. A Dask task (:func:`run_batch`) hands each
-run to a child process (:mod:`fmikit.campaign.child`, which calls :func:`run_one`) and waits at most the
+run to a child process (:func:`child_main`, over :mod:`fmikit.campaign.child`'s pipes; it calls :func:`run_one`) and waits at most the
 run's ``timeout_s``: past it, the child is killed with the FMU it holds, the run is a row with status
 "timeout", and a new child takes the next run.
 """
@@ -202,7 +202,7 @@ class _Died(Exception):
         super().__init__(f"the process running it died ({name})")
 
 
-_CHILD = "import sys; from fmikit.campaign.child import main; sys.exit(main())"
+_CHILD = "import sys; from fmikit.campaign.worker import child_main; sys.exit(child_main())"
 #: at most this long for a child's imports (seconds; a loaded machine can take several)
 _START_S = 300.0
 _IDLE: list = []
@@ -283,3 +283,37 @@ def release_extractions():
         if c.proc is not None:
             folders += c.call(("release",))
     return folders
+
+
+def _watch_parent(parent):
+    while True:
+        if os.getppid() != parent:
+            os._exit(1)
+        time.sleep(0.5)
+
+
+def child_main(argv=None):
+    """The child process: runs what its worker sends (fmikit.campaign.child's pipes) until the pipe closes."""
+    global FILES_ROOT
+    argv = sys.argv[1:] if argv is None else argv
+    rfd, wfd, root = int(argv[0]), int(argv[1]), argv[2]
+    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+    FILES_ROOT = root or None
+    child.send(wfd, "ready")                     # imports done: a run's time limit counts from here
+    common = None
+    while True:
+        try:
+            kind, *args = child.recv(rfd)
+        except child.Closed:
+            return 0
+        if kind == "common":                   # what the next runs share, sent once per batch
+            common = args[0]
+        elif kind == "run":
+            child.send(wfd, run_one(common, *args))
+        elif kind == "check":
+            child.send(wfd, check(*args))
+        elif kind == "release":
+            from fmikit.master import release_extractions
+            child.send(wfd, release_extractions())
+        else:
+            child.send(wfd, ValueError(f"unknown message {kind!r}"))

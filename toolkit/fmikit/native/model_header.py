@@ -46,12 +46,52 @@ def c_double(x: float) -> str:
     return repr(float(x))   # shortest round trip: the C compiler reads back the same double
 
 
+_FMI3_TYPES = {"Float64": "Real", "Boolean": "Boolean"}
+
+
+def read_variables3(root):
+    """(model identifier, instantiationToken, [dict per variable]) of an FMI 3.0 description (an
+    Element), in the form of :func:`fmikit.native.model_header.read_variables`: the table holds every
+    variable but the independent one, whose value reference must follow the table's (n)."""
+    cs = root.find("CoSimulation")
+    if cs is None:
+        raise ModelDescriptionError("the model description has no CoSimulation element")
+    variables, independent = [], []
+    for v in root.find("ModelVariables"):
+        if v.get("causality") == "independent":
+            independent.append(v)
+            continue
+        vr = int(v.get("valueReference"))
+        if vr != len(variables):
+            raise ModelDescriptionError(f"variable {v.get('name')!r} has value reference {vr}, expected "
+                                        f"{len(variables)} (value references must be 0..n-1 in document order)")
+        if v.tag not in _FMI3_TYPES or v.find("Dimension") is not None:
+            raise ModelDescriptionError(f"variable {v.get('name')!r}: type {v.tag} is not supported "
+                                        "(scalar Float64 and Boolean only)")
+        causality = v.get("causality", "local")
+        start = v.get("start")
+        if v.tag == "Boolean":
+            start = 1.0 if start in ("true", "1") else 0.0
+        else:
+            start = float(start) if start is not None else 0.0
+        min_open, max_open = open_bounds(v)
+        variables.append(dict(
+            name=v.get("name"), vr=vr, causality=causality, type=_FMI3_TYPES[v.tag], start=start,
+            min_open=min_open, max_open=max_open,
+            min=None if v.get("min") is None else float(v.get("min")),
+            max=None if v.get("max") is None else float(v.get("max")),
+            unit=v.get("unit", "")))
+    if len(independent) != 1 or int(independent[0].get("valueReference")) != len(variables):
+        raise ModelDescriptionError(f"the description needs one independent variable with value reference "
+                                    f"{len(variables)} (after the others), as fmikit.modeldescription3 writes it")
+    return cs.get("modelIdentifier"), root.get("instantiationToken"), variables
+
+
 def read_variables(xml: str | bytes):
     """(model identifier, guid, [dict per variable]) from a model description."""
     root = ET.fromstring(xml)
     if root.get("fmiVersion", "").startswith("3."):
-        from fmikit.native.cs.fmi3_build import read_variables3   # FMI 3.0: its own layout
-        return read_variables3(root)
+        return read_variables3(root)   # FMI 3.0: its own layout
     cs = root.find("CoSimulation")
     if cs is None:
         raise ModelDescriptionError("the model description has no CoSimulation element")
