@@ -18,6 +18,7 @@ import sys
 import zipfile
 from pathlib import Path
 
+import conftest
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -245,10 +246,10 @@ SPEC = FmuSpec("Bad", model=lambda p: Bad(**p), parameters=[Parameter("k", 1.0)]
     assert not (tmp_path / "out" / "Bad.fmu").exists()
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="no system C compiler")
 def test_the_shipped_sources_compile_alone_into_the_same_results(pairs, tmp_path):
     """sources/ of the compiled FMU, compiled by the system cc as sources/README.txt says, gives a binary
     whose outputs have the shipped binary's bits."""
+    conftest.require_tool("a system C compiler (cc)", shutil.which("cc"), "apt-get install gcc; .ci/run installs it")
     py, nat, spec = pairs["CompilerConstructs"]
     src = tmp_path / "src"
     with zipfile.ZipFile(nat.path) as z:
