@@ -4,8 +4,11 @@ an external tool (Wine, valgrind, zig's C compiler).
 Under ``CI=true`` nothing skips: a test that would skip (a missing tool, a missing package) fails instead,
 naming what is missing, so a green CI run has run every test (.ci/run installs every tool).
 """
+import contextlib
+import fcntl
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -42,9 +45,34 @@ def find_wine():
     return None
 
 
+@contextlib.contextmanager
+def one_process_at_a_time(name):
+    """Hold the suite's lock ``name`` (a file under fmus/): the suite runs in several processes
+    (pytest-xdist, ``-n auto``), and what they share (the FMUs built into fmus/, the Wine prefix) is made
+    by one while the others wait, then find it made."""
+    path = ROOT / "fmus" / f".{name}.lock"
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+_WINE_READY = []
+
+
 def wine():
-    """Path of Wine (runs the win64 binaries), or skip/fail as :func:`require_tool`."""
-    return require_tool("Wine (wine64)", find_wine(), "apt-get install wine64; .ci/run installs it")
+    """Path of Wine (runs the win64 binaries), or skip/fail as :func:`require_tool`. The suite's prefix is
+    created here by one process (Wine's first start writes it: two at once can break it)."""
+    path = require_tool("Wine (wine64)", find_wine(), "apt-get install wine64; .ci/run installs it")
+    if not _WINE_READY:
+        env = wine_env()
+        with one_process_at_a_time("wine-prefix"):
+            if not (Path(env["WINEPREFIX"]) / "system.reg").exists():
+                subprocess.run([path, "wineboot", "--init"], env=env, capture_output=True, timeout=600)
+        _WINE_READY.append(path)
+    return path
 
 
 def wine_env(base=None):
@@ -106,7 +134,8 @@ def pytest_make_collect_report(collector):
 def fmus():
     """Model identifier -> path of the built FMU in fmus/ (rebuilt when stale)."""
     from cosim import build
-    paths = build.build(quiet=True)
+    with one_process_at_a_time("fmus-build"):
+        paths = build.build(quiet=True)
     return {p.stem: p for p in paths}
 
 
@@ -131,5 +160,6 @@ def extract_dir():
 def native_fmus():
     """Model identifier -> path of the native FMU in fmus/native/ (rebuilt when stale)."""
     from cosim import native_build
-    paths = native_build.build(quiet=True)
+    with one_process_at_a_time("fmus-build"):
+        paths = native_build.build(quiet=True)
     return {p.stem: p for p in paths}

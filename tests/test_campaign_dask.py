@@ -150,7 +150,15 @@ def test_scheduler_two_workers_equals_one_local_worker(cluster, scenarios, tmp_p
     assert timings["worker"].nunique() == 2 and timings["worker"].value_counts().min() >= 1
     from fmikit.campaign.worker import release_extractions
     folders = client.run(release_extractions)
-    assert all(3 <= len(f) <= 4 for f in folders.values()), folders   # plant, reference, 1-2 controllers
+    # a worker that ran a good run extracted the plant, the reference and its one or two controllers, each
+    # once; a worker given only refused runs (the parameter check comes first) extracted nothing
+    ran_ok = set(timings.merge(df[["run", "status"]], on="run").query("status == 'ok'")["worker"])
+    who = {address: f"{os.uname().nodename}:{pid}" for address, pid in client.run(os.getpid).items()}
+    for address, paths in folders.items():
+        models = [Path(p).name.split("_")[1] for p in paths]
+        assert len(models) == len(set(models)), paths
+        assert (3 <= len(models) <= 4) if who[address] in ran_ok else models == [], (who[address], ran_ok, paths)
+    assert ran_ok and ran_ok <= set(who.values())
     traj = pd.read_parquet(two / "trajectories.parquet")
     assert set(traj["run"]) == set(good["run"]) and (traj.groupby("run").size() == 5).all()
 

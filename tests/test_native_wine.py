@@ -157,10 +157,13 @@ WINE_CASES = 200
 
 @pytest.fixture(scope="module")
 def replay_host(tmp_path_factory):
-    from fmikit.native.cs.build import fmi_headers, zig_cc
+    from fmikit.native.cs.build import fmi_headers
     exe = tmp_path_factory.mktemp("replay_host") / "replay_host.exe"
-    r = subprocess.run(zig_cc() + ["-target", "x86_64-windows-gnu", "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror",
-                                   f"-I{fmi_headers()}", "-o", str(exe), str(REPLAY)], capture_output=True, text=True)
+    # the suite's zig flags and a folder outside the project: the C runtime the FMUs were linked with
+    # (another flag set or the project folder would build MinGW-w64 again, minutes)
+    r = subprocess.run(conftest.zig_cc(conftest.WIN64_TARGET) + ["-std=c99", "-Wall", "-Wextra", "-Werror",
+                                   f"-I{fmi_headers()}", "-o", str(exe), str(REPLAY)], capture_output=True, text=True,
+                       cwd=exe.parent)
     assert r.returncode == 0, r.stderr
     return exe
 

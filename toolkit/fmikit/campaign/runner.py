@@ -392,6 +392,7 @@ class _Cluster:
                  jobqueue=None):
         from distributed import Client, LocalCluster
         self.cluster = None
+        self.local = False
         security = tls.security() if tls else None
         if jobqueue:
             from .batch import batch_cluster
@@ -432,9 +433,18 @@ class _Cluster:
                                         dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             self.client.wait_for_workers(n)
+            self.local = True
 
     def close(self):
         try:
+            if self.local:
+                # the workers first, while their scheduler still answers: a worker whose heartbeat meets a
+                # closed scheduler logs a traceback at ERROR (dask/distributed#7192), after the campaign's
+                # own one-line error or table
+                try:
+                    self.client.retire_workers(close_workers=True, remove=True)
+                except Exception:  # noqa: BLE001 - best effort: closing the cluster below ends them anyway
+                    pass
             self.client.close()
         finally:
             if self.cluster is not None:

@@ -70,11 +70,13 @@ def zig_cc() -> list[str]:
 
 
 def _run(cmd, platform):
-    # zig runs in the temporary folder, never in a folder that contains zig's installation (a venv inside
-    # the project): there zig keys its C runtime by paths relative to that folder and builds MinGW-w64
-    # again (minutes), where a run from any other folder reuses the one the Python FMUs' binary was linked
-    # with (fmikit.native.runtime compiles in a temporary folder). Paths on the command line are absolute.
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=tempfile.gettempdir())
+    # zig runs in an empty folder of its own, never in one that contains zig's installation (a venv inside
+    # the project, or the temporary root holding such a project): there zig keys its C runtime by paths
+    # relative to that folder and builds MinGW-w64 again (minutes), where a run from any other folder
+    # reuses the one the Python FMUs' binary was linked with (fmikit.native.runtime compiles in a
+    # temporary folder of its own too). Paths on the command line are absolute.
+    with tempfile.TemporaryDirectory(prefix="fmikit_zig_") as cwd:
+        r = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd)
     if r.returncode != 0:
         raise NativeBuildError(f"compilation for {platform} failed ({r.returncode}):\n{' '.join(cmd)}\n"
                                f"{r.stdout}{r.stderr}")
