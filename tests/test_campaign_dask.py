@@ -207,6 +207,23 @@ def test_interrupt_and_resume(scenarios, tmp_path, longer_reference):
     assert [s["ran"] for s in sessions] == [16 - len(first)]     # the interrupted session merged nothing
 
 
+def test_a_ctrl_c_that_library_code_swallows_still_stops_the_campaign_loop():
+    """Ctrl-C raises KeyboardInterrupt wherever the main thread is; where a library swallows it, the note the
+    campaign loop checks after every batch stays set. Python's handler is back afterwards."""
+    from fmikit.campaign.runner import _interrupts_noted
+    before = signal.getsignal(signal.SIGINT)
+    with _interrupts_noted() as interrupted:
+        assert not interrupted.is_set()
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1)                  # the handler runs here: KeyboardInterrupt
+            raise AssertionError("no KeyboardInterrupt")
+        except KeyboardInterrupt:
+            pass                           # swallowed, as a finalizer or callback would
+        assert interrupted.is_set()
+    assert signal.getsignal(signal.SIGINT) is before
+
+
 def test_other_campaign_in_the_same_folder_is_refused(scenarios, tmp_path, longer_reference):
     cmd = [sys.executable, str(ROOT / "cosim" / "campaign.py"), str(scenarios / "longer.toml"), "--out",
            str(longer_reference), "--set", "campaign.seed=4"]
