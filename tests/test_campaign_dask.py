@@ -189,7 +189,14 @@ def test_worker_killed_mid_campaign(cluster, scenarios, tmp_path, longer_referen
 
 def test_interrupt_and_resume(scenarios, tmp_path, longer_reference):
     out = tmp_path / "resumed"
-    proc = _cli(scenarios / "longer.toml", out, "--workers", "2", wait=False)
+    # Ctrl-C reaches the campaign as in a terminal: a shell without job control starts background jobs with
+    # SIGINT ignored, which children inherit (and Python then installs no KeyboardInterrupt). Python's own
+    # handler here makes the child's SIGINT the default again (exec resets a handled signal, not an ignored one)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        proc = _cli(scenarios / "longer.toml", out, "--workers", "2", wait=False)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     deadline = time.time() + 120
     while not _parts(out) and time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
@@ -205,23 +212,6 @@ def test_interrupt_and_resume(scenarios, tmp_path, longer_reference):
     assert (out / "runs.parquet").read_bytes() == (longer_reference / "runs.parquet").read_bytes()
     sessions = json.loads((out / "sessions.json").read_text())
     assert [s["ran"] for s in sessions] == [16 - len(first)]     # the interrupted session merged nothing
-
-
-def test_a_ctrl_c_that_library_code_swallows_still_stops_the_campaign_loop():
-    """Ctrl-C raises KeyboardInterrupt wherever the main thread is; where a library swallows it, the note the
-    campaign loop checks after every batch stays set. Python's handler is back afterwards."""
-    from fmikit.campaign.runner import _interrupts_noted
-    before = signal.getsignal(signal.SIGINT)
-    with _interrupts_noted() as interrupted:
-        assert not interrupted.is_set()
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(1)                  # the handler runs here: KeyboardInterrupt
-            raise AssertionError("no KeyboardInterrupt")
-        except KeyboardInterrupt:
-            pass                           # swallowed, as a finalizer or callback would
-        assert interrupted.is_set()
-    assert signal.getsignal(signal.SIGINT) is before
 
 
 def test_other_campaign_in_the_same_folder_is_refused(scenarios, tmp_path, longer_reference):

@@ -25,13 +25,10 @@ run that it has them and can import the metrics function.
 """
 from __future__ import annotations
 
-import contextlib
 import json
 import logging
 import math
 import os
-import signal
-import threading
 import time
 import uuid
 from pathlib import Path
@@ -454,29 +451,6 @@ class _Cluster:
                 self.cluster.close()
 
 
-@contextlib.contextmanager
-def _interrupts_noted():
-    """An Event set by Ctrl-C (SIGINT), which still raises KeyboardInterrupt as Python's handler does. The
-    exception lands wherever the main thread is, also in library code that swallows it (a callback, a
-    finalizer): the campaign loop checks the Event after every batch, so a Ctrl-C always stops it. Outside
-    the main thread, or where SIGINT is ignored or not Python's, nothing is installed."""
-    noted = threading.Event()
-    previous = signal.getsignal(signal.SIGINT) if threading.current_thread() is threading.main_thread() else None
-    if not callable(previous):
-        yield noted
-        return
-
-    def handler(signum, frame):
-        noted.set()
-        previous(signum, frame)
-
-    signal.signal(signal.SIGINT, handler)
-    try:
-        yield noted
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
 def _worker_count(client) -> int:
     """Workers the scheduler has now (at least 1: a campaign waits for a worker that joins later)."""
     return max(1, len(client.nthreads()))
@@ -526,10 +500,8 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
             owned = _Cluster(scheduler, workers, tls=tls, ssh=ssh, ssh_options=ssh_options,
                              remote_python=remote_python, jobqueue=jobqueue)
             client = owned.client
-        interrupts = contextlib.ExitStack()
         futures = {}
         try:
-            interrupted = interrupts.enter_context(_interrupts_noted())
             _ship(client, common, sc)
             address = client.scheduler.address
             n_workers = _worker_count(client)
@@ -566,14 +538,11 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
                     ac.add(submit(batcher.next()))
                 failed = sum(r["status"] != "ok" for r in results)
                 prog.update(ok=len(results) - failed, failed=failed)
-                if interrupted.is_set():
-                    raise KeyboardInterrupt
         except KeyboardInterrupt:
             for f in futures:
                 f.cancel()
             raise
         finally:
-            interrupts.close()
             if owned is not None:
                 owned.close()
     wall = time.perf_counter() - t0
