@@ -130,6 +130,27 @@ def pytest_make_collect_report(collector):
         report.longrepr = f"CI=true: a test module may not skip ({reason})"
 
 
+#: the session fixtures that build into fmus/ (under a lock: one process builds, the others wait)
+SHARED_BUILDS = ("fmus", "native_fmus")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist, the order in which test files go to the processes: the first file that needs
+    the FMUs of fmus/, then every file that needs none of them, then the rest. The first build on a clean
+    machine compiles zig's MinGW-w64 runtime (minutes, one core); meanwhile the other processes run the
+    files that do not wait for it. ``--no-loadscope-reorder`` (pyproject.toml) keeps this order."""
+    if not hasattr(config, "workerinput"):
+        return
+    files = {}
+    for item in items:
+        files.setdefault(item.nodeid.split("::")[0], []).append(item)
+    needs = {f: any(set(SHARED_BUILDS) & set(i.fixturenames) for i in its) for f, its in files.items()}
+    by_size = sorted(files, key=lambda f: -len(files[f]))        # as xdist's own order: the largest first
+    first = [f for f in by_size if needs[f]][:1]
+    order = first + [f for f in by_size if not needs[f]] + [f for f in by_size if needs[f] and f not in first]
+    items[:] = [i for f in order for i in files[f]]
+
+
 @pytest.fixture(scope="session")
 def fmus():
     """Model identifier -> path of the built FMU in fmus/ (rebuilt when stale)."""
