@@ -392,7 +392,6 @@ class _Cluster:
                  jobqueue=None):
         from distributed import Client, LocalCluster
         self.cluster = None
-        self.local = False
         security = tls.security() if tls else None
         if jobqueue:
             from .batch import batch_cluster
@@ -433,11 +432,11 @@ class _Cluster:
                                         dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
             self.client.wait_for_workers(n)
-            self.local = True
 
     def close(self):
+        from distributed import LocalCluster
         try:
-            if self.local:
+            if isinstance(self.cluster, LocalCluster):
                 # the workers first, while their scheduler still answers: a worker whose heartbeat meets a
                 # closed scheduler logs a traceback at ERROR (dask/distributed#7192), after the campaign's
                 # own one-line error or table
