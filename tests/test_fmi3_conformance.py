@@ -8,17 +8,13 @@ The default run covers the plant, one controller, the DC motor and the room, eac
 other FMUs are ``slow``.
 """
 import functools
-import os
-import subprocess
-import sys
 
 import pytest
 
-from cosim import build as arm_build
 from cosim.fmu_specs import SPECS
 from fmikit import conformance
-from fmikit.builder import build_fmu, fmu_path
-from test_fmi3_python import EXAMPLES, README_MODELS, ROOT, readme_sources
+from fmikit.builder import build_fmu
+from test_fmi3_python import Builds
 
 KINDS = ("python", "native")
 #: each FMU's foreign-state partner, built with it (an FMU of the same kind and group)
@@ -29,36 +25,16 @@ QUICK = ("RobotArmPlant", "ProposedANFTSMC", "DCMotor", "Room")
 MODELS = [pytest.param(n, marks=() if n in QUICK else pytest.mark.slow) for n in PARTNER]
 
 
-class Fmi3Builds:
+class Fmi3Builds(Builds):
     """The FMI 3.0 FMU of each (kind, model), linux64 only, built when first asked for, as users build
     them: ``cosim.build`` for the arm, ``python -m fmikit.build ... --fmi 3`` for the others."""
 
     def __init__(self, root):
-        self.root, self.built = root, {}
+        super().__init__(root, fmi=(3,))
 
     def __getitem__(self, key):
-        kind, name = key
-        if key not in self.built:
-            out = self.root / kind
-            if name in SPECS:
-                if kind == "python":
-                    (path,) = arm_build.build([name], out, quiet=True, platforms="host", fmi=3)
-                else:
-                    (path,) = arm_build.build_native([name], out, quiet=True, fmi=3, platforms=("linux64",))
-                self.built[key] = path
-            else:
-                group = EXAMPLES if name in EXAMPLES else README_MODELS
-                cwd = ROOT if group is EXAMPLES else readme_sources(self.root)
-                refs = [group[n] if group is EXAMPLES else f"{group[n]}:SPEC" for n in group]
-                cmd = [sys.executable, "-m", "fmikit.build", *refs, "--out", str(out), "--fmi", "3",
-                       "--platforms", "host"] + (["--native"] if kind == "native" else [])
-                p = subprocess.run(cmd, cwd=cwd, env={**os.environ, "PYTHONPATH": str(cwd)},
-                                   capture_output=True, text=True, timeout=600)
-                assert p.returncode == 0, p.stdout + p.stderr
-                for n in group:
-                    assert f"built {fmu_path(out, n, 3)}" in p.stdout, p.stdout
-                    self.built[(kind, n)] = fmu_path(out, n, 3)
-        return self.built[key]
+        (path,) = super().__getitem__(key)
+        return path
 
 
 @pytest.fixture(scope="session")

@@ -47,9 +47,10 @@ def readme_sources(folder):
     return folder
 
 
-def cli_build(refs, out, cwd, native=False):
+def cli_build(refs, out, cwd, native=False, fmi=(2, 3)):
     """``python -m fmikit.build REFS --out OUT --fmi 2,3 --platforms host [--native]``, as documented."""
-    cmd = [sys.executable, "-m", "fmikit.build", *refs, "--out", str(out), "--fmi", "2,3", "--platforms", "host"]
+    cmd = [sys.executable, "-m", "fmikit.build", *refs, "--out", str(out), "--fmi", ",".join(map(str, fmi)),
+           "--platforms", "host"]
     env = {**os.environ, "PYTHONPATH": str(cwd)}
     p = subprocess.run(cmd + (["--native"] if native else []), cwd=cwd, env=env, capture_output=True, text=True,
                        timeout=600)
@@ -58,11 +59,12 @@ def cli_build(refs, out, cwd, native=False):
 
 
 class Builds:
-    """(FMI 2.0, FMI 3.0) FMUs of each (kind, model), built when first asked for, the way users build them:
-    ``cosim/build.py --fmi 2,3 [--native]`` for the arm, ``python -m fmikit.build --fmi 2,3`` for the rest."""
+    """The FMUs of each (kind, model), one per FMI version of ``fmi`` (default (FMI 2.0, FMI 3.0)), linux64
+    only, built when first asked for, the way users build them: ``cosim/build.py --fmi 2,3 [--native]`` for
+    the arm, ``python -m fmikit.build --fmi 2,3`` for the rest."""
 
-    def __init__(self, root):
-        self.root, self.built = root, {}
+    def __init__(self, root, fmi=(2, 3)):
+        self.root, self.fmi, self.built = root, tuple(fmi), {}
 
     def __getitem__(self, key):
         kind, name = key
@@ -70,19 +72,19 @@ class Builds:
             out = self.root / kind
             if name in SPECS:
                 if kind == "python":
-                    paths = arm_build.build([name], out, quiet=True, platforms="host", fmi=(2, 3))
+                    paths = arm_build.build([name], out, quiet=True, platforms="host", fmi=self.fmi)
                 else:
-                    paths = arm_build.build_native([name], out, quiet=True, fmi=(2, 3), platforms=("linux64",))
+                    paths = arm_build.build_native([name], out, quiet=True, fmi=self.fmi, platforms=("linux64",))
                 self.built[key] = tuple(paths)
             else:
                 group = EXAMPLES if name in EXAMPLES else README_MODELS
                 cwd = ROOT if group is EXAMPLES else readme_sources(self.root)
                 refs = [f"{group[n]}:SPEC" if group is README_MODELS else group[n] for n in group]
-                stdout = cli_build(refs, out, cwd, native=kind == "native")
+                stdout = cli_build(refs, out, cwd, native=kind == "native", fmi=self.fmi)
                 for n in group:
-                    pair = (fmu_path(out, n, 2), fmu_path(out, n, 3))
-                    assert f"built {pair[0]}" in stdout and f"built {pair[1]}" in stdout, stdout
-                    self.built[(kind, n)] = pair
+                    paths = tuple(fmu_path(out, n, v) for v in self.fmi)
+                    assert all(f"built {p}" in stdout for p in paths), stdout
+                    self.built[(kind, n)] = paths
         return self.built[key]
 
 
