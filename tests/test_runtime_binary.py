@@ -1,11 +1,14 @@
-"""The FMU binary (fmikit/native/fmi2_python.c) in a Python host: the FMI 2.0 state machine, the status
-channel whichever path ran (C value table or the model's methods), fmi2Reset, and what it leaves in the
-interpreter. Statuses are the raw ints of the ctypes calls."""
+"""The Python FMU's binary (fmikit/pyfmu/: fmi2_python.c over the layer) in a Python host: the FMI 2.0
+state machine, the status channel whichever path ran (C value table or the model's methods), fmi2Reset,
+and what it leaves in the interpreter; and its type rows against fmikit.types. Statuses are the raw ints
+of the ctypes calls."""
 import ctypes
 import functools
 import gc
+import re
 import sys
 import weakref
+from pathlib import Path
 
 import pytest
 
@@ -141,3 +144,42 @@ def test_the_model_is_a_module_of_its_own_and_sys_path_is_untouched(ref):
         assert sys.path == path_before
     finally:
         inst.free()
+
+
+PYFMU = Path(__file__).resolve().parent.parent / "toolkit" / "fmikit" / "pyfmu"
+
+
+def c_rows(text, macro):
+    """The X(...) rows of the X-macro ``macro`` in C text, each a tuple of its arguments as written."""
+    body = re.search(rf"#define {macro}\(X\)((?:.*\\\n)*.*)", text).group(1).replace("\\\n", " ")
+    return [tuple(a.strip() for a in args.split(",")) for args in re.findall(r"X\(([^()]*)\)", body)]
+
+
+def test_the_binary_type_rows_are_derived_from_fmikit_types():
+    """pyfmu_types.h's rows are fmikit.types' rows of the types the binary reads today (those FMI 2.0 has,
+    in FMI 2.0 and FMI 3.0), each column derived from its row; the slave has the getter and setter the
+    derivation names for every row of fmikit.types (those to come too); the adapters' get/set calls have
+    the C types fmikit.types gives their <T>."""
+    from fmikit import types
+    from fmikit.slave import Slave
+
+    def text(word):
+        return None if word == "NULL" else word.strip('"')
+
+    def derived(t):
+        name = (t.call2 or t.call3).lower()
+        return (t.kind, t.call2, t.call3, t.fmi3, f"get_{name}", f"set_{name}")
+
+    rows = [tuple(text(a) for a in row[1:]) for row in c_rows((PYFMU / "pyfmu_types.h").read_text(), "PF_TYPES")]
+    assert rows == [derived(t) for t in types.TYPES if t.fmi2]
+    assert {r[0] for r in rows} == {"real", "integer", "bool", "string", "enumeration"}
+    accessors = [a for t in types.TYPES for a in derived(t)[4:]]
+    assert [a for a in accessors if not callable(getattr(Slave, a, None))] == [] and len(accessors) == 28
+    checked = 0
+    for adapter, version, macro in (("fmi2_python.c", 2, "FMI2_CALLS"), ("fmi3_python.c", 3, "FMI3_CALLS")):
+        calls = {t: ct for t, ct, _storage in c_rows((PYFMU / adapter).read_text(), macro)}
+        wanted = {types.call(t, version): types.c_type(t, version) for t in types.TYPES
+                  if types.call(t, version) and t.python is not bytes}   # Binary: a signature of its own
+        assert calls == wanted, (adapter, calls, wanted)
+        checked += len(calls)
+    assert checked == 4 + 12, checked
