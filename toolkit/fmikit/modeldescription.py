@@ -205,7 +205,8 @@ def _check(spec, fmi_version, binary, interfaces, source_files):
                                "ships none")
     if ME in interfaces:
         if binary not in ME_BINARIES:
-            raise DescriptionError(f"the {binary} binary implements Co-Simulation only: no Model Exchange")
+            raise DescriptionError(f"the {binary} binary implements Co-Simulation only: no Model Exchange "
+                                   "(a native build has it: --native)")
         if not spec.continuous:
             raise DescriptionError(f"{spec.model_identifier} declares no continuous states: no Model Exchange "
                                    "(states=[ContinuousState(...)], fmikit.continuous)")
