@@ -240,8 +240,9 @@ def test_win64_model_exchange_under_wine_gives_linux64s_bits(me_fmus, me_hosts, 
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_a_model_exchange_only_fmu_validates_runs_and_refuses_co_simulation(tmp_path, version):
-    """--interfaces me: no CoSimulation element, no sources; fmpy runs its ME; a Co-Simulation
-    instantiation of its binary is refused with the reason (NULL)."""
+    """--interfaces me: no CoSimulation element, no sources; fmpy runs its ME; the conformance suite's Model
+    Exchange checks pass on it at strict (its Co-Simulation checks are not checked, with the reason); a
+    Co-Simulation instantiation of its binary is refused with the reason (NULL)."""
     from fmikit.binding import MessageSink, callbacks
     from fmikit.build import main
     assert main([LOAD, "--native", "--interfaces", "me", "--fmi", str(version), "--platforms", "linux64",
@@ -252,6 +253,7 @@ def test_a_model_exchange_only_fmu_validates_runs_and_refuses_co_simulation(tmp_
     assert md.coSimulation is None and md.modelExchange is not None
     found, _r = _fmpy_bounces(path)
     assert len(found) >= 5
+    _me_only_conforms(path)
     sink = MessageSink(keep_all=True, forward=False)
     if version == 2:
         from fmpy.fmi2 import FMU2Slave, fmi2CoSimulation
@@ -271,6 +273,21 @@ def test_a_model_exchange_only_fmu_validates_runs_and_refuses_co_simulation(tmp_
         assert sink.messages[-1][2] == "cs: fmi3InstantiateCoSimulation: BouncingLoad implements FMI 3.0 Model " \
                                        "Exchange only"
         lib.freeLibrary()
+
+
+def _me_only_conforms(path):
+    from fmikit import conformance
+    from fmikit.conformance import checks_me
+    results = {r.check: r for r in conformance.run(path, level="strict", cycles=20, examples=5)}
+    assert list(results) == list(conformance.CHECKS) + list(checks_me.CHECKS)
+    assert {results[c].not_checked for c in conformance.CHECKS} == {
+        "the FMU has no Co-Simulation interface (only Model Exchange); fmikit's checks drive Co-Simulation FMUs"}
+    me = [results[c] for c in checks_me.CHECKS]
+    assert all(r.ok and r.not_checked is None for r in me), [(r.check, r.message) for r in me if not r.ok]
+    counts = {c: _counts(results[c].summary) for c in checks_me.CHECKS}
+    print(f"\nME only: " + "; ".join(f"{c}: {results[c].summary}" for c in checks_me.CHECKS))
+    assert counts["me-state-machine"]["refused"] >= 15 and counts["me-event-iteration"]["state events"] >= 5
+    assert counts["me-fmu-state"] == {"restored": 1, "deserialized": 1}
 
 
 def _extracted(path, tmp_path):

@@ -14,8 +14,10 @@ Checks (:data:`CHECKS`): ``parameter-bounds``, ``non-finite-inputs`` (every inpu
 declarations), ``extreme-inputs`` (valid values at the edges), ``step-sizes``, ``wrong-state-calls``,
 ``state-machine``, ``fmu-state``, ``foreign-state``, ``reset``, ``lifecycles``, ``random`` (hypothesis).
 ``reset``, ``lifecycles`` and ``random`` get a worker of their own (memory measured in a process that ran
-nothing else). A malformed FMU (:mod:`.archive`) gets one result, ``open``, with one line; an FMU fmikit
-cannot run (no Co-Simulation interface, no binary for this platform) gets "not checked: <reason>".
+nothing else). An FMU with Model Exchange also gets the checks of :mod:`.checks_me` (an FMU with Model
+Exchange only: those alone run). A malformed FMU (:mod:`.archive`) gets one result, ``open``, with one
+line; a check fmikit cannot run (no interface it drives, no binary for this platform) is "not checked:
+<reason>".
 
 Library use: ``run(fmu, checks=None, foreign=None, level="standard") -> [Result]``; ``assert_conforms(fmu,
 ..., level=...)`` raises AssertionError listing the failures (for pytest).
@@ -60,14 +62,14 @@ CHECK_CLAUSES = {"parameter-bounds": "status", "non-finite-inputs": "values", "e
                  "lifecycles": "instantiate", "random": "status"}
 
 
-def opened_or_result(fmu, checks, level):
-    """(the opened FMU, None), or (None, the results that say it cannot be checked)."""
+def opened_or_result(fmu, checks, level, interface="CoSimulation"):
+    """(the opened FMU, None), or (None, the results that say it cannot be checked through ``interface``)."""
     try:
         opened = open_fmu(fmu)
     except Malformed as e:
         return None, [Result(fmu, "open", failures=[(clause(e.clause, e.version), e.line)], level=level)]
-    if opened.runnable:
-        return None, [Result(fmu, c, not_checked=opened.runnable, level=level) for c in checks]
+    if opened.runnable_as(interface):
+        return None, [Result(fmu, c, not_checked=opened.runnable_as(interface), level=level) for c in checks]
     return opened, None
 
 
@@ -84,9 +86,13 @@ def run(fmu, checks=None, foreign=None, jobs=2, level=STANDARD, module=__name__,
         cs = [c for c in (FUNCTIONS if checks is None else checks) if c not in checks_me.FUNCTIONS]
         me = [c for c in (checks_me.CHECKS if checks is None else checks) if c in checks_me.FUNCTIONS]
         out = run(fmu, cs, foreign, jobs, level, module, clauses, **options) if cs else []
-        if out and (out[0].check == "open" or out[0].not_checked and checks is None):
+        if out and out[0].check == "open":
             return out
-        if checks is not None or open_fmu(fmu).md.modelExchange is not None:
+        md = open_fmu(fmu).md
+        # an FMU with Model Exchange only: its Co-Simulation checks are "not checked", its ME ones run
+        if out and out[0].not_checked and checks is None and not (md.coSimulation is None and md.modelExchange):
+            return out
+        if checks is not None or md.modelExchange is not None:
             out += run(fmu, me, None, 1, level, checks_me.__name__, checks_me.CHECK_CLAUSES, **options)
         return out
     functions = importlib.import_module(module).FUNCTIONS
@@ -96,7 +102,8 @@ def run(fmu, checks=None, foreign=None, jobs=2, level=STANDARD, module=__name__,
         raise ValueError(f"unknown check(s) {', '.join(unknown)}; known: {', '.join(functions)}")
     if level not in LEVELS:
         raise ValueError(f"level {level!r} must be one of {', '.join(LEVELS)}")
-    opened, results = opened_or_result(fmu, checks, level)
+    opened, results = opened_or_result(fmu, checks, level, getattr(importlib.import_module(module), "INTERFACE",
+                                                                   "CoSimulation"))
     if results is not None:
         return results
     if foreign:

@@ -30,10 +30,16 @@ class Malformed(Exception):
 
 class Opened:
     """An FMU whose archive and description are sound: ``md`` (fmpy's reading, types as the XML writes
-    them), ``version`` (2 or 3), ``runnable`` (None, or why its binary cannot run here)."""
+    them), ``version`` (2 or 3), ``runnable`` (None, or why its Co-Simulation binary cannot run here),
+    ``runnable_me`` (the same of its Model Exchange binary)."""
 
-    def __init__(self, path, md, version, runnable):
+    def __init__(self, path, md, version, runnable, runnable_me=None):
         self.path, self.md, self.version, self.runnable = Path(path), md, version, runnable
+        self.runnable_me = runnable_me
+
+    def runnable_as(self, interface):
+        """None, or why the binary of ``interface`` ("CoSimulation", "ModelExchange") cannot run here."""
+        return self.runnable_me if interface == "ModelExchange" else self.runnable
 
 
 def _escapes(name):
@@ -103,7 +109,6 @@ def _version(xml):
 
 def _runnable(md, names, version):
     """Why the FMU's Co-Simulation binary cannot run here (None: it can)."""
-    import fmpy
     if md.coSimulation is None:
         others = [n for n, i in (("Model Exchange", md.modelExchange),
                                  ("Scheduled Execution", getattr(md, "scheduledExecution", None))) if i is not None]
@@ -111,8 +116,26 @@ def _runnable(md, names, version):
             return "the FMU has only a Scheduled Execution interface, which fmikit does not run"
         return (f"the FMU has no Co-Simulation interface (only {' and '.join(others) or 'none'}); fmikit's checks "
                 "drive Co-Simulation FMUs")
+    return _binary_runs(md.coSimulation.modelIdentifier, names, version)
+
+
+def _runnable_me(md, names, version):
+    """Why the FMU's Model Exchange binary cannot run here (None: it can)."""
+    if md.modelExchange is None:
+        return "the FMU has no Model Exchange interface"
+    if md.coSimulation is None:
+        return _binary_runs(md.modelExchange.modelIdentifier, names, version)
+    try:    # the FMU's verdict on opening is its Co-Simulation binary's (above); this one only skips the checks
+        return _binary_runs(md.modelExchange.modelIdentifier, names, version)
+    except Malformed as e:
+        return e.line
+
+
+def _binary_runs(model_identifier, names, version):
+    """Why the binary of ``model_identifier`` cannot run here (None: it can)."""
+    import fmpy
     platform = fmpy.platform if version == 2 else fmpy.platform_tuple
-    binary = f"binaries/{platform}/{md.coSimulation.modelIdentifier}{fmpy.sharedLibraryExtension}"
+    binary = f"binaries/{platform}/{model_identifier}{fmpy.sharedLibraryExtension}"
     if binary in names:
         return None
     platforms = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
@@ -136,4 +159,4 @@ def open_fmu(path) -> Opened:
     except Exception as e:  # noqa: BLE001 - fmpy raises whatever its parser meets; one line says what
         raise Malformed(f"modelDescription.xml cannot be read: {type(e).__name__}: {e}", "description",
                         version) from None
-    return Opened(path, md, version, _runnable(md, names, version))
+    return Opened(path, md, version, _runnable(md, names, version), _runnable_me(md, names, version))

@@ -1,5 +1,5 @@
 """The Model Exchange checks of the conformance suite, on any FMI 2.0 or FMI 3.0 FMU with a Model Exchange
-interface (besides its Co-Simulation one), through :mod:`fmikit.binding`'s ME instances. ``fmikit.conformance.run``
+interface (with a Co-Simulation one or without), through :mod:`fmikit.binding`'s ME instances. ``fmikit.conformance.run``
 runs them after the Co-Simulation checks when the FMU has Model Exchange (:data:`CHECKS`; each check takes
 the :class:`~.library.Library` and the options and returns a one-line summary of what it reached):
 
@@ -35,6 +35,8 @@ from .. import binding
 from .rules import NotChecked
 
 CHECKS = ("me-state-machine", "me-time-and-states", "me-event-iteration", "me-fmu-state")
+#: the interface whose binary the checks' Library loads (an FMU with Model Exchange only is checked too)
+INTERFACE = binding.MODEL_EXCHANGE
 #: the clause a failure (and a crash or a hang) of each check fails (rules.CLAUSES)
 CHECK_CLAUSES = {"me-state-machine": "me-state-machine", "me-time-and-states": "me-evaluation",
                  "me-event-iteration": "me-events", "me-fmu-state": "fmu-state"}

@@ -29,16 +29,18 @@ H = 1e-3
 
 
 class Library:
-    """One FMU, opened (:func:`.archive.open_fmu`), extracted once and its binary loaded."""
+    """One FMU, opened (:func:`.archive.open_fmu`), extracted once and the binary of ``interface``
+    (binding.CO_SIMULATION; binding.MODEL_EXCHANGE for the Model Exchange checks) loaded."""
 
-    def __init__(self, fmu_path, emit=None):
+    def __init__(self, fmu_path, emit=None, interface=binding.CO_SIMULATION):
         opened = open_fmu(fmu_path)
-        if opened.runnable:
-            raise NotChecked(opened.runnable)
+        if opened.runnable_as(interface):
+            raise NotChecked(opened.runnable_as(interface))
         self.path, self.md, self.version = opened.path, opened.md, opened.version
         self.api = binding.api_of(self.md)
+        #: the Co-Simulation interface (None on an FMU with Model Exchange only, checked as such)
         self.cs = self.md.coSimulation
-        self.model = self.cs.modelIdentifier
+        self.model = binding.interface_of(self.md, interface).modelIdentifier
         #: {name: fmpy's variable} of every variable, {name: value reference}
         self.var = {v.name: v for v in self.md.modelVariables}
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
@@ -58,7 +60,7 @@ class Library:
         self.checked_parameters = [p for p in self.parameter_ports if V.invalid_values(p)]
         self.folder = binding.extraction(self.path)
         try:
-            self._loader = binding.library(self.md, self.folder, "conformance")
+            self._loader = binding.library(self.md, self.folder, "conformance", interface=interface)
         except Exception as e:  # noqa: BLE001 - dlopen's error, or fmpy's on a missing function
             said = str(e).replace(self.folder + "/", "").replace(self.folder, "")
             raise Malformed(f"the binary of {self.model} could not be loaded: {said}", "distribution",

@@ -23,6 +23,7 @@ import tempfile
 import threading
 import time
 
+from .. import binding
 from .archive import Malformed
 from .result import Result
 from .rules import Advice, Failure, FatalStatus, Findings, NotChecked, clause
@@ -97,7 +98,7 @@ def worker(fmu, checks, options, module):
     from .library import Library
     mod = importlib.import_module(module)
     try:
-        lib = Library(fmu, emit=emit)
+        lib = Library(fmu, emit=emit, interface=getattr(mod, "INTERFACE", binding.CO_SIMULATION))
     except Malformed as e:
         emit({"malformed": e.line, "clause": clause(e.clause, e.version)})
         return
