@@ -25,8 +25,7 @@ from pathlib import Path
 from cosim.build_inputs import digest, is_current, record, toolkit_files
 from cosim.fmu_specs import FMU_DIR, GENERATION_TOOL, SPECS  # noqa: F401 - re-exported
 from fmikit.builder import BuildError, build_fmu, fmi_versions, fmu_path, source_files
-from fmikit.native import python_runtime
-from fmikit.native.runtime import RuntimeBuildError, platform_folders, select_platforms
+from fmikit.pyfmu import RuntimeBuildError, platform_folders, python_runtime, select_platforms
 
 
 def _platforms(platforms):
@@ -47,7 +46,7 @@ def inputs(name, fmi_version=2) -> str:
     builder bundles or builds it with (fmikit.builder.source_files, the toolkit's build code, these
     scripts), the digest of its binaries' sources (C, FMI headers, build code), the FMI version and the
     generation tool. The platforms are not among them: an FMU has the platforms it was built for."""
-    from fmikit.native import source_digest
+    from fmikit.pyfmu import source_digest
     here = Path(__file__).resolve().parent
     files = source_files(SPECS[name], fmi_version=fmi_version) + toolkit_files()
     files += [here / f for f in ("build.py", "fmu_specs.py", "build_inputs.py")]

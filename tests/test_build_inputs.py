@@ -11,6 +11,7 @@ from cosim import build, build_inputs, native_build
 from cosim.fmu_specs import FMU_DIR, SPECS
 
 import fmikit.native
+from fmikit.toolchain import fmi_headers
 
 NATIVE = Path(fmikit.native.__file__).resolve().parent
 LIBM = sorted(p for p in (NATIVE / "libm").rglob("*") if p.is_file())
@@ -20,8 +21,8 @@ NATIVE_PLATFORMS = ("linux64", "win64")      # those of the session's fmus/nativ
 def test_every_file_of_the_native_layer_libm_and_compiler_is_an_input_of_each_native_fmu():
     assert len(LIBM) > 20 and any(p.suffix == ".c" for p in LIBM) and any(p.suffix == ".h" for p in LIBM)
     layer = sorted((NATIVE / "cs").glob("*.[ch]"))
-    compiler = [p for p in NATIVE.rglob("*.py") if "compiler" in p.parts or p.name == "compiler.py"]
-    headers = sorted(Path(fmikit.native.runtime.fmi_headers()).glob("fmi2*.h"))
+    compiler = sorted((NATIVE.parent / "compiler").glob("*.py"))
+    headers = sorted(Path(fmi_headers()).glob("fmi2*.h"))
     assert layer and compiler and headers
     for name in SPECS:
         files = {p.resolve() for p in native_build.source_files(name)}

@@ -32,7 +32,7 @@ def fmus(tmp_path_factory):
     import functools
 
     from fmikit.builder import build_fmu
-    from fmikit.native import python_runtime
+    from fmikit.pyfmu import python_runtime
     from fmikit.native.cs.build import build_compiled_fmu
     from typed_native_model import SPEC
     root = tmp_path_factory.mktemp("typed_native")

@@ -16,13 +16,24 @@ One :class:`FmiType` row per type a variable may have. A row says, for its type:
 * ``bits``, ``signed``: the width of an integer (``lo``, ``hi``: its range) or of a float; 0 for the others;
 * ``ordered``: values are numbers that may have ``min``/``max``;
 * ``start``: the start value a spec gives an input that declares none (None: no default, as an
-  Enumeration's, whose first item it is).
+  Enumeration's, whose first item it is);
+* ``native``: the type of the native layer's variable table (``FMIKIT_REAL``, ...: ``enum fmikit_type``
+  of ``fmikit/native/cs/fmikit_model.h``), None for a type the native layer does not hold yet.
+
+Importers (:mod:`fmikit.binding`, the master, :mod:`fmikit.check`, the conformance suite) name a type by
+:attr:`FmiType.name`: its FMI 2.0 name where FMI 2.0 has the type (a Float64 is a "Real", an Int32 an
+"Integer"), else its FMI 3.0 name ("Float32", "UInt64", "Binary"), so that one name serves both versions.
 
 The module imports nothing but the standard library: it is bundled into every Python FMU (with
 :mod:`fmikit.spec`). The C twins of these rows (the native layer's and the Python binary's type lists) are
 checked against it by the tests.
 """
+import math
+import numbers
 from typing import NamedTuple
+
+#: the largest finite float32 (C's FLT_MAX), as a double
+FLT_MAX = float.fromhex("0x1.fffffep+127")
 
 
 class FmiType(NamedTuple):
@@ -41,6 +52,7 @@ class FmiType(NamedTuple):
     signed: bool
     ordered: bool
     start: object
+    native: "str | None" = None
 
     def text(self, value):
         """``value`` as a model description writes it (a Real by ``repr``, a Boolean as ``true``/``false``,
@@ -93,6 +105,54 @@ class FmiType(NamedTuple):
             return struct.unpack("<f", struct.pack("<f", x))[0]
         return float(x)
 
+    def convert(self, value):
+        """``value`` in this type's Python type, or None when it is not a value of this type's sort: a float
+        type takes a number (not a bool, not a text), an integer type an integral number (not a bool), a
+        Boolean a bool or 0/1, a String a str, a Binary bytes (or a bytearray, memoryview). The type's range
+        is :meth:`contains`' concern, so a float is returned unrounded. Numbers of other libraries that
+        say what they are (:mod:`numbers`: a numpy int64 is an Integral) are taken as such."""
+        if self.python is float:
+            if isinstance(value, (bool, str, bytes)):
+                return None
+            try:
+                return float(value)
+            except (TypeError, ValueError, OverflowError):
+                return None
+        if self.python is int:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or value != value \
+                    or value in (math.inf, -math.inf) or int(value) != value:
+                return None
+            return int(value)
+        if self.python is bool:
+            try:
+                ok = not isinstance(value, (str, bytes)) and bool(value in (0, 1))
+            except (TypeError, ValueError):
+                ok = False
+            return bool(value) if ok else None
+        if self.python is bytes:
+            return bytes(value) if isinstance(value, (bytes, bytearray, memoryview)) else None
+        return value if isinstance(value, str) else None
+
+    def contains(self, x):
+        """True when ``x`` (a value :meth:`convert` gave) lies within the type's own range: a float is finite
+        (a Float32 within +-FLT_MAX), an integer within [:attr:`lo`, :attr:`hi`]."""
+        if self.python is float:
+            return -FLT_MAX <= x <= FLT_MAX if self.bits == 32 else x - x == 0.0
+        return self.lo <= x <= self.hi if self.python is int else True
+
+    @property
+    def bounds(self):
+        """(lower, upper): the type's own range as a spec's bounds write it, None for an end that no finite
+        value passes (a Float64's: finiteness alone); (None, None) for the types without an order."""
+        if self.python is float:
+            return (-FLT_MAX, FLT_MAX) if self.bits == 32 else (None, None)
+        return (self.lo, self.hi)
+
+    @property
+    def name(self):
+        """The importers' name of the type: FMI 2.0's where FMI 2.0 has it, else FMI 3.0's."""
+        return self.fmi2 or self.fmi3
+
     @property
     def is_float(self):
         return self.python is float
@@ -117,39 +177,39 @@ class FmiType(NamedTuple):
         return (1 << (self.bits - 1)) - 1 if self.signed else (1 << self.bits) - 1
 
 
-def _float(kind, fmi2, fmi3, c2, c3, ctypes_, dtype, bits):
+def _float(kind, fmi2, fmi3, c2, c3, ctypes_, dtype, bits, native=None):
     return FmiType(kind, fmi2, fmi3, fmi2, fmi3, c2, c3, ctypes_ if fmi2 else None, ctypes_, float, dtype,
-                   bits, True, True, 0.0)
+                   bits, True, True, 0.0, native)
 
 
-def _int(kind, fmi3, bits, signed, fmi2=None, c2=None, ctypes2=None):
+def _int(kind, fmi3, bits, signed, fmi2=None, c2=None, ctypes2=None, native=None):
     c3 = f"fmi3{fmi3}"
     return FmiType(kind, fmi2, fmi3, fmi2, fmi3, c2, c3, ctypes2, f"c_{'' if signed else 'u'}int{bits}", int,
-                   f"{'i' if signed else 'u'}{bits // 8}", bits, signed, True, 0)
+                   f"{'i' if signed else 'u'}{bits // 8}", bits, signed, True, 0, native)
 
 
 #: every type, in the order of the FMI 3.0 standard's list (Float64 first)
 TYPES = (
-    _float("real", "Real", "Float64", "fmi2Real", "fmi3Float64", "c_double", "f8", 64),
+    _float("real", "Real", "Float64", "fmi2Real", "fmi3Float64", "c_double", "f8", 64, "FMIKIT_REAL"),
     _float("float32", None, "Float32", None, "fmi3Float32", "c_float", "f4", 32),
     _int("int8", "Int8", 8, True),
     _int("uint8", "UInt8", 8, False),
     _int("int16", "Int16", 16, True),
     _int("uint16", "UInt16", 16, False),
-    _int("integer", "Int32", 32, True, fmi2="Integer", c2="fmi2Integer", ctypes2="c_int"),
+    _int("integer", "Int32", 32, True, fmi2="Integer", c2="fmi2Integer", ctypes2="c_int", native="FMIKIT_INTEGER"),
     _int("uint32", "UInt32", 32, False),
     _int("int64", "Int64", 64, True),
     _int("uint64", "UInt64", 64, False),
     FmiType("bool", "Boolean", "Boolean", "Boolean", "Boolean", "fmi2Boolean", "fmi3Boolean", "c_int", "c_bool",
-            bool, "?", 0, False, False, False),
+            bool, "?", 0, False, False, False, "FMIKIT_BOOLEAN"),
     FmiType("string", "String", "String", "String", "String", "fmi2String", "fmi3String", "c_char_p", "c_char_p",
-            str, "O", 0, False, False, ""),
+            str, "O", 0, False, False, "", "FMIKIT_STRING"),
     FmiType("binary", None, "Binary", None, "Binary", None, "fmi3Binary", None, "POINTER(c_uint8)", bytes, "O", 0, False,
             False, b""),
     # an FMI 2.0 Enumeration is read as an fmi2Integer, an FMI 3.0 one as an fmi3Int64; its item values are
     # kept within 32 bits (``bits``), so that one spec builds both versions
     FmiType("enumeration", "Enumeration", "Enumeration", "Integer", "Int64", "fmi2Integer", "fmi3Int64", "c_int",
-            "c_int64", int, "i8", 32, True, True, None),
+            "c_int64", int, "i8", 32, True, True, None, "FMIKIT_ENUMERATION"),
 )
 
 #: kind -> row
@@ -158,10 +218,34 @@ BY_KIND = {t.kind: t for t in TYPES}
 BY_FMI2 = {t.fmi2: t for t in TYPES if t.fmi2}
 #: FMI 3.0 element name -> row
 BY_FMI3 = {t.fmi3: t for t in TYPES}
+#: the importers' name (:attr:`FmiType.name`: "Real", "Integer", ..., "Float32", "Binary") -> row
+BY_NAME = {t.name: t for t in TYPES}
 
 #: FMI 3.0 variable types fmikit does not read or set, with the reason given where one is met
 UNSUPPORTED_FMI3 = {"Clock": "Clock variables belong to Scheduled Execution and clocked partitions, which "
                               "fmikit does not run"}
+
+
+def article(type_name):
+    """A type name with its article: "an Integer", "a Real", "a UInt8" (said "you-int"): the one rule of
+    every type message of fmikit (the slave's; the native layer words it alike)."""
+    return ("an " if type_name[:1] in "AEIO" else "a ") + type_name
+
+
+def holds(target, source):
+    """True when every value of type ``source`` is a value of type ``target``, exactly: the same type, a
+    Float32 into a Float64, an integer into one of a range that contains the source's (an Int8 into an
+    Int16, a UInt8 into an Int16, a UInt32 into an Int64, ...). An Enumeration, a Boolean, a String and a
+    Binary go only into their own type. The master connects an output to an input when this holds."""
+    if target is source:
+        return True
+    if "enumeration" in (source.kind, target.kind):
+        return False
+    if source.is_float and target.is_float:
+        return source.bits <= target.bits
+    if source.is_integer and target.is_integer:
+        return target.lo <= source.lo and source.hi <= target.hi
+    return False
 
 
 def by_kind(kind):
