@@ -167,44 +167,19 @@ def run(lib, spec, params, ops, tag):
     return trace, messages
 
 
-#: The one refusal the Python FMUs and the native FMUs word differently, per FMI version: after a failed
-#: fmi2ExitInitializationMode / fmi3ExitInitializationMode the Python FMU's binary
-#: (toolkit/fmikit/native/fmi2_python.c: fmi2ExitInitializationMode leaves the state in initialization
-#: mode, fmi2DoStep's ENTER calls wrong_state(); fmi3_python.c likewise, its "not allowed in state"
-#: message) answers the step with the state machine's words, the native layer (fmikit_layer.c,
-#: fk_wrong_mode) refuses it for the failure. Both return fmi2Error/fmi3Error (compared in the trace).
-#: Every other message is compared as it is; tests/test_native_types.py::
-#: test_a_step_after_a_failed_initialization_is_refused_in_one_wording fails (xfail, strict) until the
-#: two are one.
-PYTHON_STEP_AFTER_FAILED_INIT = {
-    2: 'fmi2DoStep is not allowed in state "initialization mode" (FMI 2.0 co-simulation state machine)',
-    3: "INST: fmi3DoStep: not allowed in state Initialization Mode (FMI 3.0 co-simulation state machine)",
-}
-
-
 def native_refusal(failure, version=2):
     """The native layer's refusal of a step after ``failure`` (the failure's message)."""
     v = f"fmi{version}"
     return f"INST: {v}DoStep: refused: the instance stopped after an error ({failure}); call {v}Reset or {v}FreeInstance"
 
 
-def assert_same(python, other, case, version=2):
-    """The Python FMU's result of ``case`` and another FMU's: the same trace, the same messages in the same
-    order, but for PYTHON_STEP_AFTER_FAILED_INIT where the other FMU must give exactly its refusal for the
-    failure (an error logged before it in the same case). Returns the number of those."""
+def assert_same(python, other, case):
+    """The Python FMU's result of ``case`` and another FMU's: the same trace, and the same messages in the
+    same order, every one of them word for word (a step after a failed initialization included: both
+    refuse it for the failure, differential.native_refusal)."""
     (trace_a, msgs_a), (trace_b, msgs_b) = python, other
-    known = 0
-    same = len(msgs_a) == len(msgs_b)
-    for k, (a, b) in enumerate(zip(msgs_a, msgs_b)) if same else ():
-        if a != b:
-            if not (a == PYTHON_STEP_AFTER_FAILED_INIT[version] and trace_a[0][1] == ERROR
-                    and any(b == native_refusal(f, version) for f in msgs_b[:k])):
-                same = False
-                break
-            known += 1
-    assert same, f"messages differ in case {case}:\nPython {msgs_a}\nother  {msgs_b}"
+    assert msgs_a == msgs_b, f"messages differ in case {case}:\nPython {msgs_a}\nother  {msgs_b}"
     assert trace_a == trace_b, f"case {case}"
-    return known
 
 
 class Outcomes:
@@ -215,22 +190,22 @@ class Outcomes:
     FLOORS = {"took a step": 1 / 2, "had a call refused": 1 / 10, "restored a saved state": 1 / 10}
 
     def __init__(self, label):
-        self.label, self.counts, self.known = label, Counter(), 0
+        self.label, self.counts = label, Counter()
 
-    def add(self, trace, known=0):
+    def add(self, trace):
         c = self.counts
         c["cases"] += 1
         c["took a step"] += any(e[0] == "step" and e[1] == OK for e in trace)
         c["had a call refused"] += any(e[1] == ERROR for e in trace)
         c["restored a saved state"] += any(e[0] == "restore" and e[1] == OK for e in trace)
-        c["failed initialization"] += trace[0][0] == "init" and trace[0][1] != OK
-        self.known += known > 0
+        failed = trace[0][0] == "init" and trace[0][1] != OK
+        c["failed initialization"] += failed
+        c["stepped after a failed initialization"] += failed and any(e[0] == "step" for e in trace)
 
     def text(self):
         c = self.counts
-        return (f"{self.label}: {c['cases']} cases, " + ", ".join(f"{c[k]} {k}" for k in (*self.FLOORS, "failed initialization"))
-                + (f"; in {self.known} a step after a failed initialization worded apart "
-                   "(differential.PYTHON_STEP_AFTER_FAILED_INIT)" if self.known else ""))
+        return f"{self.label}: {c['cases']} cases, " + ", ".join(
+            f"{c[k]} {k}" for k in (*self.FLOORS, "failed initialization", "stepped after a failed initialization"))
 
     def check(self, request=None):
         """Print the counts (and keep them for the session's summary, tests/conftest.py), then assert the

@@ -90,7 +90,8 @@ def _compare(request, model, n):
     outcomes = differential.Outcomes(f"{model} (linux64)")
     for c in differential.cases(model, spec, n):
         a = run(py, spec, *c, "py")
-        outcomes.add(a[0], differential.assert_same(a, run(nat, spec, *c, "nat"), c))
+        differential.assert_same(a, run(nat, spec, *c, "nat"), c)
+        outcomes.add(a[0])
     outcomes.check(request)
 
 

@@ -338,18 +338,14 @@ def test_native_results_equal_the_python_fmus_bit_for_bit(request, fmus, libs):
     outcomes = differential.Outcomes("TypedNative (FMI 2.0 and 3.0, linux64)")
     for case in _typed_cases(TYPED_CASES):
         expected, expected3 = _run_typed(libs["python"], *case), _run_typed(python3, *case)
-        known = differential.assert_same(expected, _run_typed(libs["native"], *case), case)
+        differential.assert_same(expected, _run_typed(libs["native"], *case), case)
         assert expected3[0] == expected[0], case
-        known += differential.assert_same(expected3, _run_typed(native3, *case), case, version=3)
-        outcomes.add(expected[0], known)
+        differential.assert_same(expected3, _run_typed(native3, *case), case)
+        outcomes.add(expected[0])
     outcomes.check(request)
 
 
 @pytest.mark.parametrize("version", [2, 3])
-@pytest.mark.xfail(strict=True, reason="the Python FMU's binary answers a step after a failed initialization with "
-                   "the state machine's words (differential.PYTHON_STEP_AFTER_FAILED_INIT: fmi2_python.c "
-                   "wrong_state, fmi3_python.c), the native layer with its refusal for the failure "
-                   "(fmikit_layer.c, fk_wrong_mode)")
 def test_a_step_after_a_failed_initialization_is_refused_in_one_wording(fmus, version):
     """fmi2DoStep/fmi3DoStep after a failed initialization: an error from both FMUs of the version (the
     differential compares that); the words are the native layer's refusal for the failure, in both."""

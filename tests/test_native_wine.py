@@ -276,5 +276,6 @@ def test_compiled_fmu_cases_bit_identical_under_wine(request, wine, replay_host,
     outcomes = differential.Outcomes(f"{model} (win64 under Wine)")
     for c, result in zip(cases, got):
         expected = differential.run(py, spec, *c, "py")
-        outcomes.add(result[0], differential.assert_same(expected, result, c))
+        differential.assert_same(expected, result, c)
+        outcomes.add(result[0])
     outcomes.check(request)

@@ -96,11 +96,27 @@ static void refused(pf_instance *s, const char *fmt, ...) {
 }
 
 /* ---- calls and states -------------------------------------------------------------------------- */
+/* 1 when the slave stopped after an error and said so for `call` (its words, the native layer's: a
+ * failure leaves the state where it happened, so the reason is the failure, not the state) */
+static int slave_refused(pf_instance *s, const char *call) {
+    if (!pf_python(s)) return 0;
+    int g = py.GILState_Ensure();
+    PyObj *name = py.Unicode_FromString(call);
+    PyObj *r = name ? pf_slave_call(&s->slave, PF_REFUSED, name, NULL, NULL) : NULL;
+    int refused = r ? py.Object_IsTrue(r) == 1 : 0;
+    if (r) py.DecRef(r);
+    else py.Err_Clear();
+    if (name) py.DecRef(name);
+    pf_drain(s);
+    py.GILState_Release(g);
+    return refused;
+}
+
 void pf_wrong_state(pf_instance *s, const char *call) {
     if (s->state == PF_FAILED_FATALLY)
         pf_say(s, PF_ERROR, "%s: refused: the instance failed fatally before (only %s is allowed)", call,
                s->api->free_call);
-    else
+    else if (!slave_refused(s, call))
         pf_say(s, PF_ERROR, s->api->wrong_state, call, s->api->state_names[s->state]);
 }
 
