@@ -277,8 +277,10 @@ def test_a_parameter_outside_its_bounds_fails_initialization_until_reset(plant):
     s.enterInitializationMode(startTime=0.0)
     msg = plant.fails(s.exitInitializationMode)
     assert msg == "arm: fmi3ExitInitializationMode: l1 = -1.0 m is outside the allowed range (0.0, +inf)"
-    assert "fmi3DoStep: not allowed in state Initialization Mode" in plant.fails(s.doStep, 0.0, 1e-3)
-    msg = plant.fails(plant.get, "q1")     # the failure latched: reads are refused with its reason
+    # the failure latched: a step (in a state it is not allowed in) and reads are refused with its reason
+    assert plant.fails(s.doStep, 0.0, 1e-3) == (
+        f"arm: fmi3DoStep: refused: the instance stopped after an error ({msg}); call fmi3Reset or fmi3FreeInstance")
+    msg = plant.fails(plant.get, "q1")
     assert msg.startswith("arm: fmi3GetFloat64: refused: the instance stopped after an error (arm: "
                           "fmi3ExitInitializationMode: l1 = -1.0 m") and "call fmi3Reset or fmi3FreeInstance" in msg
     s.reset()
