@@ -3,11 +3,11 @@
 Each is compiled from its Python spec by fmikit.compiler (the model C is generated from armcore's
 Python; no equation is written in C by hand) and built by fmikit.native.cs.build for linux64 and win64.
 
-Placement and naming: ``<out>/native/<ModelIdentifier>.fmu`` (default ``fmus/native/``), beside the
-Python FMUs ``<out>/<ModelIdentifier>.fmu``. A native FMU has the same model identifier, variables,
+Placement and naming: ``<out>/native/<ModelIdentifier>.fmu`` (default ``fmus/native/``; FMI 3.0 builds in
+``<out>/native/fmi3/``), beside the Python FMUs ``<out>/<ModelIdentifier>.fmu``. A native FMU has the same model identifier, variables,
 value references, units, bounds, ModelStructure and DefaultExperiment as its Python twin (its own
 GUID), so either folder can be given to ``cosim/run.py --fmu-dir``. The plant also has a Model Exchange
-interface (its continuous states q1, q2, dq1, dq2; derivatives from ``plant_fmu.RobotArmPlant.derivatives``).
+interface, in both FMI versions (its continuous states q1, q2, dq1, dq2; derivatives from ``plant_fmu.RobotArmPlant.derivatives``).
 """
 from __future__ import annotations
 
