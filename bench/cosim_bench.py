@@ -15,7 +15,7 @@ Measures, in one run on this machine, the paper loop (plant, reference, proposed
   (d) the end-to-end wall time of `python cosim/run.py` (default study);
   (e) with --baseline-master FILE: another master module with the same API (e.g. an earlier version) in
       the same rotation, its rows checked equal to the master's;
-and the native (C) FMUs side by side (docs/NATIVE_SPEED.md):
+and the native (C) FMUs side by side (docs/PERFORMANCE.md, docs/NATIVE.md):
   (n1) master on native FMUs: its C step loop (fmikit.master.native_loop, used automatically);
   (n2) master on native FMUs with its Python step loop (native_loop=False);
   (n3) master on the Python FMUs with the C step loop (native_loop=True);

@@ -120,7 +120,7 @@ def test_refusals_are_errors_with_a_reason(native_fmus, extract_dir):
 def test_cvode_on_model_exchange_matches_the_co_simulation_plant(native_fmus):
     """fmpy's CVode on the ME interface vs the CS plant (RK4, substeps <= max_step = 1e-4 s) under the
     same constant torque with the disturbance on, 2 s, rows every 1 ms. Measured max |difference| over
-    the four states: 5.8e-5 at rtol 1e-6, 3.8e-6 at 1e-8, 3.4e-8 at 1e-10 (docs/NATIVE_SPEED.md): it
+    the four states: 5.8e-5 at rtol 1e-6, 3.8e-6 at 1e-8, 3.4e-8 at 1e-10 (docs/NATIVE.md): it
     shrinks with the tolerance, so ME and CS integrate the same equations."""
     from fmpy import simulate_fmu
     fmu = str(native_fmus["RobotArmPlant"])
