@@ -6,11 +6,12 @@ Python; no equation is written in C by hand) and built by fmikit.native.cs.build
 An FMU is rebuilt when missing or when an input of its build changed (cosim/build_inputs.py: a hash of the
 sources, fmikit/native/libm included, the flags, the platforms and the toolkit's version; never file times).
 
-Placement and naming: ``<out>/native/<ModelIdentifier>.fmu`` (default ``fmus/native/``), beside the
-Python FMUs ``<out>/<ModelIdentifier>.fmu``. A native FMU has the same model identifier, variables,
+Placement and naming: ``<out>/native/<ModelIdentifier>.fmu`` (default ``fmus/native/``; FMI 3.0 builds in
+``<out>/native/fmi3/``), beside the Python FMUs ``<out>/<ModelIdentifier>.fmu``. A native FMU has the same model identifier, variables,
 value references, units, bounds, ModelStructure and DefaultExperiment as its Python twin (its own
 GUID), so either folder can be given to ``cosim/run.py --fmu-dir``. A spec that declares continuous states
-(the plant: q1, q2, dq1, dq2) gets a Model Exchange interface too, from that declaration (fmikit.continuous).
+(the plant: q1, q2, dq1, dq2) gets a Model Exchange interface too, in both FMI versions, from that
+declaration (fmikit.continuous).
 """
 from __future__ import annotations
 
