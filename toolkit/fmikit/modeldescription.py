@@ -90,8 +90,9 @@ CAPABILITIES = (
     (_, "canReturnEarlyAfterIntermediateUpdate",                          _, _,                    False, _),
     (_, "hasEventMode",                                                   _, _,                    False, _),
 )
-#: the binaries that implement Model Exchange (fmi2_me.c, fmi3_me.c over the native layer)
-ME_BINARIES = frozenset({NATIVE})
+#: the FMI versions in which each binary implements Model Exchange: the native layer's (fmi2_me.c,
+#: fmi3_me.c), the Python FMU's (fmi2_python.c over pyfmu_layer.c's Model Exchange calls)
+ME_BINARIES = {NATIVE: (2, 3), PYTHON: (2,)}
 _COLUMNS = {(2, CS): 2, (2, ME): 3, (3, CS): 4, (3, ME): 5}
 
 _REAL, _BOOLEAN = BY_KIND["real"], BY_KIND["bool"]
@@ -204,9 +205,9 @@ def _check(spec, fmi_version, binary, interfaces, source_files):
         raise DescriptionError("source files are listed in the CoSimulation element: a Model Exchange only FMU "
                                "ships none")
     if ME in interfaces:
-        if binary not in ME_BINARIES:
-            raise DescriptionError(f"the {binary} binary implements Co-Simulation only: no Model Exchange "
-                                   "(a native build has it: --native)")
+        if fmi_version not in ME_BINARIES[binary]:
+            raise DescriptionError(f"the {binary} binary implements Co-Simulation only in FMI {fmi_version}.0: no "
+                                   "Model Exchange (a native build has it: --native)")
         if not spec.continuous:
             raise DescriptionError(f"{spec.model_identifier} declares no continuous states: no Model Exchange "
                                    "(states=[ContinuousState(...)], fmikit.continuous)")

@@ -1,5 +1,5 @@
 /*
- * FMI 2.0 Co-Simulation binary that runs a pythonfmu `Fmi2Slave` object (docs/RUNTIME.md): the FMI 2.0
+ * FMI 2.0 Co-Simulation and Model Exchange binary that runs a pythonfmu `Fmi2Slave` object (docs/RUNTIME.md): the FMI 2.0
  * face of the Python FMU layer (pyfmu_layer.h). It translates FMI 2.0's arguments and statuses, and its
  * name table (API2) gives the layer FMI 2.0's words; the state machine, the slave's calls, the FMU state
  * and the values by type are the layer's, shared with fmi3_python.c, and so are the functions both
@@ -8,7 +8,8 @@
  * FMI 2.0 specifics here: fmuResourceLocation is a file URI; the GUID is checked against the model
  * description's guid; fmi2SetupExperiment reaches the slave's setup_experiment; a discarded step leaves
  * the instance in "step failed" (only reading, fmi2Terminate, fmi2Reset and fmi2SetFMUstate then);
- * fmi2GetRealStatus gives fmi2LastSuccessfulTime; the binary's messages go to the logger without the
+ * fmi2GetRealStatus gives fmi2LastSuccessfulTime; fmi2Instantiate takes fmi2ModelExchange too (an FMU
+ * whose model description has it), fmi2NewDiscreteStates fills fmi2EventInfo; the binary's messages go to the logger without the
  * instance name in their text (the logger has it); the slave checks value references and their types.
  */
 #include <stdlib.h>
@@ -26,6 +27,7 @@
 #define PF_TEXT(n2, n3) "fmi2" #n2
 #define PF_N_VALUES_PARAM
 #define PF_N_VALUES nvr
+#define PF_FLOAT64 fmi2Real
 #include "pyfmu_calls.h"
 
 /* the messages' instance name is the logger's argument, not part of their text */
@@ -43,8 +45,8 @@ static const pf_api API2 = {
     .version = 2, .version_name = "FMI 2.0", .emit = emit2, .slave_words = NULL,
     .resources = pf_resources_from_uri, .calls = CALLS, .n_calls = N_CALLS,
     .state_names = {"instantiated", "initialization mode", "step complete", "step failed", "terminated",
-                    "fatal error"},
-    .wrong_state = "%s is not allowed in state \"%s\" (FMI 2.0 co-simulation state machine)",
+                    "fatal error", "event mode", "continuous-time mode"},
+    .wrong_state = "%s is not allowed in state \"%s\" (FMI 2.0 %s state machine)",
     .instantiate_call = "fmi2Instantiate", .free_call = "fmi2FreeInstance", .do_step_call = "fmi2DoStep",
     .state_size_call = "fmi2SerializedFMUstateSize", .resources_argument = "fmuResourceLocation",
     .token_argument = "fmuGUID", .token_attribute = "guid",
@@ -55,6 +57,7 @@ static const pf_api API2 = {
 };
 
 PF_SHARED_CALLS(PF_ENTRY)
+PF_ME_CALLS(PF_ENTRY)
 FMI2_CALLS(PF_VALUE_ENTRIES)
 
 FMI2_Export const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -67,9 +70,10 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
                             functions ? (pf_logger)functions->logger : NULL,
                             functions ? functions->componentEnvironment : NULL);
     if (!s) return NULL;
-    if (fmuType != fmi2CoSimulation)
-        return pf_refuse(s, "this FMU supports co-simulation only (fmuType = %d, expected fmi2CoSimulation = %d)",
-                         (int)fmuType, (int)fmi2CoSimulation);
+    if (fmuType != fmi2CoSimulation && fmuType != fmi2ModelExchange)
+        return pf_refuse(s, "fmuType = %d is neither fmi2ModelExchange (%d) nor fmi2CoSimulation (%d)", (int)fmuType,
+                         (int)fmi2ModelExchange, (int)fmi2CoSimulation);
+    s->model_exchange = fmuType == fmi2ModelExchange;   /* the model description must have it (the layer checks) */
     if (!fmuGUID) return pf_refuse(s, "fmuGUID is NULL");
     return pf_instantiate(s, fmuGUID, fmuResourceLocation);
 }
@@ -101,6 +105,34 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component instance, fmi2Real currentCommun
     PF_ENTER("fmi2DoStep", PF_IN(PF_STEP))
     (void)noSetFMUStatePriorToCurrentPoint;
     return (fmi2Status)pf_do_step(s, "fmi2DoStep", currentCommunicationPoint, communicationStepSize, NULL);
+}
+
+/* ---- Model Exchange: the calls with FMI 2.0's own arguments (the others are PF_ME_CALLS) --------- */
+FMI2_Export fmi2Status fmi2NewDiscreteStates(fmi2Component instance, fmi2EventInfo *fmi2eventInfo) {
+    PF_ENTER("fmi2NewDiscreteStates", PF_IN(PF_EVENT))
+    pf_event_info e;
+    int st = pf_me_update(s, "fmi2NewDiscreteStates", fmi2eventInfo ? &e : NULL);
+    if (st > PF_WARNING) return (fmi2Status)st;
+    fmi2eventInfo->newDiscreteStatesNeeded = e.new_discrete_states_needed ? fmi2True : fmi2False;
+    fmi2eventInfo->terminateSimulation = e.terminate_simulation ? fmi2True : fmi2False;
+    fmi2eventInfo->nominalsOfContinuousStatesChanged = e.nominals_changed ? fmi2True : fmi2False;
+    fmi2eventInfo->valuesOfContinuousStatesChanged = e.values_changed ? fmi2True : fmi2False;
+    fmi2eventInfo->nextEventTimeDefined = e.next_event_time_defined ? fmi2True : fmi2False;
+    fmi2eventInfo->nextEventTime = e.next_event_time;
+    return (fmi2Status)st;
+}
+
+FMI2_Export fmi2Status fmi2CompletedIntegratorStep(fmi2Component instance, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                                   fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    PF_ENTER("fmi2CompletedIntegratorStep", PF_IN(PF_CONTINUOUS_TIME))
+    (void)noSetFMUStatePriorToCurrentPoint;
+    int enter = 0, stop = 0;
+    int st = pf_me_completed_step(s, "fmi2CompletedIntegratorStep", enterEventMode ? &enter : NULL,
+                                  terminateSimulation ? &stop : NULL);
+    if (st > PF_WARNING) return (fmi2Status)st;
+    *enterEventMode = enter ? fmi2True : fmi2False;
+    *terminateSimulation = stop ? fmi2True : fmi2False;
+    return (fmi2Status)st;
 }
 
 FMI2_Export fmi2Status fmi2CancelStep(fmi2Component instance) {

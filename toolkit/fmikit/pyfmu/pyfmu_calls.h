@@ -10,6 +10,7 @@
  *   PF_NAME(n2, n3)            the function of a row (fmi2##n2), PF_TEXT(n2, n3) its name as text
  *   PF_N_VALUES_PARAM          the get/set calls' parameter after the values (", size_t nValues" or
  *   PF_N_VALUES                nothing) and the number of values (nValues or nvr)
+ *   PF_FLOAT64                 its Real type (fmi2Real), for the Model Exchange rows (PF_ME_CALLS)
  *
  * The parameter names are the standard's (FMI 3.0's where they differ); the layer is pyfmu_layer.h.
  */
@@ -28,7 +29,7 @@
 #define PF_SHARED_CALLS(X)                                                                               \
     X(ExitInitializationMode, ExitInitializationMode, PF_IN(PF_INITIALIZATION), (PF_INSTANCE instance),    \
       pf_exit_initialization(s, CALL))                                                                   \
-    X(Terminate, Terminate, PF_IN(PF_STEP) | PF_IN(PF_STEP_FAILED), (PF_INSTANCE instance),               \
+    X(Terminate, Terminate, PF_IN(PF_STEP) | PF_IN(PF_STEP_FAILED) | PF_ME_MODES, (PF_INSTANCE instance), \
       pf_terminate(s, CALL))                                                                             \
     X(Reset, Reset, PF_ALIVE, (PF_INSTANCE instance), pf_reset(s, CALL))                                 \
     X(GetFMUstate, GetFMUState, PF_ALIVE, (PF_INSTANCE instance, PF_STATE *FMUState),                     \
@@ -46,7 +47,32 @@
       (PF_INSTANCE instance, const PF_BYTE serializedState[], size_t size, PF_STATE *FMUState),           \
       pf_deserialize_state(s, CALL, (const char *)serializedState, size, (void **)FMUState))
 
-/* One function of a PF_SHARED_CALLS row. */
+/* The Model Exchange functions both versions have with the same parameters, passed straight to the layer
+ * (the state machine of FMI 2.0 section 3.2.3): rows as PF_SHARED_CALLS'; expanded by the FMI 2.0 adapter
+ * (PF_ME_CALLS(PF_ENTRY)). */
+#define PF_ME_CALLS(X)                                                                                   \
+    X(SetTime, SetTime, PF_ME_MODES, (PF_INSTANCE instance, PF_FLOAT64 time), pf_me_set_time(s, CALL, time)) \
+    X(SetContinuousStates, SetContinuousStates, PF_IN(PF_CONTINUOUS_TIME),                               \
+      (PF_INSTANCE instance, const PF_FLOAT64 continuousStates[], size_t nContinuousStates),                \
+      pf_me_set_states(s, CALL, continuousStates, nContinuousStates))                                    \
+    X(GetContinuousStates, GetContinuousStates, PF_ME_READ,                                              \
+      (PF_INSTANCE instance, PF_FLOAT64 continuousStates[], size_t nContinuousStates),                      \
+      pf_me_get(s, CALL, PF_ME_STATES, continuousStates, nContinuousStates))                             \
+    X(GetDerivatives, GetContinuousStateDerivatives, PF_ME_MODES | PF_IN(PF_TERMINATED),                 \
+      (PF_INSTANCE instance, PF_FLOAT64 derivatives[], size_t nContinuousStates),                           \
+      pf_me_get(s, CALL, PF_ME_DERIVATIVES, derivatives, nContinuousStates))                             \
+    X(GetEventIndicators, GetEventIndicators, PF_ME_READ,                                                \
+      (PF_INSTANCE instance, PF_FLOAT64 eventIndicators[], size_t nEventIndicators),                        \
+      pf_me_get(s, CALL, PF_ME_INDICATORS, eventIndicators, nEventIndicators))                           \
+    X(GetNominalsOfContinuousStates, GetNominalsOfContinuousStates,                                      \
+      PF_IN(PF_INSTANTIATED) | PF_ME_MODES | PF_IN(PF_TERMINATED),                                       \
+      (PF_INSTANCE instance, PF_FLOAT64 nominals[], size_t nContinuousStates),                              \
+      pf_me_get(s, CALL, PF_ME_NOMINALS, nominals, nContinuousStates))                                   \
+    X(EnterEventMode, EnterEventMode, PF_ME_MODES, (PF_INSTANCE instance), pf_me_enter_mode(s, CALL, PF_EVENT)) \
+    X(EnterContinuousTimeMode, EnterContinuousTimeMode, PF_IN(PF_EVENT), (PF_INSTANCE instance),         \
+      pf_me_enter_mode(s, CALL, PF_CONTINUOUS_TIME))
+
+/* One function of a PF_SHARED_CALLS or PF_ME_CALLS row. */
 #define PF_ENTRY(n2, n3, allowed, params, call)                                   \
     PF_EXPORT PF_STATUS PF_NAME(n2, n3) params {                                  \
         static const char CALL[] = PF_TEXT(n2, n3);                               \

@@ -117,7 +117,8 @@ void pf_wrong_state(pf_instance *s, const char *call) {
         pf_say(s, PF_ERROR, "%s: refused: the instance failed fatally before (only %s is allowed)", call,
                s->api->free_call);
     else if (!slave_refused(s, call))
-        pf_say(s, PF_ERROR, s->api->wrong_state, call, s->api->state_names[s->state]);
+        pf_say(s, PF_ERROR, s->api->wrong_state, call, s->api->state_names[s->state],
+               s->model_exchange ? "model exchange" : "co-simulation");
 }
 
 /* slave.<method>(a1, a2, a3): its exception reported, its log drained; the call's status (GIL held) */
@@ -173,12 +174,28 @@ static void report_creation(void *ctx) {
 static int create_slave(pf_instance *s) {
     int made = pf_slave_create(&s->slave, s->resources, s->module, s->model_id, s->token, s->name, s->visible,
                                s->api->typed, report_creation, s);
+    if (made && s->model_exchange) {   /* the slave's ME methods refuse a Co-Simulation instance */
+        PyObj *r = pf_slave_call(&s->slave, PF_ME_INSTANTIATED, NULL, NULL, NULL);
+        if (r) py.DecRef(r);
+        else report_creation(s);
+    }
     if (made) pf_drain(s);
     return made && s->worst < PF_ERROR;
 }
 
-/* modelDescription.xml beside the resources folder names this token (when it is there). */
-static int check_token(const pf_api *api, const char *resources, const char *token, char *why, size_t why_size) {
+/* The model description `md` (its text xml) has the interface the instance was instantiated for. */
+static int check_interface(const pf_instance *s, const char *xml, const char *md, char *why, size_t why_size) {
+    const char *wanted = s->model_exchange ? "<ModelExchange" : "<CoSimulation";
+    if (strstr(xml, wanted)) return 1;
+    snprintf(why, why_size, "the FMU implements %s %s only (%s has no %s element)", s->api->version_name,
+             s->model_exchange ? "Co-Simulation" : "Model Exchange", md, wanted + 1);
+    return 0;
+}
+
+/* modelDescription.xml beside the resources folder names this token and has the instance's interface
+ * (when it is there). */
+static int check_token(const pf_instance *s, const char *resources, const char *token, char *why, size_t why_size) {
+    const pf_api *api = s->api;
     char md[PATH_MAX_LEN], dir[PATH_MAX_LEN];
     snprintf(dir, sizeof dir, "%s", resources);
     pf_dirname(dir);
@@ -200,6 +217,7 @@ static int check_token(const pf_api *api, const char *resources, const char *tok
     } else {
         snprintf(why, why_size, "%s has no %s attribute", md, api->token_attribute);
     }
+    if (ok) ok = check_interface(s, xml, md, why, why_size);
     free(xml);
     return ok;
 }
@@ -236,7 +254,7 @@ static int locate(pf_instance *s, const char *token, const char *argument, char 
     }
     if (!pf_model_identifier(mid, mid_size)) { snprintf(why, WHY_LEN, "cannot find this binary's file name"); return 0; }
     if (!find_model(resources, module, module_size, why)) return 0;
-    return check_token(s->api, resources, token, why, WHY_LEN);
+    return check_token(s, resources, token, why, WHY_LEN);
 }
 
 static int start(pf_instance *s, const char *token, const char *argument, char *why, char *resources) {
@@ -315,7 +333,7 @@ int pf_enter_initialization(pf_instance *s, const char *call) {
 }
 
 int pf_exit_initialization(pf_instance *s, const char *call) {
-    return transition(s, call, PF_EXIT_INITIALIZATION, PF_STEP);
+    return transition(s, call, PF_EXIT_INITIALIZATION, s->model_exchange ? PF_EVENT : PF_STEP);   /* ME: Event Mode */
 }
 
 int pf_terminate(pf_instance *s, const char *call) {
@@ -372,6 +390,157 @@ int pf_do_step(pf_instance *s, const char *call, double t, double h, double *sla
     if (st <= PF_WARNING) s->last_successful_time = t + h;
     else if (st == PF_DISCARD && s->api->step_failed_state) s->state = PF_STEP_FAILED;
     return st;
+}
+
+/* ---- Model Exchange --------------------------------------------------------------------------------- */
+/* slave.<method>(<the call in FMI 2.0's words>, a2): its result (new reference; NULL: an exception, reported),
+ * its log drained (GIL held) */
+static PyObj *me_call(pf_instance *s, const char *call, pf_slave_name method, pf_slave_name name, PyObj *a2) {
+    PyObj *r = pf_slave_call(&s->slave, method, s->slave.names[name], a2, NULL);
+    if (!r) pf_report_exception(s, call);
+    pf_drain(s);
+    return r;
+}
+
+/* The status of a call whose slave method answered r (a falsy r: refused, the reason logged by the slave) */
+static int me_status(pf_instance *s, const char *call, PyObj *r) {
+    int truth = r ? py.Object_IsTrue(r) : 0;
+    if (r) py.DecRef(r);
+    if (truth == 1) return pf_finish(s, PF_OK);
+    if (r && s->worst < PF_ERROR) pf_say(s, PF_ERROR, "%s: refused by the model", call);
+    return pf_finish(s, PF_ERROR);
+}
+
+int pf_me_set_time(pf_instance *s, const char *call, double time) {
+    if (!pf_python(s)) return PF_ERROR;
+    int g = py.GILState_Ensure();
+    PyObj *t = py.Float_FromDouble(time);
+    PyObj *r = t ? me_call(s, call, PF_ME_SET_TIME, PF_CALL_SET_TIME, t) : NULL;
+    if (!t) pf_report_exception(s, call);
+    else py.DecRef(t);
+    int st = me_status(s, call, r);
+    py.GILState_Release(g);
+    return st;
+}
+
+int pf_me_set_states(pf_instance *s, const char *call, const double x[], size_t n) {
+    if (n && !x) { pf_say(s, PF_ERROR, "%s: NULL array", call); return PF_ERROR; }
+    if (!pf_python(s)) return PF_ERROR;
+    int g = py.GILState_Ensure();
+    PyObj *list = py.List_New((py_ssize)n), *r = NULL;
+    for (size_t i = 0; list && i < n; i++) {
+        PyObj *v = py.Float_FromDouble(x[i]);
+        if (!v) { py.DecRef(list); list = NULL; break; }
+        py.List_SetItem(list, (py_ssize)i, v);   /* steals v */
+    }
+    if (list) {
+        r = me_call(s, call, PF_ME_SET_STATES, PF_CALL_SET_STATES, list);
+        py.DecRef(list);
+    } else {
+        pf_report_exception(s, call);
+    }
+    int st = me_status(s, call, r);
+    py.GILState_Release(g);
+    return st;
+}
+
+/* the slave's method of each pf_me_vector and the call it names */
+static const pf_slave_name ME_GETTERS[PF_N_ME_VECTORS][2] = {
+    {PF_ME_GET_STATES, PF_CALL_GET_STATES}, {PF_ME_GET_DERIVATIVES, PF_CALL_GET_DERIVATIVES},
+    {PF_ME_GET_INDICATORS, PF_CALL_GET_INDICATORS}, {PF_ME_GET_NOMINALS, PF_CALL_GET_NOMINALS}};
+
+/* the n floats of the list r into out; 0 (the reason logged) when r is not that */
+static int me_floats(pf_instance *s, const char *call, PyObj *r, double out[], size_t n) {
+    if (py.List_Size(r) != (py_ssize)n) {
+        py.Err_Clear();
+        pf_say(s, PF_ERROR, "%s: the model gave no list of %lu values", call, (unsigned long)n);
+        return 0;
+    }
+    for (size_t i = 0; i < n; i++) {
+        double v = py.Float_AsDouble(py.List_GetItem(r, (py_ssize)i));
+        if (v == -1.0 && py.Err_Occurred()) { pf_report_exception(s, call); return 0; }
+        out[i] = v;
+    }
+    return 1;
+}
+
+int pf_me_get(pf_instance *s, const char *call, pf_me_vector what, double out[], size_t n) {
+    if (n && !out) { pf_say(s, PF_ERROR, "%s: NULL array", call); return PF_ERROR; }
+    if (!pf_python(s)) return PF_ERROR;
+    int g = py.GILState_Ensure();
+    PyObj *count = py.Long_FromSize_t(n);
+    PyObj *r = count ? me_call(s, call, ME_GETTERS[what][0], ME_GETTERS[what][1], count) : NULL;
+    if (!count) pf_report_exception(s, call);
+    else py.DecRef(count);
+    int st = PF_ERROR;
+    if (r && r != py.None_) st = me_floats(s, call, r, out, n) ? PF_OK : PF_ERROR;
+    if (r) py.DecRef(r);
+    else if (s->worst < PF_ERROR) pf_say(s, PF_ERROR, "%s: the model gave no values", call);
+    py.GILState_Release(g);
+    return pf_finish(s, st);
+}
+
+int pf_me_enter_mode(pf_instance *s, const char *call, pf_state mode) {
+    if (!pf_python(s)) return PF_ERROR;
+    int g = py.GILState_Ensure();
+    PyObj *r = me_call(s, call, PF_ME_ENTER_MODE, mode == PF_EVENT ? PF_CALL_EVENT_MODE : PF_CALL_CONTINUOUS_TIME_MODE,
+                       NULL);
+    int st = me_status(s, call, r);
+    py.GILState_Release(g);
+    if (st <= PF_WARNING) s->state = mode;
+    return st;
+}
+
+/* item k of the tuple r as a truth value (0 when it is not one) */
+static int me_flag(PyObj *r, py_ssize k) {
+    PyObj *v = py.Tuple_GetItem(r, k);
+    return v && py.Object_IsTrue(v) == 1;
+}
+
+int pf_me_update(pf_instance *s, const char *call, pf_event_info *info) {
+    if (!info) { pf_say(s, PF_ERROR, "%s: NULL event info", call); return PF_ERROR; }
+    if (!pf_python(s)) return PF_ERROR;
+    int g = py.GILState_Ensure();
+    PyObj *r = me_call(s, call, PF_ME_UPDATE, PF_CALL_UPDATE, NULL);
+    int st = PF_ERROR;
+    if (r && r != py.None_) {   /* (needed, terminate, nominals changed, values changed, time defined, time) */
+        PyObj *te = py.Tuple_GetItem(r, 5);
+        double next = te ? py.Float_AsDouble(te) : -1.0;
+        if (!te || (next == -1.0 && py.Err_Occurred())) {
+            pf_report_exception(s, call);
+        } else {
+            info->new_discrete_states_needed = me_flag(r, 0);
+            info->terminate_simulation = me_flag(r, 1);
+            info->nominals_changed = me_flag(r, 2);
+            info->values_changed = me_flag(r, 3);
+            info->next_event_time_defined = me_flag(r, 4);
+            info->next_event_time = next;
+            st = PF_OK;
+        }
+    } else if (r && s->worst < PF_ERROR) {
+        pf_say(s, PF_ERROR, "%s: the model gave no event information", call);
+    }
+    if (r) py.DecRef(r);
+    py.GILState_Release(g);
+    return pf_finish(s, st);
+}
+
+int pf_me_completed_step(pf_instance *s, const char *call, int *enter_event_mode, int *terminate_simulation) {
+    if (!enter_event_mode || !terminate_simulation) { pf_say(s, PF_ERROR, "%s: NULL argument", call); return PF_ERROR; }
+    if (!pf_python(s)) return PF_ERROR;
+    int g = py.GILState_Ensure();
+    PyObj *r = me_call(s, call, PF_ME_COMPLETED, PF_CALL_COMPLETED, NULL);
+    int st = PF_ERROR;
+    if (r && r != py.None_) {   /* (enterEventMode, terminateSimulation) */
+        *enter_event_mode = me_flag(r, 0);
+        *terminate_simulation = me_flag(r, 1);
+        st = PF_OK;
+    } else if (r && s->worst < PF_ERROR) {
+        pf_say(s, PF_ERROR, "%s: the model gave no answer", call);
+    }
+    if (r) py.DecRef(r);
+    py.GILState_Release(g);
+    return pf_finish(s, st);
 }
 
 /* ---- FMU state ------------------------------------------------------------------------------------ */
@@ -454,7 +623,7 @@ int pf_set_state(pf_instance *s, const char *call, void *state) {
             s->state = (pf_state)x->machine;
             s->last_successful_time = x->last_successful_time;
         } else if (s->state == PF_INSTANTIATED || s->state == PF_INITIALIZATION || s->state == PF_STEP_FAILED) {
-            s->state = PF_STEP;   /* serialized states are taken after initialization */
+            s->state = s->model_exchange ? PF_EVENT : PF_STEP;   /* serialized states are taken after initialization */
         }
     }
     return st;

@@ -13,8 +13,9 @@
  * escaping the model is PF_ERROR with its text (the instance stays usable); a logged PF_FATAL stops the
  * instance (every call but freeing it is refused).
  *
- * Model Exchange (issue 28) goes over the same pieces: its states join pf_state, its slave methods
- * PF_SLAVE_NAMES, its entry points the adapters (each calling one function here, as the CS ones do).
+ * Model Exchange goes over the same pieces: its states (Event Mode, Continuous-Time Mode) are pf_state's,
+ * its slave methods PF_SLAVE_NAMES' (fmikit/slave_me.py), its calls pf_me_* here and its entry points
+ * the rows of pyfmu_calls.h (PF_ME_CALLS) and a few lines in the adapter (FMI 2.0 only so far).
  */
 #ifndef PYFMU_LAYER_H
 #define PYFMU_LAYER_H
@@ -23,17 +24,24 @@
 
 #include "pyfmu_slave.h"
 
-/* The states of the co-simulation state machine (one bit each in a set of allowed states). */
+/* The states of the state machines (one bit each in a set of allowed states): co-simulation's, and Model
+ * Exchange's Event Mode and Continuous-Time Mode (an instance of one interface never reaches the other's). */
 typedef enum {
-    PF_INSTANTIATED, PF_INITIALIZATION, PF_STEP, PF_STEP_FAILED, PF_TERMINATED, PF_FAILED_FATALLY, PF_N_STATES
+    PF_INSTANTIATED, PF_INITIALIZATION, PF_STEP, PF_STEP_FAILED, PF_TERMINATED, PF_FAILED_FATALLY,
+    PF_EVENT, PF_CONTINUOUS_TIME, PF_N_STATES
 } pf_state;
 #define PF_IN(state) (1u << (state))
+#define PF_ME_MODES (PF_IN(PF_EVENT) | PF_IN(PF_CONTINUOUS_TIME))
 #define PF_ALIVE (PF_IN(PF_INSTANTIATED) | PF_IN(PF_INITIALIZATION) | PF_IN(PF_STEP) | PF_IN(PF_STEP_FAILED) | \
-                  PF_IN(PF_TERMINATED))
+                  PF_IN(PF_TERMINATED) | PF_ME_MODES)
 #define PF_ANY_STATE (PF_ALIVE | PF_IN(PF_FAILED_FATALLY))
-/* values are read from initialization on (before, only start values exist); set until a step ends */
-#define PF_GET_STATES (PF_IN(PF_INITIALIZATION) | PF_IN(PF_STEP) | PF_IN(PF_STEP_FAILED) | PF_IN(PF_TERMINATED))
-#define PF_SET_STATES (PF_IN(PF_INSTANTIATED) | PF_IN(PF_INITIALIZATION) | PF_IN(PF_STEP))
+/* values are read from initialization on (before, only start values exist); set until a step ends, and
+ * in either mode of Model Exchange */
+#define PF_GET_STATES (PF_IN(PF_INITIALIZATION) | PF_IN(PF_STEP) | PF_IN(PF_STEP_FAILED) | PF_IN(PF_TERMINATED) | \
+                       PF_ME_MODES)
+#define PF_SET_STATES (PF_IN(PF_INSTANTIATED) | PF_IN(PF_INITIALIZATION) | PF_IN(PF_STEP) | PF_ME_MODES)
+/* where the states and event indicators are read (FMI 2.0 section 3.2.3) */
+#define PF_ME_READ (PF_IN(PF_INITIALIZATION) | PF_ME_MODES | PF_IN(PF_TERMINATED))
 
 /* The C type of the values of one get/set call; its conversions are pyfmu_values.c's. */
 typedef enum {
@@ -68,7 +76,9 @@ typedef struct {
     const pf_call *calls;                 /* the get/set functions of the version */
     size_t n_calls;
     const char *state_names[PF_N_STATES];
-    const char *wrong_state;              /* the message of a call in a wrong state: format of (call, state) */
+    /* the message of a call in a wrong state: format of (call, state, the interface: "co-simulation" or
+     * "model exchange"; a format may leave the last out) */
+    const char *wrong_state;
     const char *instantiate_call, *free_call, *do_step_call, *state_size_call;
     const char *resources_argument;       /* "fmuResourceLocation" */
     /* the model description's token: the argument, the attribute, where it stands (NULL-terminated),
@@ -93,6 +103,7 @@ struct pf_instance {
     void *environment;                    /* its first argument */
     char *name, *token, *resources, *module, *model_id;
     int visible, logging_on;
+    int model_exchange;                   /* instantiated for Model Exchange (before pf_instantiate) */
     pf_state state;
     int worst;                            /* the worst status of the call in progress */
     const char *call;                     /* the call in progress */
@@ -162,6 +173,22 @@ int pf_terminate(pf_instance *s, const char *call);
 int pf_reset(pf_instance *s, const char *call);   /* a fresh slave, the original arguments */
 /* the step from t to t + h; slave_time (may be NULL): the slave's time after it (else t) */
 int pf_do_step(pf_instance *s, const char *call, double t, double h, double *slave_time);
+
+/* ---- Model Exchange (after pf_enter; the slave's me_* methods do the model's part) -------------------- */
+/* what pf_me_get reads into the host's array */
+typedef enum { PF_ME_STATES, PF_ME_DERIVATIVES, PF_ME_INDICATORS, PF_ME_NOMINALS, PF_N_ME_VECTORS } pf_me_vector;
+/* what the event iteration's discrete update reports (fmi2EventInfo's fields) */
+typedef struct {
+    int new_discrete_states_needed, terminate_simulation, nominals_changed, values_changed, next_event_time_defined;
+    double next_event_time;
+} pf_event_info;
+int pf_me_set_time(pf_instance *s, const char *call, double time);
+int pf_me_set_states(pf_instance *s, const char *call, const double x[], size_t n);
+int pf_me_get(pf_instance *s, const char *call, pf_me_vector what, double out[], size_t n);
+/* Event Mode or Continuous-Time Mode (`mode`) entered */
+int pf_me_enter_mode(pf_instance *s, const char *call, pf_state mode);
+int pf_me_update(pf_instance *s, const char *call, pf_event_info *info);
+int pf_me_completed_step(pf_instance *s, const char *call, int *enter_event_mode, int *terminate_simulation);
 
 /* ---- FMU state: the slave's _get_fmu_state and the FMI state it was taken in ----------------------- */
 int pf_get_state(pf_instance *s, const char *call, void **state);

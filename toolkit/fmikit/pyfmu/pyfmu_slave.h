@@ -26,7 +26,23 @@ enum { PF_OK = 0, PF_WARNING = 1, PF_DISCARD = 2, PF_ERROR = 3, PF_FATAL = 4 };
     X(PF_EXIT_INITIALIZATION, "exit_initialization_mode") X(PF_DO_STEP, "do_step")                      \
     X(PF_TERMINATE, "terminate") X(PF_GET_STATE, "_get_fmu_state") X(PF_SET_STATE, "_set_fmu_state")    \
     X(PF_STATE_TO_BYTES, "_fmu_state_to_bytes") X(PF_STATE_FROM_BYTES, "_fmu_state_from_bytes")         \
-    X(PF_TIME, "_time") X(PF_REFUSED, "_refused")
+    X(PF_TIME, "_time") X(PF_REFUSED, "_refused")                                                        \
+    PF_ME_SLAVE_NAMES(X)
+
+/* Model Exchange (fmikit/slave_me.py): its methods, then their first argument, the call in FMI 2.0's words
+ * (the slave's messages are in them; the FMI 3.0 adapter translates them, as the CS ones) */
+#define PF_ME_SLAVE_NAMES(X)                                                                            \
+    X(PF_ME_INSTANTIATED, "me_instantiated") X(PF_ME_SET_TIME, "me_set_time")                          \
+    X(PF_ME_SET_STATES, "me_set_continuous_states") X(PF_ME_GET_STATES, "me_get_continuous_states")   \
+    X(PF_ME_GET_DERIVATIVES, "me_get_derivatives") X(PF_ME_GET_INDICATORS, "me_get_event_indicators") \
+    X(PF_ME_GET_NOMINALS, "me_get_nominals") X(PF_ME_ENTER_MODE, "me_enter_mode")                      \
+    X(PF_ME_UPDATE, "me_update_discrete_states") X(PF_ME_COMPLETED, "me_completed_integrator_step")    \
+    X(PF_CALL_SET_TIME, "fmi2SetTime") X(PF_CALL_SET_STATES, "fmi2SetContinuousStates")                 \
+    X(PF_CALL_GET_STATES, "fmi2GetContinuousStates") X(PF_CALL_GET_DERIVATIVES, "fmi2GetDerivatives")   \
+    X(PF_CALL_GET_INDICATORS, "fmi2GetEventIndicators")                                                 \
+    X(PF_CALL_GET_NOMINALS, "fmi2GetNominalsOfContinuousStates") X(PF_CALL_EVENT_MODE, "fmi2EnterEventMode") \
+    X(PF_CALL_CONTINUOUS_TIME_MODE, "fmi2EnterContinuousTimeMode") X(PF_CALL_UPDATE, "fmi2NewDiscreteStates") \
+    X(PF_CALL_COMPLETED, "fmi2CompletedIntegratorStep")
 
 #define PF_SLAVE_NAME_ID(id, name) id,
 typedef enum { PF_SLAVE_NAMES(PF_SLAVE_NAME_ID) PF_N_SLAVE_NAMES } pf_slave_name;

@@ -1,0 +1,257 @@
+"""Model Exchange of Python FMUs (FMI 2.0): the Python binary's ME entry points (fmikit/pyfmu: the layer's
+Event Mode and Continuous-Time Mode, pyfmu_calls.h's PF_ME_CALLS) over the slave's ME methods
+(fmikit/slave_me.py). The README's room and the bouncing load built as Python ME FMUs: fmpy validate, fmpy's
+CVode against the analytic solutions, the same bits as the native ME FMU through fmpy's Euler and through a
+hypothesis differential of Model Exchange calls, the conformance suite's ME checks at strict, and the
+interface an FMU does not have refused at instantiation.
+
+The in-process differential of the slave against the native layer is tests/test_me_differential.py; this
+one drives the Python FMU's binary.
+"""
+import ctypes
+import functools
+import sys
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+from hypothesis import HealthCheck, given, settings
+
+from fmikit import binding
+from fmikit.modeldescription import CS, ME
+from test_me_differential import LOAD_EVENTS_FLOOR, REACHED_FLOOR, Native, case
+from test_model_exchange import LOAD, _counts, _fmpy_bounces, analytic_bounces
+
+MODELS = {"Room": "room:SPEC", "BouncingLoad": LOAD}
+#: cases of the differential through the binaries, per model
+CASES = 1000
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """{(model, "python" | "native"): path} of the FMI 2.0 ME+CS FMUs (linux64), and the specs."""
+    from fmikit.builder import build_fmu, load_spec
+    from fmikit.native.cs.build import build_compiled_fmu
+    from fmikit.pyfmu import python_runtime
+    from test_native_compiler import readme_modules
+    guide, root = tmp_path_factory.mktemp("pyme_guide"), tmp_path_factory.mktemp("pyme")
+    readme_modules(guide)
+    sys.path.insert(0, str(guide))
+    runtime = functools.partial(python_runtime, platforms=("linux64",))
+    out = {}
+    for model, ref in MODELS.items():
+        spec = load_spec(ref)[1]
+        out[model, "spec"] = spec
+        out[model, "python"] = build_fmu(ref, root / "python", runtime=runtime, interfaces=(ME, CS))
+        out[model, "native"] = build_compiled_fmu(spec, root / "native" / f"{model}.fmu", platforms=("linux64",),
+                                                  interfaces=(ME, CS))
+    return out
+
+
+def test_fmpy_validate_finds_nothing_in_the_python_me_fmus(fmus):
+    for model in MODELS:
+        md = read_model_description(str(fmus[model, "python"]))
+        assert md.modelExchange is not None and md.coSimulation is not None
+        assert validate_fmu(str(fmus[model, "python"])) == [], model
+
+
+def test_the_python_room_agrees_with_its_analytic_solution_in_fmpy_cvode(fmus):
+    """As tests/test_model_exchange.py checks the native room: CVode at rtol 1e-10, 10 h at 2.5 kW, within
+    1e-8 relative of T(t) = T_end + (T_start - T_end) exp(-t / (R_th C)) at every row."""
+    path = fmus["Room", "python"]
+    md = read_model_description(str(path))
+    p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
+    power = 2500.0
+    inp = np.array([(0.0, power), (36000.0, power)], dtype=[("time", float), ("power", float)])
+    r = simulate_fmu(str(path), fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
+                     stop_time=36000.0, output_interval=60.0, input=inp, output=["T"])
+    t_end = p["T_ambient"] + power * p["R_th"]
+    exact = t_end + (p["T_start"] - t_end) * np.exp(-r["time"] / (p["R_th"] * p["C"]))
+    rel = float(np.max(np.abs(r["T"] - exact) / np.abs(exact)))
+    print(f"\nPython room: {len(r)} rows, max relative error {rel:.2e}")
+    assert len(r) == 601 and r["T"][-1] - r["T"][0] > 14.0 and abs(r["T"][-1] - t_end) < 0.5
+    assert rel < 1e-8
+
+
+@pytest.mark.parametrize("t_release", [0.0, 0.3])
+def test_the_python_bouncing_load_bounces_at_the_analytic_times_in_fmpy_cvode(fmus, t_release):
+    found, r = _fmpy_bounces(fmus["BouncingLoad", "python"], t_release)
+    expected = analytic_bounces(t_release, len(found))
+    worst = max(abs(a - b) for a, b in zip(found, expected))
+    print(f"\nPython load, release {t_release}: {len(found)} bounces, worst {worst:.1e} s")
+    assert len(found) >= 5 and worst < 1e-6
+    held = r["time"] < t_release
+    assert np.all(r["h"][held] == 1.0) and np.all(r["v"][held] == 0.0)
+
+
+#: fmpy Euler runs: (stop time, step, output interval, outputs, input)
+EULER = {"Room": (7200.0, 1.0, 60.0, ["T", "der(T)"], ("power", 2500.0)),
+         "BouncingLoad": (3.0, 1e-3, 0.01, ["h", "v", "a", "der(v)", "floor_gap"], None)}
+
+
+@pytest.mark.parametrize("model", list(MODELS))
+def test_python_and_native_me_fmus_give_the_same_bits_through_fmpy_euler(fmus, model):
+    """fmpy's explicit Euler at a fixed step (its event handling: state events by the indicators' signs,
+    time events, the event iteration): every recorded column of every row, bit for bit."""
+    stop, step, interval, outputs, held = EULER[model]
+    kwargs = {}
+    if held:
+        kwargs["input"] = np.array([(0.0, held[1]), (stop, held[1])], dtype=[("time", float), (held[0], float)])
+    runs = {side: simulate_fmu(str(fmus[model, side]), fmi_type="ModelExchange", solver="Euler", step_size=step,
+                               stop_time=stop, output_interval=interval, output=outputs, record_events=True,
+                               **kwargs) for side in ("python", "native")}
+    a, b = runs["python"], runs["native"]
+    assert len(a) == len(b) >= stop / interval
+    for name in ("time",) + tuple(outputs):
+        assert a[name].tobytes() == b[name].tobytes(), name
+    events = int(np.sum(a["time"][1:] == a["time"][:-1]))
+    print(f"\n{model}: {len(a)} rows, {events} event rows, bit-identical")
+    if model == "BouncingLoad":
+        assert events >= 5
+
+
+@pytest.mark.parametrize("model", list(MODELS))
+def test_python_and_native_me_binaries_are_bit_identical_under_random_calls(fmus, model):
+    """tests/test_me_differential.py's sequence of Model Exchange calls (initialization and its event
+    iteration, set time, inputs and states, the states, derivatives and indicators, an event and the states
+    after it) on hypothesis's cases, through both binaries: every status, value bit and message equal."""
+    spec = fmus[model, "spec"]
+    python, native = Native(fmus[model, "python"], spec), Native(fmus[model, "native"], spec)
+    counts = {"cases": 0, "reached derivatives": 0, "events that changed the states": 0, "refused states": 0,
+              "failed": 0}
+
+    @settings(derandomize=True, max_examples=CASES, deadline=None, database=None,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+    @given(case(spec))
+    def check(c):
+        a, b = native.run(*c), python.run(*c)
+        assert a[1] == b[1], f"messages differ for {c}:\nnative {a[1]}\nPython {b[1]}"
+        assert a[0] == b[0], f"traces differ for {c}:\nnative {a[0]}\nPython {b[0]}"
+        counts["cases"] += 1
+        calls = {step[0]: step for step in a[0]}
+        counts["reached derivatives"] += calls.get("fmi2GetDerivatives", (0, 1))[1] == 0
+        counts["refused states"] += calls.get("states", (0, 0))[1] != 0
+        counts["failed"] += any(m and "refused: the instance stopped" in m for m in a[1])
+        last_update = [s for s in a[0] if s[0] == "update"][-1]
+        counts["events that changed the states"] += bool(last_update[1] == 0 and last_update[2][3]
+                                                          and calls.get("event", (0, 1))[1] == 0)
+    check()
+    print(f"\n{model} through the binaries: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    assert counts["cases"] >= CASES * 0.99
+    assert counts["reached derivatives"] >= REACHED_FLOOR * counts["cases"]
+    assert counts["refused states"] > 0 and counts["failed"] > 0
+    if model == "BouncingLoad":
+        assert counts["events that changed the states"] >= LOAD_EVENTS_FLOOR * counts["cases"]
+
+
+@pytest.mark.parametrize("model", list(MODELS))
+def test_the_conformance_suite_with_its_model_exchange_checks_passes_at_strict(fmus, model):
+    from fmikit import conformance
+    from fmikit.conformance import checks_me
+    results = {r.check: r for r in conformance.run(fmus[model, "python"], level="strict", cycles=50, examples=10)}
+    assert list(results) == list(conformance.CHECKS) + list(checks_me.CHECKS)
+    assert all(r.ok and r.not_checked is None for r in results.values()), \
+        "\n".join(f"{r.check}: {r.message}" for r in results.values() if not r.ok)
+    counts = {c: _counts(results[c].summary) for c in checks_me.CHECKS}
+    print(f"\nPython {model}: " + "; ".join(f"{c}: {results[c].summary}" for c in checks_me.CHECKS))
+    assert counts["me-state-machine"]["refused"] >= 15
+    assert counts["me-time-and-states"]["cases"] == checks_me.CASES
+    assert counts["me-fmu-state"] == {"restored": 1, "deserialized": 1}
+    if model == "BouncingLoad":
+        assert counts["me-event-iteration"]["state events"] >= 5
+
+
+def _messages_of_calls(path, interface, calls):
+    """An instance of ``interface`` (None: refused) and the messages of ``calls(instance)``: (instance
+    made, [(status, text)])."""
+    md = read_model_description(str(path))
+    sink = binding.MessageSink(keep_all=True, forward=False)
+    cb = binding.callbacks(sink)
+    try:
+        inst = binding.instance("i", path, md, cb, False, interface=interface)
+    except Exception:  # noqa: BLE001 - the refused instantiation: its message is the sink's
+        return False, [(s, t) for _n, s, t in sink.messages]
+    try:
+        calls(inst)
+    finally:
+        inst.free()
+    return True, [(s, t) for _n, s, t in sink.messages]
+
+
+def test_wrong_state_calls_are_refused_with_the_model_exchange_state_machine_named(fmus):
+    path = fmus["BouncingLoad", "python"]
+
+    def calls(inst):
+        f, c = inst.function, inst.component
+        x = (ctypes.c_double * 2)(1.0, 0.0)
+        assert f("fmi2SetContinuousStates")(c, x, 2) == binding.ERROR          # Instantiated
+        inst.setup_experiment(0.0, None)
+        assert f("fmi2EnterInitializationMode")(c) == 0 and inst.exit_initialization() == 0
+        assert f("fmi2SetContinuousStates")(c, x, 2) == binding.ERROR          # Event Mode
+        assert inst.enter_continuous_time_mode() == 0
+        assert inst.update_discrete_states()[0] == binding.ERROR               # Continuous-Time Mode
+        assert f("fmi2SetContinuousStates")(c, x, 3) == binding.ERROR          # a wrong count
+        assert inst.slave.dll.fmi2DoStep(c, ctypes.c_double(0.0), ctypes.c_double(0.1), ctypes.c_int(1)) == binding.ERROR
+        assert f("fmi2NewDiscreteStates")(c, None) == binding.ERROR           # still CT mode: refused by state
+        assert f("fmi2SetContinuousStates")(c, x, 2) == 0
+    made, messages = _messages_of_calls(path, binding.MODEL_EXCHANGE, calls)
+    assert made
+    assert messages == [
+        (3, 'fmi2SetContinuousStates is not allowed in state "instantiated" (FMI 2.0 model exchange state machine)'),
+        (3, 'fmi2SetContinuousStates is not allowed in state "event mode" (FMI 2.0 model exchange state machine)'),
+        (3, 'fmi2NewDiscreteStates is not allowed in state "continuous-time mode" (FMI 2.0 model exchange state '
+            'machine)'),
+        (3, "i: fmi2SetContinuousStates: continuous states: 3 given, the model has 2"),
+        (3, 'fmi2DoStep is not allowed in state "continuous-time mode" (FMI 2.0 model exchange state machine)'),
+        (3, 'fmi2NewDiscreteStates is not allowed in state "continuous-time mode" (FMI 2.0 model exchange state '
+            'machine)')]
+
+
+def _instantiate(path, fmu_type, folder):
+    """fmi2Instantiate of the FMU's binary with ``fmu_type`` (fmi2ModelExchange 0, fmi2CoSimulation 1): (the
+    component or None, [(status, text)] logged)."""
+    from pathlib import Path
+
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(path))
+    unzipped = extract(str(path), unzipdir=str(folder))
+    lib = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.modelExchange.modelIdentifier
+                    if md.modelExchange else md.coSimulation.modelIdentifier, instanceName="i")
+    sink = binding.MessageSink(keep_all=True, forward=False)
+    cb = binding.callbacks(sink)
+    uri = Path(unzipped, "resources").as_uri().encode()
+    component = lib.fmi2Instantiate(b"i", fmu_type, md.guid.encode(), uri, ctypes.byref(cb), 0, 0)
+    if component:
+        lib.fmi2FreeInstance(component)
+    lib.freeLibrary()
+    return component, [(s, t) for _n, s, t in sink.messages]
+
+
+def test_an_interface_the_model_description_lacks_is_refused_at_instantiation(fmus, tmp_path):
+    """A Co-Simulation only Python FMU refuses fmi2ModelExchange, a Model Exchange only one fmi2CoSimulation
+    (NULL, the reason logged); each accepts its own; an fmuType of neither is refused."""
+    from fmikit.builder import build_fmu
+    from fmikit.pyfmu import python_runtime
+    runtime = functools.partial(python_runtime, platforms=("linux64",))
+    refused = accepted = 0
+    for interfaces, own, other, missing in (((CS,), 1, 0, "ModelExchange"), ((ME,), 0, 1, "CoSimulation")):
+        path = build_fmu(LOAD, tmp_path / missing, runtime=runtime, interfaces=interfaces)
+        component, messages = _instantiate(path, other, tmp_path / f"x{missing}")
+        assert not component
+        have = "Co-Simulation" if missing == "ModelExchange" else "Model Exchange"
+        assert len(messages) == 1 and messages[0][0] == binding.ERROR, messages
+        assert messages[0][1].startswith(f"fmi2Instantiate: the FMU implements FMI 2.0 {have} only (")
+        assert messages[0][1].endswith(f"modelDescription.xml has no {missing} element)")
+        refused += 1
+        component, messages = _instantiate(path, own, tmp_path / f"y{missing}")
+        accepted += bool(component) and not messages
+    component, messages = _instantiate(path, 7, tmp_path / "z")
+    assert not component and messages == [
+        (binding.ERROR, "fmi2Instantiate: fmuType = 7 is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)")]
+    assert refused == 2 and accepted == 2
+    md = read_model_description(str(path))
+    assert md.coSimulation is None and validate_fmu(str(path)) == []
+    found, _r = _fmpy_bounces(path)
+    assert len(found) >= 5
