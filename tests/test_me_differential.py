@@ -5,8 +5,8 @@ its event iteration, set time, inputs and states, the states, derivatives and ev
 message. Models: the README's room, the bouncing load, the arm's plant.
 
 The Python side is the slave of the Python FMU (fmikit.slave, whose continuous part is fmikit/slave_me.py),
-driven in this process through its Model Exchange methods (the Python FMUs' binary, fmikit/pyfmu, has no
-Model Exchange entry points yet: a Python build with Model Exchange is refused).
+driven in this process through its Model Exchange methods (the methods the Python FMUs' binary, fmikit/pyfmu,
+calls; the same sequence through that binary: tests/test_python_me.py).
 """
 import math
 import struct
