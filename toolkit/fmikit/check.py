@@ -30,6 +30,7 @@ import math
 import shutil
 import subprocess
 import sys
+import threading
 import time
 import zipfile
 from concurrent.futures import ThreadPoolExecutor
@@ -88,11 +89,17 @@ class Report:
 # ------------------------------------------------------------------------------------------------------
 # third-party checkers
 
+#: fmpy's validation parses the FMI schema with libxml2, whose schema parser is not thread-safe: two
+#: FMUs checked in two threads (check_all) gave "Internal error: xmlSchemaPValAttrNodeValue" for valid FMUs
+_VALIDATION_LOCK = threading.Lock()
+
+
 def fmpy_validation(fmu):
     """(problems, or None when fmpy could not judge)."""
     from fmpy.validation import validate_fmu
     try:
-        return validate_fmu(str(fmu))
+        with _VALIDATION_LOCK:
+            return validate_fmu(str(fmu))
     except Exception as e:  # noqa: BLE001
         return [f"validate_fmu raised {type(e).__name__}: {e}"]
 
