@@ -10,7 +10,7 @@ For one spec the builder
 3. writes modelDescription.xml from the spec (:func:`fmikit.modeldescription.write`, FMI 2.0 or 3.0, with
    the Python binary's capabilities; the GUID or instantiationToken hashes every other file of the archive)
    and the binaries and runtime files given by ``runtime`` (default: the toolkit's FMU binary of that FMI
-   version, :mod:`fmikit.native`, which records nothing of the building machine);
+   version, :mod:`fmikit.pyfmu`, which records nothing of the building machine);
 4. zips it reproducibly: sorted entries, fixed timestamps and permissions. The same sources and pinned
    dependencies give the same bytes whichever interpreter (path, installation) runs the build.
 
@@ -29,8 +29,7 @@ from pathlib import Path
 
 from . import modeldescription
 from .archive import write_fmu
-from .native import python_runtime, runtime_sources
-from .native.runtime import RuntimeBuildError
+from .pyfmu import RuntimeBuildError, python_runtime, runtime_sources
 from .spec import FmuSpec, SpecError
 
 _HERE = Path(__file__).resolve().parent
@@ -181,7 +180,7 @@ def fmu_entries(spec_ref, runtime=None, requires=(), fmi_version=2):
 
 
 def _python_runtime(model_identifier, platforms=None, fmi_version=2):
-    """The toolkit's FMU binary and its resources (:mod:`fmikit.native`), a compiler failure as BuildError."""
+    """The toolkit's FMU binary and its resources (:mod:`fmikit.pyfmu`), a compiler failure as BuildError."""
     try:
         return python_runtime(model_identifier, platforms, fmi_version=fmi_version)
     except RuntimeBuildError as e:
