@@ -277,7 +277,9 @@ def test_a_parameter_outside_its_bounds_fails_initialization_until_reset(plant):
     s.enterInitializationMode(startTime=0.0)
     msg = plant.fails(s.exitInitializationMode)
     assert msg == "arm: fmi3ExitInitializationMode: l1 = -1.0 m is outside the allowed range (0.0, +inf)"
-    assert "fmi3DoStep: not allowed in state Initialization Mode" in plant.fails(s.doStep, 0.0, 1e-3)
+    # the state stays Initialization Mode; a call of another state says the failure, as the native FMU does
+    assert plant.fails(s.doStep, 0.0, 1e-3) == ("arm: fmi3DoStep: refused: the instance stopped after an error "
+                                               f"({msg}); call fmi3Reset or fmi3FreeInstance")
     msg = plant.fails(plant.get, "q1")     # the failure latched: reads are refused with its reason
     assert msg.startswith("arm: fmi3GetFloat64: refused: the instance stopped after an error (arm: "
                           "fmi3ExitInitializationMode: l1 = -1.0 m") and "call fmi3Reset or fmi3FreeInstance" in msg

@@ -161,13 +161,11 @@ def case(spec, max_step=2e3):
     return st.binary(min_size=size, max_size=size).map(decode)
 
 
-def compared_messages(messages, name, init_failed):
-    """The messages compared, instance name as INST: every one, the refusals after a failure too, but
-    one: the Python FMU's binary keeps its state machine in initialization mode after a failed
-    fmi2ExitInitializationMode, so its fmi2DoStep is "not allowed in state initialization mode" where
-    the native layer's is refused for the failure (both fmi2Error, compared in the trace)."""
-    return [m for m in (m.replace(name, "INST") for m in messages)
-            if "is not allowed in state" not in m and not (init_failed and m.startswith("INST: fmi2DoStep: refused: "))]
+def compared_messages(messages, name):
+    """The messages compared, instance name as INST: every one, the refusals after a failure too (after a
+    failed fmi2ExitInitializationMode both FMUs refuse fmi2DoStep for the failure), but the state
+    machine's, which the two binaries word apart (both fmi2Error, compared in the trace)."""
+    return [m for m in (m.replace(name, "INST") for m in messages) if "is not allowed in state" not in m]
 
 
 def run(lib, spec, params, ops, tag):
@@ -203,7 +201,7 @@ def run(lib, spec, params, ops, tag):
             t = t + h
     st_, outs = inst.outputs()
     trace.append(("final", st_, bits(outs) if st_ == 0 else None))
-    messages = compared_messages(inst.messages(mark), inst.name, trace[0][1] != 0)
+    messages = compared_messages(inst.messages(mark), inst.name)
     if saved is not None:
         inst.free_state(saved[0])
     inst.free()

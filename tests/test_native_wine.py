@@ -242,7 +242,7 @@ def _parse(text):
         elif kind == "end":
             gets = [i for i, x in enumerate(trace) if x[0] == "get"]
             trace[gets[-1]] = ("final",) + trace[gets[-1]][1:]          # the last get is run()'s "final"
-            results.append((trace, compared_messages(messages, f"wine{len(results)}", trace[0][1] != 0)))
+            results.append((trace, compared_messages(messages, f"wine{len(results)}")))
             trace = messages = None
         elif kind == "get":
             st, *values = rest.split()

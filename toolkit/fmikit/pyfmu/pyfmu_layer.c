@@ -96,11 +96,28 @@ static void refused(pf_instance *s, const char *fmt, ...) {
 }
 
 /* ---- calls and states -------------------------------------------------------------------------- */
+/* A call in a wrong state after the model failed (a failed fmi<v>ExitInitializationMode leaves the state
+ * where it was): the slave's _refused(call) says why, as the native layer does; 0 when the slave has no
+ * failure to tell (GIL taken here). */
+static int slave_refused(pf_instance *s, const char *call) {
+    if (!pf_python(s)) return 0;
+    int g = py.GILState_Ensure();
+    PyObj *name = py.Unicode_FromString(call);
+    PyObj *r = name ? pf_slave_call(&s->slave, PF_REFUSED, name, NULL, NULL) : NULL;
+    int refused = r && py.Object_IsTrue(r) == 1;
+    if (r) py.DecRef(r);
+    if (name) py.DecRef(name);
+    if (py.Err_Occurred()) py.Err_Clear();   /* a slave without _refused: the state's message */
+    if (refused) pf_drain(s);
+    py.GILState_Release(g);
+    return refused;
+}
+
 void pf_wrong_state(pf_instance *s, const char *call) {
     if (s->state == PF_FAILED_FATALLY)
         pf_say(s, PF_ERROR, "%s: refused: the instance failed fatally before (only %s is allowed)", call,
                s->api->free_call);
-    else
+    else if (!slave_refused(s, call))
         pf_say(s, PF_ERROR, s->api->wrong_state, call, s->api->state_names[s->state]);
 }
 
