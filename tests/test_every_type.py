@@ -5,6 +5,7 @@ bit-identical under random parameters, inputs, refusals and restored states (the
 reached are printed and floored), the master connects and records each type, an integer result outside
 its type's range stops both FMUs with the spec's message, width by width, and the FMI 2.0 build of the
 spec is refused naming its FMI 3.0-only variables."""
+import ctypes
 import math
 import struct
 import sys
@@ -143,7 +144,7 @@ def _run(lib, parameters, steps, save_at, restore_at):
     return t.lines, reached
 
 
-def _mostly(usual, rare, odds=24):
+def _mostly(usual, rare, odds=8):
     """``usual`` values, and one time in about ``odds + 1`` a ``rare`` one (an edge, a value out of range)."""
     return st.sampled_from([False] * odds + [True]).flatmap(lambda r: rare if r else usual)
 
@@ -273,8 +274,9 @@ def test_a_float32_result_is_rounded_and_one_beyond_its_range_stops_both_fmus(wi
 
 # --- the native FMU's own: its storage, its limits -----------------------------------------------------------
 
-def test_the_native_fmu_holds_every_value_of_every_type_exactly(libs):
-    inst = libs["native"].instantiate("x")
+@pytest.mark.parametrize("which", ["python", "native"])
+def test_each_fmu_holds_every_value_of_every_type_exactly(libs, which):
+    inst = libs[which].instantiate("x")
     values = {"u_f64": -0.0, "u_f32": M.float32(-9.99e29), "u_i8": -100, "u_u8": 255, "u_i16": -32768,
               "u_u16": 65535, "u_i32": -2 ** 31, "u_u32": 2 ** 32 - 1, "u_i64": -2 ** 63, "u_u64": M.U64_MAX,
               "u_b": True, "u_s": "é", "u_bin": bytes(range(256)), "u_e": 1}
@@ -286,11 +288,15 @@ def test_the_native_fmu_holds_every_value_of_every_type_exactly(libs):
         assert [type(x) for x in got[:-2]] == [ROW[n[2:]].python for n in values]
         # a Binary longer than the native block holds: refused, the previous value kept (the Python FMU takes it)
         mark = inst.mark()
-        assert inst.set(u_bin=b"\x01" * 257) == ERROR
-        assert [_tail(m) for m in inst.messages(mark, ERROR)] == [
-            "input u_bin: a value of 257 bytes is longer than a Binary value of this FMU can be (256 bytes); the "
-            f"previous value {bytes(range(256))!r} is kept"]
-        assert inst.get("u_bin") == (OK, [bytes(range(256))])
+        if which == "native":
+            assert inst.set(u_bin=b"\x01" * 257) == ERROR
+            assert [_tail(m) for m in inst.messages(mark, ERROR)] == [
+                "input u_bin: a value of 257 bytes is longer than a Binary value of this FMU can be (256 bytes); the "
+                f"previous value {bytes(range(256))!r} is kept"]
+            assert inst.get("u_bin") == (OK, [bytes(range(256))])
+        else:
+            assert inst.set(u_bin=b"\x01" * 257) == OK and inst.get("u_bin") == (OK, [b"\x01" * 257])
+            assert inst.set(u_bin=bytes(range(256))) == OK
         # the FMU state keeps every value of every type, through its bytes too
         names = list(values) + READ
         st_, before = inst.get(*names)
@@ -304,6 +310,59 @@ def test_the_native_fmu_holds_every_value_of_every_type_exactly(libs):
         st_, after = inst.get(*names)
         assert st_ == OK and [_bits(x) for x in after] == [_bits(x) for x in before]
         inst.free_state(saved), inst.free_state(restored)
+    finally:
+        inst.free()
+
+
+def _raw(lib, name, *argtypes):
+    f = getattr(lib._loader.dll, name)
+    f.argtypes, f.restype = [ctypes.c_void_p, *argtypes], ctypes.c_int
+    return f
+
+
+def test_the_python_binary_refuses_a_wrong_reference_or_pointer_naming_the_variable(libs):
+    """Through the Python FMU's own entry points: a reference of another type or none, a NULL Binary with
+    bytes, each fmi3Error with a message naming it, the instance usable after; a NULL Binary of no bytes is
+    the empty value; the bytes a Binary get returns stay readable until the next String or Binary get."""
+    lib = libs["python"]
+    inst = lib.instantiate("raw")
+    vr, n = lib.vr, len(lib.vr)
+    vrs = ctypes.c_uint32 * 1
+    try:
+        assert inst.initialize() == OK
+        get_u64 = _raw(lib, "fmi3GetUInt64", ctypes.POINTER(ctypes.c_uint32), ctypes.c_size_t,
+                       ctypes.POINTER(ctypes.c_uint64), ctypes.c_size_t)
+        get_bin = _raw(lib, "fmi3GetBinary", ctypes.POINTER(ctypes.c_uint32), ctypes.c_size_t,
+                       ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_void_p), ctypes.c_size_t)
+        set_bin = _raw(lib, "fmi3SetBinary", ctypes.POINTER(ctypes.c_uint32), ctypes.c_size_t,
+                       ctypes.POINTER(ctypes.c_size_t), ctypes.POINTER(ctypes.c_void_p), ctypes.c_size_t)
+        out64, sizes, ptrs = (ctypes.c_uint64 * 1)(), (ctypes.c_size_t * 2)(), (ctypes.c_void_p * 2)()
+        cases = [
+            (lambda: get_u64(inst.c, vrs(vr["y_f64"]), 1, out64, 1),
+             f"fmi3GetUInt64: variable y_f64 (value reference {vr['y_f64']}) is a Float64, not a UInt64"),
+            (lambda: get_u64(inst.c, vrs(vr["y_e"]), 1, out64, 1),
+             f"fmi3GetUInt64: variable y_e (value reference {vr['y_e']}) is an Enumeration (read and written with "
+             "fmi3GetInt64/fmi3SetInt64), not a UInt64"),
+            (lambda: get_bin(inst.c, vrs(n + 5), 1, sizes, ptrs, 1),
+             f"fmi3GetBinary: unknown value reference {n + 5} (this FMU has value references 0..{n - 1})"),
+            (lambda: set_bin(inst.c, vrs(vr["u_bin"]), 1, (ctypes.c_size_t * 1)(3), (ctypes.c_void_p * 1)(None), 1),
+             f"fmi3SetBinary: u_bin (value reference {vr['u_bin']}): a NULL pointer with a size of 3 bytes (NULL "
+             "is the empty value only)"),
+            (lambda: set_bin(inst.c, vrs(vr["u_bin"]), 1, None, (ctypes.c_void_p * 1)(None), 1),
+             "fmi3SetBinary: NULL value size array"),
+        ]
+        for call, said in cases:
+            mark = inst.mark()
+            assert call() == ERROR
+            assert [_tail(m) for m in inst.messages(mark, ERROR)] == [said.split(": ", 1)[1]], said
+        assert inst.get("u_bin") == (OK, [M.SPEC.inputs[12].start]) and inst.step(0.0, H) == OK
+        assert set_bin(inst.c, vrs(vr["u_bin"]), 1, (ctypes.c_size_t * 1)(0), (ctypes.c_void_p * 1)(None), 1) == OK
+        assert inst.get("u_bin") == (OK, [b""])
+        two = (ctypes.c_uint32 * 2)(vr["p_bin"], vr["y_bin"])
+        assert get_bin(inst.c, two, 2, sizes, ptrs, 2) == OK
+        got = [ctypes.string_at(ptrs[k], sizes[k]) for k in range(2)]
+        assert inst.get("y_f64", "u_i64")[0] == OK      # no String or Binary get: the bytes stay
+        assert [ctypes.string_at(ptrs[k], sizes[k]) for k in range(2)] == got == [M.SPEC.parameters[12].start, b""]
     finally:
         inst.free()
 
@@ -343,6 +402,7 @@ def test_the_master_connects_and_records_every_type(fmus):
     assert list(r["a.l_f32"]) == list((n / 8).astype(np.float32)) and r["a.l_bin"][3] == b"\x00\xff\x10"
     # b: y_s = u_s = a.y_s = a's u_s; y_bin = a's u_bin; y_e = a.y_e (3: u_b = a.y_b = True differs from p_b... )
     assert set(r["b.y_s"]) == {"u"} and set(r["b.y_bin"]) == {b"\xab\xcd"}
-    # b.u_u64 = a.y_u64 = 8 // 2 + (2**63 - 1) // 4 + n (one step late), exact beyond 2**53
+    # b.u_u64 = a.y_u64 = 8 // 2 + (2**63 - 1) // 4 + n of the same row (b's outputs feed through from its
+    # inputs), exact beyond 2**53
     a_y_u64 = 4 + (2 ** 63 - 1) // 4
-    assert [int(x) for x in r["b.y_u64"][1:]] == [(a_y_u64 + k - 1) // 2 + (2 ** 63 - 1) // 4 + k for k in range(1, 11)]
+    assert [int(x) for x in r["b.y_u64"][1:]] == [(a_y_u64 + k) // 2 + (2 ** 63 - 1) // 4 + k for k in range(1, 11)]

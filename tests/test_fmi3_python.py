@@ -307,8 +307,9 @@ def test_every_type_through_its_fmi3_call_and_enumerations_as_int64(typed):
     msg = typed.fails(s.getInt64, [vr["count_out"]])
     assert msg == f"typed: fmi3GetInt64: variable count_out (value reference {vr['count_out']}) is an Int32, not an Int64"
     assert "is a Float64 (the independent variable), not a Boolean" in typed.fails(s.getBoolean, [vr["time"]])
-    assert typed.fails(s.getUInt8, [vr["y"]]) == "typed: fmi3GetUInt8: this FMU has no UInt8 variables"
-    assert "variable y (value reference" in typed.messages[-2][1] and "is a Float64, not a UInt8" in typed.messages[-2][1]
+    # a type no variable of this FMU has: each reference refused with what it is instead, as the native FMU
+    assert typed.fails(s.getUInt8, [vr["y"]]) == (f"typed: fmi3GetUInt8: variable y (value reference {vr['y']}) is a "
+                                                   "Float64, not a UInt8")
     msg = typed.fails(s.setInt32, [vr["count_in"]], [5000])
     assert msg.startswith("typed: fmi3SetInt32: input count_in = 5000") and "fmi2" not in msg
     msg = typed.fails(s.setInt64, [vr["gear_in"]], [9])

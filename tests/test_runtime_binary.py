@@ -149,17 +149,23 @@ def test_the_model_is_a_module_of_its_own_and_sys_path_is_untouched(ref):
 PYFMU = Path(__file__).resolve().parent.parent / "toolkit" / "fmikit" / "pyfmu"
 
 
-def c_rows(text, macro):
-    """The X(...) rows of the X-macro ``macro`` in C text, each a tuple of its arguments as written."""
+def c_rows(text, macro, wrappers=()):
+    """The X(...) rows of the X-macro ``macro`` in C text, each a tuple of its arguments as written; a row
+    written W(X, ...) with W among ``wrappers`` (a row of some builds only) is (W, arguments...)."""
     body = re.search(rf"#define {macro}\(X\)((?:.*\\\n)*.*)", text).group(1).replace("\\\n", " ")
-    return [tuple(a.strip() for a in args.split(",")) for args in re.findall(r"X\(([^()]*)\)", body)]
+    heads = "|".join([r"X\("] + [re.escape(f"{w}(X,") for w in wrappers])
+    rows = []
+    for head, args in re.findall(rf"\b({heads})\s*([^()]*)\)", body):
+        row = tuple(a.strip() for a in args.split(","))
+        rows.append(row if head == "X(" else (head[:-3],) + row)
+    return rows
 
 
 def test_the_binary_type_rows_are_derived_from_fmikit_types():
-    """pyfmu_types.h's rows are fmikit.types' rows of the types the binary reads today (those FMI 2.0 has,
-    in FMI 2.0 and FMI 3.0), each column derived from its row; the slave has the getter and setter the
-    derivation names for every row of fmikit.types (those to come too); the adapters' get/set calls have
-    the C types fmikit.types gives their <T>."""
+    """pyfmu_types.h's rows are fmikit.types' rows, in its order, each column derived from its row; the
+    rows of the types FMI 2.0 has not are those of the FMI 3.0 binary only (PF_FMI3_ROW); the slave has the
+    getter and setter the derivation names for every row; the adapters' get/set calls have the C types
+    fmikit.types gives their <T>, Binary among FMI 3.0's (its functions written apart: sizes too)."""
     from fmikit import types
     from fmikit.slave import Slave
 
@@ -170,16 +176,19 @@ def test_the_binary_type_rows_are_derived_from_fmikit_types():
         name = (t.call2 or t.call3).lower()
         return (t.kind, t.call2, t.call3, t.fmi3, f"get_{name}", f"set_{name}")
 
-    rows = [tuple(text(a) for a in row[1:]) for row in c_rows((PYFMU / "pyfmu_types.h").read_text(), "PF_TYPES")]
-    assert rows == [derived(t) for t in types.TYPES if t.fmi2]
-    assert {r[0] for r in rows} == {"real", "integer", "bool", "string", "enumeration"}
+    written = c_rows((PYFMU / "pyfmu_types.h").read_text(), "PF_TYPES", wrappers=("PF_FMI3_ROW",))
+    rows = [tuple(text(a) for a in (row[2:] if row[0] == "PF_FMI3_ROW" else row[1:])) for row in written]
+    assert rows == [derived(t) for t in types.TYPES] and len(rows) == 14
+    fmi3_only = [text(row[2]) for row in written if row[0] == "PF_FMI3_ROW"]
+    assert fmi3_only == [t.kind for t in types.TYPES if t.call2 is None] and len(fmi3_only) == 9
     accessors = [a for t in types.TYPES for a in derived(t)[4:]]
     assert [a for a in accessors if not callable(getattr(Slave, a, None))] == [] and len(accessors) == 28
     checked = 0
-    for adapter, version, macro in (("fmi2_python.c", 2, "FMI2_CALLS"), ("fmi3_python.c", 3, "FMI3_CALLS")):
-        calls = {t: ct for t, ct, _storage in c_rows((PYFMU / adapter).read_text(), macro)}
-        wanted = {types.call(t, version): types.c_type(t, version) for t in types.TYPES
-                  if types.call(t, version) and t.python is not bytes}   # Binary: a signature of its own
+    for adapter, version, macros in (("fmi2_python.c", 2, ("FMI2_CALLS",)),
+                                     ("fmi3_python.c", 3, ("FMI3_VALUE_CALLS", "FMI3_CALLS"))):
+        source = (PYFMU / adapter).read_text()
+        calls = {t: ct for macro in macros for t, ct, _storage in c_rows(source, macro)}
+        wanted = {types.call(t, version): types.c_type(t, version) for t in types.TYPES if types.call(t, version)}
         assert calls == wanted, (adapter, calls, wanted)
         checked += len(calls)
-    assert checked == 4 + 12, checked
+    assert checked == 4 + 13, checked

@@ -61,6 +61,11 @@ _HOST = {("linux", "x86_64"): "linux64", ("linux", "amd64"): "linux64", ("linux"
 _FLAGS = [*ZIG_RUNTIME_FLAGS, "-shared", "-fPIC", "-fvisibility=hidden", "-g0", "-std=c99", "-Wall",
           "-Wno-format-truncation", "-fno-ident", "-ffile-prefix-map=.=."]
 
+#: what each version's binary is compiled with beyond _FLAGS: FMI 3.0's has the rows and conversions of the
+#: types FMI 2.0 has not (pyfmu_types.h); the FMI 2.0 binary has none of them, so its bytes stay those it
+#: had before they came
+_VERSION_FLAGS = {2: [], 3: ["-DPF_FMI3_TYPES=1"]}
+
 _LINK_FLAGS = {
     "linux": ["-Wl,--build-id=none", "-ldl", "-lpthread", "-lm"],
     "windows": [],
@@ -137,7 +142,8 @@ def _compile_target(target, ext, src_dir, fmi_version=2):
     adapter = ADAPTERS[fmi_version].name
     out = f"{Path(adapter).stem}-{target}{ext}"
     units = [adapter] + [p.name for p in LAYER]
-    args = ["-target", target] + _FLAGS + ["-Iinclude", "-o", out] + units + _LINK_FLAGS[target.split("-")[1]]
+    args = (["-target", target] + _FLAGS + _VERSION_FLAGS[fmi_version] + ["-Iinclude", "-o", out] + units
+            + _LINK_FLAGS[target.split("-")[1]])
     _zig(args, src_dir)
     return (Path(src_dir) / out).read_bytes()
 

@@ -6,8 +6,9 @@
  *
  * FMI 3.0 calls -> slave methods: fmi3EnterInitializationMode -> setup_experiment(start, stop, tolerance),
  * enter_initialization_mode(); fmi3Get/Set<T> -> the getter and setter of the rows of pyfmu_types.h whose
- * FMI 3.0 call is <T> (Float64: get_real/set_real; Int32, and Int64 for an Enumeration: get_integer/
- * set_integer; Boolean, String); a <T> of no row answers that this FMU has no such variables.
+ * FMI 3.0 call is <T> (Float64: get_real/set_real; Int32: get_integer/set_integer; Float32, Int8 ... UInt64
+ * and Binary: get_float32/set_float32 ... get_binary/set_binary, Int64 reading Enumerations too; Boolean,
+ * String). The layer is compiled with FMI 3.0's own types for this binary (PF_FMI3_TYPES).
  * The layer checks each value reference first (typed): its type (the slave class's _META), its size (an
  * array variable reads and writes all its elements: _ELEMENTS), and the independent variable `time`, the
  * value reference after the slave's variables (as fmikit.modeldescription3 writes it), which reads the
@@ -96,11 +97,13 @@ static void slave_words(const pf_instance *s, const char *in, char *out, size_t 
 
 /* ---- the name table ------------------------------------------------------------------------------ */
 /* the get/set functions with the standard's signature: <T>, its C type, how the layer converts it */
-#define FMI3_CALLS(X)                                                                                    \
+#define FMI3_VALUE_CALLS(X)                                                                              \
     X(Float64, fmi3Float64, PF_F64) X(Float32, fmi3Float32, PF_F32) X(Int8, fmi3Int8, PF_I8)               \
     X(UInt8, fmi3UInt8, PF_U8) X(Int16, fmi3Int16, PF_I16) X(UInt16, fmi3UInt16, PF_U16)                   \
     X(Int32, fmi3Int32, PF_I32) X(UInt32, fmi3UInt32, PF_U32) X(Int64, fmi3Int64, PF_I64)                  \
     X(UInt64, fmi3UInt64, PF_U64) X(Boolean, fmi3Boolean, PF_BOOL_C) X(String, fmi3String, PF_TEXT)
+/* ... and Binary, whose functions have the values' sizes too (below) */
+#define FMI3_CALLS(X) FMI3_VALUE_CALLS(X) X(Binary, fmi3Binary, PF_BYTES)
 PF_DEFINE_CALLS(FMI3_CALLS)
 
 static const pf_api API3 = {
@@ -118,7 +121,7 @@ static const pf_api API3 = {
 };
 
 PF_SHARED_CALLS(PF_ENTRY)
-FMI3_CALLS(PF_VALUE_ENTRIES)
+FMI3_VALUE_CALLS(PF_VALUE_ENTRIES)
 
 FMI3_Export const char *fmi3GetVersion(void) { return fmi3Version; }
 
@@ -215,20 +218,17 @@ FMI3_Export fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Bo
     return (fmi3Status)(st <= PF_WARNING ? pf_enter_initialization(s, call) : st);
 }
 
-/* Binary values have a signature of their own (their sizes), Clocks are no value of Co-Simulation: no
- * variable of this FMU is either. */
+/* Binary values with their sizes; Clocks are no value of Co-Simulation: no variable of this FMU is one. */
 FMI3_Export fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                      size_t valueSizes[], fmi3Binary values[], size_t nValues) {
     PF_ENTER("fmi3GetBinary", PF_GET_STATES)
-    (void)valueSizes; (void)values; (void)nValues;
-    return (fmi3Status)pf_no_such_type(s, "fmi3GetBinary", "Binary", vr, nvr);
+    return (fmi3Status)pf_get_binary(s, CALL_Binary, vr, nvr, valueSizes, values, nValues);
 }
 
 FMI3_Export fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                      const size_t valueSizes[], const fmi3Binary values[], size_t nValues) {
     PF_ENTER("fmi3SetBinary", PF_SET_STATES)
-    (void)valueSizes; (void)values; (void)nValues;
-    return (fmi3Status)pf_no_such_type(s, "fmi3SetBinary", "Binary", vr, nvr);
+    return (fmi3Status)pf_set_binary(s, CALL_Binary, vr, nvr, valueSizes, values, nValues);
 }
 
 FMI3_Export fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,

@@ -58,6 +58,11 @@ int pf_bind_api(void *lib, char *why, size_t why_size) {
     B(Import_AddModule, "PyImport_AddModule") B(Module_GetDict, "PyModule_GetDict")
     B(Dict_GetItemString, "PyDict_GetItemString") B(Run_StringFlags, "PyRun_StringFlags")
     B(True_, "_Py_TrueStruct") B(False_, "_Py_FalseStruct") B(None_, "_Py_NoneStruct")
+#if PF_FMI3_TYPES
+    B(Long_FromLongLong, "PyLong_FromLongLong") B(Long_FromUnsignedLongLong, "PyLong_FromUnsignedLongLong")
+    B(Long_AsLongLong, "PyLong_AsLongLong") B(Long_AsUnsignedLongLong, "PyLong_AsUnsignedLongLong")
+    B(Err_SetString, "PyErr_SetString") B(Exc_OverflowError, "PyExc_OverflowError")
+#endif
 #undef B
     *(void **)&a.IsFinalizing = pf_lib_sym(lib, "Py_IsFinalizing");
     if (!a.IsFinalizing) *(void **)&a.IsFinalizing = pf_lib_sym(lib, "_Py_IsFinalizing");

@@ -28,6 +28,15 @@ typedef struct {
     PyObj *(*Long_FromSize_t)(size_t);
     PyObj *(*Long_FromLong)(long);
     long (*Long_AsLong)(PyObj *);
+#if PF_FMI3_TYPES
+    /* FMI 3.0's 64-bit integers, exact (a C long has 32 bits on Windows) */
+    PyObj *(*Long_FromLongLong)(long long);
+    PyObj *(*Long_FromUnsignedLongLong)(unsigned long long);
+    long long (*Long_AsLongLong)(PyObj *);
+    unsigned long long (*Long_AsUnsignedLongLong)(PyObj *);
+    void (*Err_SetString)(PyObj *, const char *);
+    PyObj **Exc_OverflowError;    /* the address of PyExc_OverflowError: a value beyond its C type */
+#endif
     PyObj *(*Float_FromDouble)(double);
     double (*Float_AsDouble)(PyObj *);
     PyObj *(*Bool_FromLong)(long);

@@ -41,6 +41,9 @@ typedef enum {
     PF_BOOL_INT,    /* fmi2Boolean: an int */
     PF_BOOL_C,      /* fmi3Boolean: a C bool */
     PF_TEXT,        /* fmi2String, fmi3String */
+#if PF_FMI3_TYPES
+    PF_BYTES,       /* fmi3Binary: a size and a pointer per value (pf_binary_out, pf_binary_in) */
+#endif
     PF_N_STORAGES
 } pf_storage;
 
@@ -51,7 +54,7 @@ typedef struct {
     const char *type;        /* "Float64" */
     pf_storage storage;
 } pf_call;
-#define PF_MAX_CALLS 16   /* an adapter has at most this many (FMI 3.0: 12) */
+#define PF_MAX_CALLS 16   /* an adapter has at most this many (FMI 3.0: 13) */
 
 typedef struct pf_instance pf_instance;
 

@@ -39,13 +39,15 @@ static int take_i32(pf_instance *s, PyObj *item, size_t i, void *out) {
     ((int32_t *)out)[i] = (int32_t)x;
     return 1;
 }
+#if !PF_FMI3_TYPES
 static int take_i64(pf_instance *s, PyObj *item, size_t i, void *out) {
     (void)s;
-    long x = py.Long_AsLong(item);   /* the rows read as Int64 today (Enumerations) hold 32-bit values */
+    long x = py.Long_AsLong(item);   /* no call of the FMI 2.0 binary has this C type (see below) */
     if (x == -1 && py.Err_Occurred()) return 0;
     ((int64_t *)out)[i] = (int64_t)x;
     return 1;
 }
+#endif
 static int take_bool_int(pf_instance *s, PyObj *item, size_t i, void *out) {
     (void)s;
     int x = py.Object_IsTrue(item);
@@ -72,6 +74,7 @@ static int take_text(pf_instance *s, PyObj *item, size_t i, void *out) {
 
 static PyObj *make_f64(const void *v, size_t i) { return py.Float_FromDouble(((const double *)v)[i]); }
 static PyObj *make_i32(const void *v, size_t i) { return py.Long_FromLong((long)((const int32_t *)v)[i]); }
+#if !PF_FMI3_TYPES
 static PyObj *make_i64(const void *v, size_t i) {
     int64_t x = ((const int64_t *)v)[i];
     /* an Enumeration value outside 32 bits is no item of the spec's: as the nearest such value the
@@ -80,6 +83,7 @@ static PyObj *make_i64(const void *v, size_t i) {
     if (x < INT32_MIN) x = (int64_t)INT32_MIN - 1;
     return py.Long_FromLong((long)x);
 }
+#endif
 static PyObj *make_bool_int(const void *v, size_t i) { return py.Bool_FromLong(((const int *)v)[i] ? 1 : 0); }
 static PyObj *make_bool_c(const void *v, size_t i) { return py.Bool_FromLong(((const bool *)v)[i] ? 1 : 0); }
 static PyObj *make_text(const void *v, size_t i) {
@@ -88,13 +92,115 @@ static PyObj *make_text(const void *v, size_t i) {
     return py.Unicode_FromString(t);
 }
 
+#if PF_FMI3_TYPES
+/* FMI 3.0's own C types. An integer is converted exactly, through 64 bits (no double; a C long has 32
+ * bits on Windows); a value beyond the call's C type raises OverflowError, reported as the model's
+ * exception: the slave keeps each value within its type, so this is a model's bug surfacing, never a
+ * silent wrap. A Float32 the slave holds is rounded to float32 already: the cast is exact. */
+static int beyond(const char *value, const char *c_type) {
+    char text[96];
+    snprintf(text, sizeof text, "the value %s does not fit in %s", value, c_type);
+    py.Err_SetString(*py.Exc_OverflowError, text);
+    return 0;
+}
+static int beyond_signed(long long x, const char *c_type) {
+    char value[32];
+    snprintf(value, sizeof value, "%lld", x);
+    return beyond(value, c_type);
+}
+static int beyond_unsigned(unsigned long long x, const char *c_type) {
+    char value[32];
+    snprintf(value, sizeof value, "%llu", x);
+    return beyond(value, c_type);
+}
+#define PF_SIGNED(name, ctype, lo, hi)                                                                \
+    static int take_##name(pf_instance *s, PyObj *item, size_t i, void *out) {                        \
+        (void)s;                                                                                      \
+        long long x = py.Long_AsLongLong(item);                                                       \
+        if (x == -1 && py.Err_Occurred()) return 0;                                                   \
+        if (x < (lo) || x > (hi)) return beyond_signed(x, #ctype);                                    \
+        ((ctype *)out)[i] = (ctype)x;                                                                 \
+        return 1;                                                                                     \
+    }                                                                                                 \
+    static PyObj *make_##name(const void *v, size_t i) { return py.Long_FromLongLong(((const ctype *)v)[i]); }
+#define PF_UNSIGNED(name, ctype, hi)                                                                  \
+    static int take_##name(pf_instance *s, PyObj *item, size_t i, void *out) {                        \
+        (void)s;                                                                                      \
+        unsigned long long x = py.Long_AsUnsignedLongLong(item);   /* a negative int: OverflowError */ \
+        if (x == (unsigned long long)-1 && py.Err_Occurred()) return 0;                               \
+        if (x > (hi)) return beyond_unsigned(x, #ctype);                                              \
+        ((ctype *)out)[i] = (ctype)x;                                                                 \
+        return 1;                                                                                     \
+    }                                                                                                 \
+    static PyObj *make_##name(const void *v, size_t i) {                                              \
+        return py.Long_FromUnsignedLongLong(((const ctype *)v)[i]);                                   \
+    }
+PF_SIGNED(i8, int8_t, INT8_MIN, INT8_MAX)
+PF_SIGNED(i16, int16_t, INT16_MIN, INT16_MAX)
+PF_SIGNED(i64, int64_t, INT64_MIN, INT64_MAX)
+PF_UNSIGNED(u8, uint8_t, UINT8_MAX)
+PF_UNSIGNED(u16, uint16_t, UINT16_MAX)
+PF_UNSIGNED(u32, uint32_t, UINT32_MAX)
+PF_UNSIGNED(u64, uint64_t, UINT64_MAX)
+
+static int take_f32(pf_instance *s, PyObj *item, size_t i, void *out) {
+    (void)s;
+    double x = py.Float_AsDouble(item);
+    if (x == -1.0 && py.Err_Occurred()) return 0;
+    ((float *)out)[i] = (float)x;
+    return 1;
+}
+static PyObj *make_f32(const void *v, size_t i) { return py.Float_FromDouble((double)((const float *)v)[i]); }
+
+/* A Binary get's outputs and a Binary set's inputs: each value's size and pointer. A value got points into
+ * the bytes object the instance keeps (slave.strings) until the next get of texts or bytes: the standard
+ * lets the host use it until then. A value set is copied. */
+typedef struct {
+    size_t *sizes;
+    const unsigned char **values;
+} pf_binary_out;
+typedef struct {
+    const size_t *sizes;
+    const unsigned char *const *values;
+} pf_binary_in;
+
+static int take_bytes(pf_instance *s, PyObj *item, size_t i, void *out) {
+    char *data;
+    py_ssize n;
+    if (py.Bytes_AsStringAndSize(item, &data, &n) != 0) return 0;   /* not bytes: TypeError */
+    py.IncRef(item);
+    if (py.List_SetItem(s->slave.strings, (py_ssize)i, item) != 0) return 0;   /* steals the reference */
+    pf_binary_out *o = (pf_binary_out *)out;
+    o->sizes[i] = (size_t)n;
+    o->values[i] = (const unsigned char *)data;
+    return 1;
+}
+static PyObj *make_bytes(const void *v, size_t i) {
+    const pf_binary_in *b = (const pf_binary_in *)v;
+    /* NULL is the empty value (NULL with bytes is refused before: pf_set_binary) */
+    return py.Bytes_FromStringAndSize(b->values[i] ? (const char *)b->values[i] : "", (py_ssize)b->sizes[i]);
+}
+/* the rows whose values are Python objects the instance keeps for the host until the next such get */
+#define KEEPS_OBJECTS(id) ((id) == PF_STRING || (id) == PF_BINARY)
+#define PF_FMI3_TAKE , [PF_F32] = take_f32, [PF_I8] = take_i8, [PF_U8] = take_u8, [PF_I16] = take_i16,     \
+    [PF_U16] = take_u16, [PF_U32] = take_u32, [PF_U64] = take_u64, [PF_BYTES] = take_bytes
+#define PF_FMI3_MAKE , [PF_F32] = make_f32, [PF_I8] = make_i8, [PF_U8] = make_u8, [PF_I16] = make_i16,     \
+    [PF_U16] = make_u16, [PF_U32] = make_u32, [PF_U64] = make_u64, [PF_BYTES] = make_bytes
+#else
+/* The FMI 2.0 binary has no call of FMI 3.0's own C types: it is built without them (its bytes are those
+ * it had before they came), and its Int64 conversion is that of 32-bit values. */
+#define KEEPS_OBJECTS(id) ((id) == PF_STRING)
+#define PF_FMI3_TAKE
+#define PF_FMI3_MAKE
+#endif
+
 /* per C type (pf_storage); NULL: no row of that type yet */
 static const take_fn TAKE[PF_N_STORAGES] = {
     [PF_F64] = take_f64, [PF_I32] = take_i32, [PF_I64] = take_i64, [PF_BOOL_INT] = take_bool_int,
-    [PF_BOOL_C] = take_bool_c, [PF_TEXT] = take_text};
+    [PF_BOOL_C] = take_bool_c, [PF_TEXT] = take_text PF_FMI3_TAKE};
 static const make_fn MAKE[PF_N_STORAGES] = {
     [PF_F64] = make_f64, [PF_I32] = make_i32, [PF_I64] = make_i64, [PF_BOOL_INT] = make_bool_int,
-    [PF_BOOL_C] = make_bool_c, [PF_TEXT] = make_text};
+    [PF_BOOL_C] = make_bool_c, [PF_TEXT] = make_text PF_FMI3_MAKE};
 
 /* The rows the api's call `index` reads (computed once per instance: calls never meet a name lookup). */
 static unsigned rows_of(pf_instance *s, size_t index) {
@@ -326,7 +432,7 @@ static int get_reals(pf_instance *s, const char *fn, const unsigned vr[], size_t
     return st;
 }
 
-/* A fresh list for the texts of a string get (GIL held); 0: reported */
+/* A fresh list for the texts of a string get (the bytes of a Binary get) (GIL held); 0: reported */
 static int fresh_strings(pf_instance *s, const char *fn, size_t nvr) {
     if (s->slave.strings) py.DecRef(s->slave.strings);
     s->slave.strings = py.List_New((py_ssize)nvr);
@@ -361,7 +467,7 @@ int pf_get(pf_instance *s, size_t index, const unsigned vr[], size_t nvr, void *
     int g = py.GILState_Ensure();
     if (s->api->typed && !check_refs(s, call->get, call->type, rows, id == PF_REAL, &vr, &nvr, n_values))
         st = pf_finish(s, PF_ERROR);
-    else if (id == PF_STRING && !fresh_strings(s, call->get, nvr))
+    else if (KEEPS_OBJECTS(id) && !fresh_strings(s, call->get, nvr))
         st = pf_finish(s, PF_ERROR);
     else if (rows == PF_ROW(PF_REAL) && call->storage == PF_F64)
         st = get_reals(s, call->get, vr, nvr, (double *)values);
@@ -400,3 +506,45 @@ int pf_set(pf_instance *s, size_t index, const unsigned vr[], size_t nvr, const 
     py.GILState_Release(g);
     return st;
 }
+
+#if PF_FMI3_TYPES
+/* ---- Binary: values with their sizes ------------------------------------------------------------------ */
+int pf_get_binary(pf_instance *s, size_t index, const unsigned vr[], size_t nvr, size_t sizes[],
+                  const unsigned char *values[], size_t n_values) {
+    if (n_values > 0 && !sizes) {
+        pf_say(s, PF_ERROR, "%s: NULL value size array", s->api->calls[index].get);
+        return PF_ERROR;
+    }
+    pf_binary_out out = {sizes, values};
+    return pf_get(s, index, vr, nvr, values ? (void *)&out : NULL, n_values);
+}
+
+/* value i of a Binary set is NULL with bytes: refused, naming its variable when values are one per
+ * reference (GIL taken here) */
+static int null_bytes(pf_instance *s, const char *fn, const unsigned vr[], size_t nvr, const size_t sizes[],
+                      size_t i, size_t n_values) {
+    char nm[300];
+    snprintf(nm, sizeof nm, "value %lu of %lu", (unsigned long)i + 1, (unsigned long)n_values);
+    if (vr && n_values == nvr && pf_python(s)) {
+        int g = py.GILState_Ensure();
+        pf_slave_variable_name(&s->slave, vr[i], nm, sizeof nm);
+        py.GILState_Release(g);
+    }
+    pf_say(s, PF_ERROR, "%s: %s: a NULL pointer with a size of %lu bytes (NULL is the empty value only)", fn, nm,
+           (unsigned long)sizes[i]);
+    return PF_ERROR;
+}
+
+int pf_set_binary(pf_instance *s, size_t index, const unsigned vr[], size_t nvr, const size_t sizes[],
+                  const unsigned char *const values[], size_t n_values) {
+    const char *fn = s->api->calls[index].set;
+    if (n_values > 0 && !sizes) {
+        pf_say(s, PF_ERROR, "%s: NULL value size array", fn);
+        return PF_ERROR;
+    }
+    for (size_t i = 0; values && i < n_values; i++)
+        if (!values[i] && sizes[i] > 0) return null_bytes(s, fn, vr, nvr, sizes, i, n_values);
+    pf_binary_in in = {sizes, values};
+    return pf_set(s, index, vr, nvr, values ? (const void *)&in : NULL, n_values);
+}
+#endif

@@ -16,4 +16,13 @@ int pf_set(pf_instance *s, size_t index, const unsigned vr[], size_t nvr, const 
 /* A call of a type no variable of this FMU has: each reference refused with what it is instead. */
 int pf_no_such_type(pf_instance *s, const char *call, const char *type, const unsigned vr[], size_t nvr);
 
+#if PF_FMI3_TYPES
+/* fmi3GetBinary/fmi3SetBinary (the api's call `index`): each value with its size. A value got stays valid
+ * until the next get of Strings or Binaries; a value set is copied. */
+int pf_get_binary(pf_instance *s, size_t index, const unsigned vr[], size_t nvr, size_t sizes[],
+                  const unsigned char *values[], size_t n_values);
+int pf_set_binary(pf_instance *s, size_t index, const unsigned vr[], size_t nvr, const size_t sizes[],
+                  const unsigned char *const values[], size_t n_values);
+#endif
+
 #endif
