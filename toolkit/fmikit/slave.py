@@ -34,6 +34,10 @@ FMI 3.0's types without an FMI 2.0 call have ``get_float32``/``set_float32``, ``
 ``get_uint64`` (``get_int64`` reads an Enumeration too, as fmi3GetInt64 does) and ``get_binary``/
 ``set_binary``, whose messages name the FMI 3.0 call.
 
+Words. A message names the FMI call in the words of the binary's FMI version, which the binary tells the
+slave at creation (``_fmi_speak(3)``: fmi3GetFloat64, fmi3GetInt32, fmi3Reset, ...; FMI 2.0's words until
+then, as this docstring uses them).
+
 Only the standard library, pythonfmu and the toolkit's spec and type table are imported: this module is
 bundled into every FMU.
 """
@@ -80,10 +84,33 @@ for _t in TYPES:
 del _t, _v
 
 
+class _Words:
+    """The FMI calls the slave's messages name, in the words of FMI version ``v``: ``get_real`` ... ``set_string``
+    the calls of the accessors both versions have (fmi2GetReal or fmi3GetFloat64, ...), ``real`` ...
+    ``string`` their ``<T>`` ("Real" or "Float64", ...), and the other calls the slave names. The binary tells
+    the slave its version (:meth:`Slave._fmi_speak`); FMI 2.0's until then."""
+
+    def __init__(self, v):
+        f, state = f"fmi{v}", "FMUstate" if v == 2 else "FMUState"
+        self.exit_initialization, self.do_step = f"{f}ExitInitializationMode", f"{f}DoStep"
+        self.get_state, self.set_state = f"{f}Get{state}", f"{f}Set{state}"
+        self.reset, self.free = f"{f}Reset", f"{f}FreeInstance"
+        for kind in ("real", "integer", "bool", "string"):
+            name, t = BY_KIND[kind].call2.lower(), _call_of(BY_KIND[kind], v)
+            setattr(self, name, t)
+            setattr(self, f"get_{name}", f"{f}Get{t}")
+            setattr(self, f"set_{name}", f"{f}Set{t}")
+
+
+_WORDS = {v: _Words(v) for v in (2, 3)}
+
+
 class Slave(Fmi2Slave):
     """Generic FMI 2.0 co-simulation slave of an FmuSpec (set ``SPEC`` in a subclass)."""
 
     SPEC = None
+    #: the words of the calls in messages (an instance's: :meth:`_fmi_speak`)
+    _words = _WORDS[2]
     #: the binary may read and write the value table directly (see the module docstring)
     _fmi_value_table = True
     FEEDTHROUGH = True
@@ -145,6 +172,10 @@ class Slave(Fmi2Slave):
         self._initialized = False
         self._time = 0.0
 
+    def _fmi_speak(self, version):
+        """Name the calls in FMI ``version``'s words (2 or 3): the binary says its version at creation."""
+        self._words = _WORDS[int(version)]
+
     # --- error channel ---------------------------------------------------------------------------------
     def _error(self, call, message, stops_instance=False):
         """Log an fmi2Error (the binary turns it into the call's status)."""
@@ -158,8 +189,9 @@ class Slave(Fmi2Slave):
         if self._fmi_failure is None:
             return False
         # the native layer's words (fmikit/native/cs/fmi2_cs.c, refused()): both FMUs of a spec log the same
+        w = self._words
         self._error(call, f"refused: the instance stopped after an error ({self._fmi_failure}); "
-                          "call fmi2Reset or fmi2FreeInstance")
+                          f"call {w.reset} or {w.free}")
         return True
 
     # --- the model ---------------------------------------------------------------------------------------
@@ -249,9 +281,9 @@ class Slave(Fmi2Slave):
             self._refresh()
             self._initialized = True
         except self._MODEL_ERRORS as e:
-            self._error("fmi2ExitInitializationMode", str(e), stops_instance=True)
+            self._error(self._words.exit_initialization, str(e), stops_instance=True)
         except Exception as e:  # noqa: BLE001 - a bug in the model: report it, keep the host alive
-            self._error("fmi2ExitInitializationMode", f"internal error {e!r}", stops_instance=True)
+            self._error(self._words.exit_initialization, f"internal error {e!r}", stops_instance=True)
 
     def do_step(self, current_time, step_size):
         # one test for the common case; _step_refused sorts out and reports what is wrong
@@ -270,18 +302,19 @@ class Slave(Fmi2Slave):
             else:
                 self._fmi_stale = True
         except self._MODEL_ERRORS as e:
-            self._error("fmi2DoStep", f"{e} (step from t = {current_time!r} s)", stops_instance=True)
+            self._error(self._words.do_step, f"{e} (step from t = {current_time!r} s)", stops_instance=True)
         except Exception as e:  # noqa: BLE001
-            self._error("fmi2DoStep", f"internal error {e!r} at t = {current_time!r} s", stops_instance=True)
+            self._error(self._words.do_step, f"internal error {e!r} at t = {current_time!r} s", stops_instance=True)
         return True
 
     def _step_refused(self, current_time, step_size):
+        w = self._words
         if self._fmi_failure is not None:
-            self._refused("fmi2DoStep")
+            self._refused(w.do_step)
         elif not self._initialized:
-            self._error("fmi2DoStep", "called before fmi2ExitInitializationMode")
+            self._error(w.do_step, f"called before {w.exit_initialization}")
         else:
-            self._error("fmi2DoStep", f"communication step {step_size!r} s at t = {current_time!r} s: "
+            self._error(w.do_step, f"communication step {step_size!r} s at t = {current_time!r} s: "
                         "the step must be finite and > 0 and the time finite")
         return True
 
@@ -292,13 +325,13 @@ class Slave(Fmi2Slave):
             self._refresh()
             return True
         except self._MODEL_ERRORS as e:
-            self._error("fmi2GetReal", str(e), stops_instance=True)
+            self._error(self._words.get_real, str(e), stops_instance=True)
         except Exception as e:  # noqa: BLE001
-            self._error("fmi2GetReal", f"internal error {e!r}", stops_instance=True)
+            self._error(self._words.get_real, f"internal error {e!r}", stops_instance=True)
         return False
 
     def get_real(self, vrs):
-        if self._fmi_failure is not None and self._refused("fmi2GetReal"):
+        if self._fmi_failure is not None and self._refused(self._words.get_real):
             # the values as they were at the failure, for diagnostics only: the status is fmi2Error
             vals, is_real = self._fmi_values, self._IS_REAL
             return [float(vals[vr]) if 0 <= vr < len(vals) and is_real[vr] else _NAN for vr in vrs]
@@ -310,7 +343,7 @@ class Slave(Fmi2Slave):
                 return [vals[vr] for vr in vrs]   # the binary converts with PyFloat_AsDouble
         except (IndexError, TypeError):
             pass
-        self._wrong_references("fmi2GetReal", "Real", vrs)
+        self._wrong_references(self._words.get_real, self._words.real, vrs)
         return [_NAN] * len(vrs)
 
     def _variable(self, call, fmi_type, vr):
@@ -353,16 +386,20 @@ class Slave(Fmi2Slave):
             return [default] * n
 
     def get_integer(self, vrs):
-        return self._get("fmi2GetInteger", "Integer", vrs, 0)
+        w = self._words
+        return self._get(w.get_integer, w.integer, vrs, 0)
 
     def get_boolean(self, vrs):
-        return self._get("fmi2GetBoolean", "Boolean", vrs, False)
+        w = self._words
+        return self._get(w.get_boolean, w.boolean, vrs, False)
 
     def get_string(self, vrs):
-        return self._get("fmi2GetString", "String", vrs, "")
+        w = self._words
+        return self._get(w.get_string, w.string, vrs, "")
 
     def set_real(self, vrs, values):
-        if self._refused("fmi2SetReal"):
+        w = self._words
+        if self._refused(w.set_real):
             return
         is_input, vals = self._fmi_is_input, self._fmi_values
         try:
@@ -370,11 +407,11 @@ class Slave(Fmi2Slave):
                 if 0 <= vr < len(vals) and is_input[vr] and x - x == 0.0:   # the common case: a finite input
                     vals[vr] = x
                 else:
-                    self._set_checked("fmi2SetReal", "Real", vr, x)
+                    self._set_checked(w.set_real, w.real, vr, x)
             if self.FEEDTHROUGH:
                 self._fmi_stale = True
         except Exception as e:  # noqa: BLE001
-            self._error("fmi2SetReal", f"internal error {e!r}")
+            self._error(w.set_real, f"internal error {e!r}")
 
     def _set(self, call, fmi_type, vrs, values):
         if self._refused(call):
@@ -388,13 +425,16 @@ class Slave(Fmi2Slave):
             self._error(call, f"internal error {e!r}")
 
     def set_integer(self, vrs, values):
-        self._set("fmi2SetInteger", "Integer", vrs, values)
+        w = self._words
+        self._set(w.set_integer, w.integer, vrs, values)
 
     def set_boolean(self, vrs, values):
-        self._set("fmi2SetBoolean", "Boolean", vrs, values)
+        w = self._words
+        self._set(w.set_boolean, w.boolean, vrs, values)
 
     def set_string(self, vrs, values):
-        self._set("fmi2SetString", "String", vrs, values)
+        w = self._words
+        self._set(w.set_string, w.string, vrs, values)
 
     def _set_checked(self, call, fmi_type, vr, x):
         """One value of an fmi2Set* call (anything but a finite unbounded Real input): check and report."""
@@ -460,7 +500,7 @@ class Slave(Fmi2Slave):
                     "initialized": self._initialized, "failure": self._fmi_failure,
                     "model": self.SPEC.model_identifier}
         except Exception as e:  # noqa: BLE001
-            self._error("fmi2GetFMUstate", f"internal error {e!r}")
+            self._error(self._words.get_state, f"internal error {e!r}")
             return {}
 
     def _set_fmu_state(self, state):
@@ -474,7 +514,7 @@ class Slave(Fmi2Slave):
                 else:
                     owner = state.get("model") if isinstance(state, dict) else type(state).__name__
                     why = f"the state belongs to {owner!r}, not to {mine}"
-                self._error("fmi2SetFMUstate", why + "; the instance is unchanged")
+                self._error(self._words.set_state, why + "; the instance is unchanged")
                 return
             values = list(state["values"])
             if len(values) != len(self._fmi_values) or not all(isinstance(x, (int, float, str)) for x in values):
@@ -499,7 +539,7 @@ class Slave(Fmi2Slave):
                  self._fmi_failure, self._fmi_stale) = saved
                 raise
         except Exception as e:  # noqa: BLE001
-            self._error("fmi2SetFMUstate", f"the state could not be restored ({e!r}); the instance is unchanged")
+            self._error(self._words.set_state, f"the state could not be restored ({e!r}); the instance is unchanged")
 
     @staticmethod
     def _fmu_state_from_bytes(state):

@@ -40,7 +40,7 @@ static void emit2(pf_instance *s, int status, const char *category, const char *
 PF_DEFINE_CALLS(FMI2_CALLS)
 
 static const pf_api API2 = {
-    .version = 2, .version_name = "FMI 2.0", .emit = emit2, .slave_words = NULL,
+    .version = 2, .version_name = "FMI 2.0", .emit = emit2,
     .resources = pf_resources_from_uri, .calls = CALLS, .n_calls = N_CALLS,
     .state_names = {"instantiated", "initialization mode", "step complete", "step failed", "terminated",
                     "fatal error"},

@@ -21,7 +21,6 @@
  * reason. resourcePath: the absolute path of the resources folder (trailing separator optional), or a
  * file URI. The binary's messages start with "<instance>: " (FMI 3.0's logger has no instance name).
  */
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,54 +46,6 @@ static void emit3(pf_instance *s, int status, const char *category, const char *
     if (logger) logger(s->environment, (fmi3Status)status, category, message);
 }
 
-/* ---- the slave's words ------------------------------------------------------------------------- */
-/* The slave (fmikit/slave.py) is bundled into each FMU, the same for both versions, and names the calls
- * FMI 2.0 also has in FMI 2.0's words (fmi2DoStep, fmi2GetReal, ...); this binary shows its messages in
- * FMI 3.0's.
- * fmi2<X> is the FMI 3.0 call of the same name but where the two versions name it otherwise: a value
- * call fmi2Get<T>/fmi2Set<T> is the FMI 3.0 call of the row (pyfmu_types.h) whose FMI 2.0 <T> it is (of
- * several rows, the one the call in progress reads), a call of PF_SHARED_CALLS its FMI 3.0 name there. */
-#define PF_NAMES(n2, n3, allowed, params, call) {#n2, #n3},
-static const char *const SHARED_NAMES[][2] = {PF_SHARED_CALLS(PF_NAMES)};
-
-static void fmi3_word(const pf_instance *s, const char *x, size_t len, char *out, size_t size) {
-    int value_call = len > 3 && (strncmp(x, "Get", 3) == 0 || strncmp(x, "Set", 3) == 0);
-    const char *call3 = NULL;
-    for (int id = 0; value_call && id < PF_N_TYPES; id++) {
-        const char *t2 = PF_TYPE_ROWS[id].call2;
-        if (!t2 || strlen(t2) != len - 3 || strncmp(x + 3, t2, len - 3) != 0) continue;
-        if (!call3 || (s->value_call && strcmp(s->value_call->type, PF_TYPE_ROWS[id].call3) == 0))
-            call3 = PF_TYPE_ROWS[id].call3;
-    }
-    if (call3) {
-        snprintf(out, size, "fmi3%.3s%s", x, call3);
-        return;
-    }
-    for (size_t i = 0; i < sizeof SHARED_NAMES / sizeof SHARED_NAMES[0]; i++)
-        if (strlen(SHARED_NAMES[i][0]) == len && strncmp(x, SHARED_NAMES[i][0], len) == 0) {
-            snprintf(out, size, "fmi3%s", SHARED_NAMES[i][1]);
-            return;
-        }
-    snprintf(out, size, "fmi3%.*s", (int)(len > 80 ? 80 : len), x);
-}
-
-static void slave_words(const pf_instance *s, const char *in, char *out, size_t size) {
-    size_t n = 0;
-    while (*in && n + 1 < size) {
-        if (strncmp(in, "fmi2", 4) != 0) {
-            out[n++] = *in++;
-            continue;
-        }
-        size_t len = 4;
-        while (isalnum((unsigned char)in[len]) || in[len] == '_') len++;
-        char word[96];
-        fmi3_word(s, in + 4, len - 4, word, sizeof word);
-        for (const char *t = word; *t && n + 1 < size; t++) out[n++] = *t;
-        in += len;
-    }
-    out[n] = 0;
-}
-
 /* ---- the name table ------------------------------------------------------------------------------ */
 /* the get/set functions with the standard's signature: <T>, its C type, how the layer converts it */
 #define FMI3_VALUE_CALLS(X)                                                                              \
@@ -107,7 +58,7 @@ static void slave_words(const pf_instance *s, const char *in, char *out, size_t 
 PF_DEFINE_CALLS(FMI3_CALLS)
 
 static const pf_api API3 = {
-    .version = 3, .version_name = "FMI 3.0", .emit = emit3, .slave_words = slave_words,
+    .version = 3, .version_name = "FMI 3.0", .emit = emit3,
     .resources = pf_resources_from_path, .calls = CALLS, .n_calls = N_CALLS,
     .state_names = {"Instantiated", "Initialization Mode", "Step Mode", "Step Mode", "Terminated", "fatal error"},
     .wrong_state = "%s: not allowed in state %s (FMI 3.0 co-simulation state machine)",

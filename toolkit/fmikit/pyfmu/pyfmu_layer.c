@@ -46,13 +46,7 @@ static void forward(void *ctx, int status, const char *category, const char *mes
     if (status > s->worst) s->worst = status;
     if (status == PF_OK && !s->logging_on) return;
     if (!category || !category[0]) category = category_of(status);
-    if (!s->api->slave_words) {
-        s->api->emit(s, status, category, message);
-        return;
-    }
-    char text[WHY_LEN];
-    s->api->slave_words(s, message, text, sizeof text);
-    s->api->emit(s, status, category, text);
+    s->api->emit(s, status, category, message);   /* in this version's words: the slave was told it */
 }
 
 void pf_drain(pf_instance *s) { pf_slave_drain(&s->slave, forward, s); }
@@ -171,9 +165,20 @@ static void report_creation(void *ctx) {
 }
 
 /* Create the slave object (GIL held). 1 when it exists and logged no error. */
+/* The slave names the calls in its messages in this version's words (fmikit's slave: _fmi_speak(version);
+ * a slave without it keeps its own) (GIL held). */
+static void tell_version(pf_instance *s) {
+    PyObj *v = py.Long_FromLong(s->api->version);
+    PyObj *r = v ? pf_slave_call(&s->slave, PF_SPEAK, v, NULL, NULL) : NULL;
+    if (r) py.DecRef(r);
+    if (v) py.DecRef(v);
+    if (py.Err_Occurred()) py.Err_Clear();
+}
+
 static int create_slave(pf_instance *s) {
     int made = pf_slave_create(&s->slave, s->resources, s->module, s->model_id, s->token, s->name, s->visible,
                                s->api->typed, report_creation, s);
+    if (made) tell_version(s);
     if (made) pf_drain(s);
     return made && s->worst < PF_ERROR;
 }

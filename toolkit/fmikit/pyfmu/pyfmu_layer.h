@@ -64,8 +64,6 @@ typedef struct {
     const char *version_name;             /* "FMI 2.0" */
     /* one finished message to the host's logger (s->logger, nothing when it is NULL) */
     void (*emit)(pf_instance *s, int status, const char *category, const char *message);
-    /* the slave's messages in this version's words (NULL: they are in them already) */
-    void (*slave_words)(const pf_instance *s, const char *message, char *out, size_t size);
     /* the resources folder from the instantiation's argument (pyfmu_resources.h) */
     int (*resources)(const char *argument, char *out, size_t size, char *why, size_t why_size);
     const pf_call *calls;                 /* the get/set functions of the version */
@@ -99,7 +97,6 @@ struct pf_instance {
     pf_state state;
     int worst;                            /* the worst status of the call in progress */
     const char *call;                     /* the call in progress */
-    const pf_call *value_call;            /* ... when it gets or sets values */
     double last_successful_time;          /* the end of the last step that succeeded */
     pf_slave slave;
     unsigned call_rows[PF_MAX_CALLS];     /* the rows each of the api's calls reads (PF_ROW bits) */
@@ -138,7 +135,6 @@ void pf_wrong_state(pf_instance *s, const char *call);
 static inline int pf_enter(pf_instance *s, const char *call, unsigned allowed) {
     s->worst = PF_OK;
     s->call = call;
-    s->value_call = NULL;
     if (allowed & PF_IN(s->state)) return 1;
     pf_wrong_state(s, call);
     return 0;

@@ -26,7 +26,7 @@ enum { PF_OK = 0, PF_WARNING = 1, PF_DISCARD = 2, PF_ERROR = 3, PF_FATAL = 4 };
     X(PF_EXIT_INITIALIZATION, "exit_initialization_mode") X(PF_DO_STEP, "do_step")                      \
     X(PF_TERMINATE, "terminate") X(PF_GET_STATE, "_get_fmu_state") X(PF_SET_STATE, "_set_fmu_state")    \
     X(PF_STATE_TO_BYTES, "_fmu_state_to_bytes") X(PF_STATE_FROM_BYTES, "_fmu_state_from_bytes")         \
-    X(PF_TIME, "_time") X(PF_REFUSED, "_refused")
+    X(PF_TIME, "_time") X(PF_REFUSED, "_refused") X(PF_SPEAK, "_fmi_speak")
 
 #define PF_SLAVE_NAME_ID(id, name) id,
 typedef enum { PF_SLAVE_NAMES(PF_SLAVE_NAME_ID) PF_N_SLAVE_NAMES } pf_slave_name;

@@ -450,7 +450,6 @@ static int ready(pf_instance *s, size_t index, const char *fn, const unsigned vr
         *st = pf_no_such_type(s, fn, call->type, vr, nvr);
         return 0;
     }
-    s->value_call = call;
     *st = PF_ERROR;
     if (nvr > 0 && (!vr || !values)) pf_say(s, PF_ERROR, "%s: NULL value reference or value array", fn);
     else if (nvr == 0 && n_values == 0) *st = PF_OK;
