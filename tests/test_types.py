@@ -12,6 +12,7 @@ import pytest
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+from conformance_expect import assert_every_check_ran  # noqa: E402
 from fmikit.conformance import ERROR, OK, Library  # noqa: E402
 from fmikit.master import ConfigurationError, Simulation, System  # noqa: E402
 from fmikit.spec import BoundError, Enumeration, Input, Parameter, SpecError, out_of_range, range_text  # noqa: E402
@@ -69,8 +70,7 @@ def test_the_model_description_has_each_type_with_the_fmi_table_attributes(typed
 
 def test_the_conformance_suite_passes(typed_fmu):
     from fmikit.conformance import run
-    results = run(typed_fmu, jobs=1, level="strict")
-    assert all(r.ok for r in results), [(r.check, r.message) for r in results if not r.ok]
+    assert_every_check_ran(run(typed_fmu, jobs=1, level="strict"), "TypedModel")
 
 
 def test_fmikit_check_passes(typed_fmu):
@@ -221,6 +221,23 @@ def test_a_tunable_parameter_changes_between_steps_and_the_model_is_told(lib):
             "parameter " + out_of_range("rate", 0.0, "1/s", "(0.0, 10.0]") + "; the previous value 3.0 is kept")
         assert inst.set(x_start=1.0) == ERROR                       # fixed: refused after initialization
         assert inst.get("rate") == (OK, [3.0])
+    finally:
+        inst.free()
+
+
+def test_a_tunable_parameter_changes_after_a_restored_state_of_a_model_without_state(tmp_path):
+    """A model without get_state is made anew from the restored values when next needed; a tunable
+    parameter set before that reaches the new model (it was refused: "the model has no set_parameter")."""
+    from fmikit.builder import build_fmu
+    inst = Library(build_fmu("typed_fmu:STATELESS", tmp_path)).instantiate("rate")
+    try:
+        assert inst.initialize({"rate": 2.0}) == OK and inst.set(u=1.5) == OK and inst.step(0.0, H) == OK
+        st, saved = inst.get_state()
+        assert st == OK and inst.step(H, H) == OK and inst.set_state(saved) == OK
+        mark = inst.mark()
+        assert inst.set(rate=3.0) == OK, inst.messages(mark)
+        assert inst.get("y", "rate") == (OK, [4.5, 3.0])
+        inst.free_state(saved)
     finally:
         inst.free()
 

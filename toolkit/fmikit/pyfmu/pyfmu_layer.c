@@ -90,19 +90,18 @@ static void refused(pf_instance *s, const char *fmt, ...) {
 }
 
 /* ---- calls and states -------------------------------------------------------------------------- */
-/* A call in a wrong state after the model failed (a failed fmi<v>ExitInitializationMode leaves the state
- * where it was): the slave's _refused(call) says why, as the native layer does; 0 when the slave has no
- * failure to tell (GIL taken here). */
+/* 1 when the slave stopped after an error and said so for `call` (its words, the native layer's: a
+ * failure leaves the state where it happened, so the reason is the failure, not the state) */
 static int slave_refused(pf_instance *s, const char *call) {
     if (!pf_python(s)) return 0;
     int g = py.GILState_Ensure();
     PyObj *name = py.Unicode_FromString(call);
     PyObj *r = name ? pf_slave_call(&s->slave, PF_REFUSED, name, NULL, NULL) : NULL;
-    int refused = r && py.Object_IsTrue(r) == 1;
+    int refused = r ? py.Object_IsTrue(r) == 1 : 0;
     if (r) py.DecRef(r);
+    else py.Err_Clear();
     if (name) py.DecRef(name);
-    if (py.Err_Occurred()) py.Err_Clear();   /* a slave without _refused: the state's message */
-    if (refused) pf_drain(s);
+    pf_drain(s);
     py.GILState_Release(g);
     return refused;
 }
@@ -164,7 +163,6 @@ static void report_creation(void *ctx) {
     pf_report_exception(s, call);
 }
 
-/* Create the slave object (GIL held). 1 when it exists and logged no error. */
 /* The slave names the calls in its messages in this version's words (fmikit's slave: _fmi_speak(version);
  * a slave without it keeps its own) (GIL held). */
 static void tell_version(pf_instance *s) {
@@ -175,6 +173,7 @@ static void tell_version(pf_instance *s) {
     if (py.Err_Occurred()) py.Err_Clear();
 }
 
+/* Create the slave object (GIL held). 1 when it exists and logged no error. */
 static int create_slave(pf_instance *s) {
     int made = pf_slave_create(&s->slave, s->resources, s->module, s->model_id, s->token, s->name, s->visible,
                                s->api->typed, report_creation, s);
