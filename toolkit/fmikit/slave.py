@@ -47,6 +47,7 @@ import math
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Status
 
+from .slave_me import ContinuousError, ContinuousSlave
 from .spec import BoundError
 from .types import BY_KIND, TYPES, article, call as _call_of, element as _element
 
@@ -105,7 +106,7 @@ class _Words:
 _WORDS = {v: _Words(v) for v in (2, 3)}
 
 
-class Slave(Fmi2Slave):
+class Slave(ContinuousSlave, Fmi2Slave):
     """Generic FMI 2.0 co-simulation slave of an FmuSpec (set ``SPEC`` in a subclass)."""
 
     SPEC = None
@@ -136,7 +137,10 @@ class Slave(Fmi2Slave):
         cls._FIRST_OUTPUT = cls._FIRST_INPUT + cls._N_INPUTS
         # the outputs and then the locals: what evaluate returns
         cls._N_OUTPUTS = sum(o.size for o in spec.outputs) + len(spec.locals)
-        cls._IS_REAL = tuple(m.kind == "real" for m in meta)
+        cls._continuous_setup(spec)
+        # read from the table by the binary: the Reals but the locals of the continuous part computed when
+        # read (get_real computes them)
+        cls._IS_REAL = tuple(m.kind == "real" and vr not in cls._COMPUTED for vr, m in enumerate(meta))
         # set directly (by the binary's fast path too): a Real input whose only bound is finiteness
         cls._IS_INPUT = tuple(m.causality == "input" and m.kind == "real" and not m.var.checked for m in meta)
         # slices of the value table, built once: the hot path slices the inputs and assigns the outputs
@@ -145,7 +149,7 @@ class Slave(Fmi2Slave):
         cls._PARAM_NAMES = tuple(p.name for p in spec.parameters)
         cls.FEEDTHROUGH = spec.feedthrough
         cls._EAGER = spec.eager_outputs
-        cls._MODEL_ERRORS = tuple(spec.model_errors) + (BoundError,)
+        cls._MODEL_ERRORS = tuple(spec.model_errors) + (BoundError, ContinuousError)
         # bound once: the step loop calls them at every communication point
         cls._EVALUATE = staticmethod(spec.evaluate)
         # None: nothing to advance (outputs that are functions of time and inputs): no call per step
@@ -171,6 +175,7 @@ class Slave(Fmi2Slave):
         self._model = None
         self._initialized = False
         self._time = 0.0
+        self._continuous_init()
 
     def _fmi_speak(self, version):
         """Name the calls in FMI ``version``'s words (2 or 3): the binary says its version at creation."""
@@ -279,6 +284,8 @@ class Slave(Fmi2Slave):
     def exit_initialization_mode(self):
         try:
             self._refresh()
+            if self._RK4 and not self._me_instance:    # the toolkit's integrator: the initial event
+                self._event_iteration(self._time, self._fmi_values[self._INPUTS])
             self._initialized = True
         except self._MODEL_ERRORS as e:
             self._error(self._words.exit_initialization, str(e), stops_instance=True)
@@ -334,13 +341,19 @@ class Slave(Fmi2Slave):
         if self._fmi_failure is not None and self._refused(self._words.get_real):
             # the values as they were at the failure, for diagnostics only: the status is fmi2Error
             vals, is_real = self._fmi_values, self._IS_REAL
-            return [float(vals[vr]) if 0 <= vr < len(vals) and is_real[vr] else _NAN for vr in vrs]
+            return [float(vals[vr]) if 0 <= vr < len(vals) and (is_real[vr] or vr in self._COMPUTED) else _NAN
+                    for vr in vrs]
         if self._fmi_stale and not self._fmi_refresh():
             return [_NAN] * len(vrs)
         vals, is_real = self._fmi_values, self._IS_REAL
         try:
             if all(is_real[vr] for vr in vrs) and min(vrs, default=0) >= 0:
                 return [vals[vr] for vr in vrs]   # the binary converts with PyFloat_AsDouble
+            if self._COMPUTED and all(is_real[vr] or vr in self._COMPUTED for vr in vrs) and min(vrs) >= 0:
+                # der(<state>) and event indicators: computed now
+                if not self._computed_into_table("fmi2GetReal", vrs):
+                    return [_NAN] * len(vrs)
+                return [vals[vr] for vr in vrs]
         except (IndexError, TypeError):
             pass
         self._wrong_references(self._words.get_real, self._words.real, vrs)
@@ -500,7 +513,7 @@ class Slave(Fmi2Slave):
             values = [x.hex() if type(x) is bytes else x for x in self._fmi_values]
             return {"values": values, "core": core, "time": self._time,
                     "initialized": self._initialized, "failure": self._fmi_failure,
-                    "model": self.SPEC.model_identifier}
+                    "model": self.SPEC.model_identifier, "continuous": self._continuous_state()}
         except Exception as e:  # noqa: BLE001
             self._error(self._words.get_state, f"internal error {e!r}")
             return {}
@@ -523,22 +536,27 @@ class Slave(Fmi2Slave):
                 raise ValueError(f"{len(values)} values, expected {len(self._fmi_values)} values")
             values = [m.type.parse(x) if m.type.python is bytes else x for m, x in zip(self._META, values)]
             saved = (self._fmi_values, self._model, self._params_changed, self._time, self._initialized,
-                     self._fmi_failure, self._fmi_stale)
+                     self._fmi_failure, self._fmi_stale, self._continuous_state())
             try:
                 # the table is replaced in place: the binary's fast path holds no reference to the old list
                 self._fmi_values = values
                 self._params_changed = True
                 self._model = None
-                if state["core"] is not None:
+                continuous = state.get("continuous")
+                if state["core"] is not None or continuous is not None:
                     self._ensure_model()
+                if state["core"] is not None:
                     self._model.set_state(state["core"])
+                self._restore_continuous(continuous)
                 self._time = float(state["time"])
                 self._initialized = bool(state["initialized"])
                 self._fmi_failure = state["failure"]
                 self._fmi_stale = True
             except Exception:
                 (self._fmi_values, self._model, self._params_changed, self._time, self._initialized,
-                 self._fmi_failure, self._fmi_stale) = saved
+                 self._fmi_failure, self._fmi_stale, continuous) = saved
+                if self._model is not None:
+                    self._restore_continuous(continuous)
                 raise
         except Exception as e:  # noqa: BLE001
             self._error(self._words.set_state, f"the state could not be restored ({e!r}); the instance is unchanged")
