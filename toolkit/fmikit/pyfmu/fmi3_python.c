@@ -6,8 +6,9 @@
  *
  * FMI 3.0 calls -> slave methods: fmi3EnterInitializationMode -> setup_experiment(start, stop, tolerance),
  * enter_initialization_mode(); fmi3Get/Set<T> -> the getter and setter of the rows of pyfmu_types.h whose
- * FMI 3.0 call is <T> (Float64: get_real/set_real; Int32, and Int64 for an Enumeration: get_integer/
- * set_integer; Boolean, String); a <T> of no row answers that this FMU has no such variables.
+ * FMI 3.0 call is <T> (Float64: get_real/set_real; Int32: get_integer/set_integer; Float32, Int8 ... UInt64
+ * and Binary: get_float32/set_float32 ... get_binary/set_binary, Int64 reading Enumerations too; Boolean,
+ * String). The layer is compiled with FMI 3.0's own types for this binary (PF_FMI3_TYPES).
  * The layer checks each value reference first (typed): its type (the slave class's _META), its size (an
  * array variable reads and writes all its elements: _ELEMENTS), and the independent variable `time`, the
  * value reference after the slave's variables (as fmikit.modeldescription3 writes it), which reads the
@@ -20,7 +21,6 @@
  * reason. resourcePath: the absolute path of the resources folder (trailing separator optional), or a
  * file URI. The binary's messages start with "<instance>: " (FMI 3.0's logger has no instance name).
  */
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,65 +46,19 @@ static void emit3(pf_instance *s, int status, const char *category, const char *
     if (logger) logger(s->environment, (fmi3Status)status, category, message);
 }
 
-/* ---- the slave's words ------------------------------------------------------------------------- */
-/* The slave (fmikit/slave.py) is bundled into each FMU, the same for both versions, and names the calls
- * FMI 2.0 also has in FMI 2.0's words (fmi2DoStep, fmi2GetReal, ...); this binary shows its messages in
- * FMI 3.0's.
- * fmi2<X> is the FMI 3.0 call of the same name but where the two versions name it otherwise: a value
- * call fmi2Get<T>/fmi2Set<T> is the FMI 3.0 call of the row (pyfmu_types.h) whose FMI 2.0 <T> it is (of
- * several rows, the one the call in progress reads), a call of PF_SHARED_CALLS its FMI 3.0 name there. */
-#define PF_NAMES(n2, n3, allowed, params, call) {#n2, #n3},
-static const char *const SHARED_NAMES[][2] = {PF_SHARED_CALLS(PF_NAMES)};
-
-static void fmi3_word(const pf_instance *s, const char *x, size_t len, char *out, size_t size) {
-    int value_call = len > 3 && (strncmp(x, "Get", 3) == 0 || strncmp(x, "Set", 3) == 0);
-    const char *call3 = NULL;
-    for (int id = 0; value_call && id < PF_N_TYPES; id++) {
-        const char *t2 = PF_TYPE_ROWS[id].call2;
-        if (!t2 || strlen(t2) != len - 3 || strncmp(x + 3, t2, len - 3) != 0) continue;
-        if (!call3 || (s->value_call && strcmp(s->value_call->type, PF_TYPE_ROWS[id].call3) == 0))
-            call3 = PF_TYPE_ROWS[id].call3;
-    }
-    if (call3) {
-        snprintf(out, size, "fmi3%.3s%s", x, call3);
-        return;
-    }
-    for (size_t i = 0; i < sizeof SHARED_NAMES / sizeof SHARED_NAMES[0]; i++)
-        if (strlen(SHARED_NAMES[i][0]) == len && strncmp(x, SHARED_NAMES[i][0], len) == 0) {
-            snprintf(out, size, "fmi3%s", SHARED_NAMES[i][1]);
-            return;
-        }
-    snprintf(out, size, "fmi3%.*s", (int)(len > 80 ? 80 : len), x);
-}
-
-static void slave_words(const pf_instance *s, const char *in, char *out, size_t size) {
-    size_t n = 0;
-    while (*in && n + 1 < size) {
-        if (strncmp(in, "fmi2", 4) != 0) {
-            out[n++] = *in++;
-            continue;
-        }
-        size_t len = 4;
-        while (isalnum((unsigned char)in[len]) || in[len] == '_') len++;
-        char word[96];
-        fmi3_word(s, in + 4, len - 4, word, sizeof word);
-        for (const char *t = word; *t && n + 1 < size; t++) out[n++] = *t;
-        in += len;
-    }
-    out[n] = 0;
-}
-
 /* ---- the name table ------------------------------------------------------------------------------ */
 /* the get/set functions with the standard's signature: <T>, its C type, how the layer converts it */
-#define FMI3_CALLS(X)                                                                                    \
+#define FMI3_VALUE_CALLS(X)                                                                              \
     X(Float64, fmi3Float64, PF_F64) X(Float32, fmi3Float32, PF_F32) X(Int8, fmi3Int8, PF_I8)               \
     X(UInt8, fmi3UInt8, PF_U8) X(Int16, fmi3Int16, PF_I16) X(UInt16, fmi3UInt16, PF_U16)                   \
     X(Int32, fmi3Int32, PF_I32) X(UInt32, fmi3UInt32, PF_U32) X(Int64, fmi3Int64, PF_I64)                  \
     X(UInt64, fmi3UInt64, PF_U64) X(Boolean, fmi3Boolean, PF_BOOL_C) X(String, fmi3String, PF_TEXT)
+/* ... and Binary, whose functions have the values' sizes too (below) */
+#define FMI3_CALLS(X) FMI3_VALUE_CALLS(X) X(Binary, fmi3Binary, PF_BYTES)
 PF_DEFINE_CALLS(FMI3_CALLS)
 
 static const pf_api API3 = {
-    .version = 3, .version_name = "FMI 3.0", .emit = emit3, .slave_words = slave_words,
+    .version = 3, .version_name = "FMI 3.0", .emit = emit3,
     .resources = pf_resources_from_path, .calls = CALLS, .n_calls = N_CALLS,
     .state_names = {"Instantiated", "Initialization Mode", "Step Mode", "Step Mode", "Terminated", "fatal error"},
     .wrong_state = "%s: not allowed in state %s (FMI 3.0 co-simulation state machine)",
@@ -118,7 +72,7 @@ static const pf_api API3 = {
 };
 
 PF_SHARED_CALLS(PF_ENTRY)
-FMI3_CALLS(PF_VALUE_ENTRIES)
+FMI3_VALUE_CALLS(PF_VALUE_ENTRIES)
 
 FMI3_Export const char *fmi3GetVersion(void) { return fmi3Version; }
 
@@ -215,20 +169,17 @@ FMI3_Export fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Bo
     return (fmi3Status)(st <= PF_WARNING ? pf_enter_initialization(s, call) : st);
 }
 
-/* Binary values have a signature of their own (their sizes), Clocks are no value of Co-Simulation: no
- * variable of this FMU is either. */
+/* Binary values with their sizes; Clocks are no value of Co-Simulation: no variable of this FMU is one. */
 FMI3_Export fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                      size_t valueSizes[], fmi3Binary values[], size_t nValues) {
     PF_ENTER("fmi3GetBinary", PF_GET_STATES)
-    (void)valueSizes; (void)values; (void)nValues;
-    return (fmi3Status)pf_no_such_type(s, "fmi3GetBinary", "Binary", vr, nvr);
+    return (fmi3Status)pf_get_binary(s, CALL_Binary, vr, nvr, valueSizes, values, nValues);
 }
 
 FMI3_Export fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                                      const size_t valueSizes[], const fmi3Binary values[], size_t nValues) {
     PF_ENTER("fmi3SetBinary", PF_SET_STATES)
-    (void)valueSizes; (void)values; (void)nValues;
-    return (fmi3Status)pf_no_such_type(s, "fmi3SetBinary", "Binary", vr, nvr);
+    return (fmi3Status)pf_set_binary(s, CALL_Binary, vr, nvr, valueSizes, values, nValues);
 }
 
 FMI3_Export fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,

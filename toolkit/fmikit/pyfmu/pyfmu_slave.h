@@ -26,11 +26,11 @@ enum { PF_OK = 0, PF_WARNING = 1, PF_DISCARD = 2, PF_ERROR = 3, PF_FATAL = 4 };
     X(PF_EXIT_INITIALIZATION, "exit_initialization_mode") X(PF_DO_STEP, "do_step")                      \
     X(PF_TERMINATE, "terminate") X(PF_GET_STATE, "_get_fmu_state") X(PF_SET_STATE, "_set_fmu_state")    \
     X(PF_STATE_TO_BYTES, "_fmu_state_to_bytes") X(PF_STATE_FROM_BYTES, "_fmu_state_from_bytes")         \
-    X(PF_TIME, "_time") X(PF_REFUSED, "_refused")                                                        \
+    X(PF_TIME, "_time") X(PF_REFUSED, "_refused") X(PF_SPEAK, "_fmi_speak")                              \
     PF_ME_SLAVE_NAMES(X)
 
-/* Model Exchange (fmikit/slave_me.py): its methods, then their first argument, the call in FMI 2.0's words
- * (the slave's messages are in them; the FMI 3.0 adapter translates them, as the CS ones) */
+/* Model Exchange (fmikit/slave_me.py): its methods, then their first argument, the name of the call in
+ * the slave's messages (FMI 2.0's: only the FMI 2.0 binary has Model Exchange) */
 #define PF_ME_SLAVE_NAMES(X)                                                                            \
     X(PF_ME_INSTANTIATED, "me_instantiated") X(PF_ME_SET_TIME, "me_set_time")                          \
     X(PF_ME_SET_STATES, "me_set_continuous_states") X(PF_ME_GET_STATES, "me_get_continuous_states")   \

@@ -258,6 +258,7 @@ def build_compiled_fmu(spec, out_path, platforms=("linux64", "win64"), fmi_versi
     interfaces: Co-Simulation and/or Model Exchange (Model Exchange from the spec's continuous part,
     fmikit.continuous, which is compiled whatever the interfaces). fmi_version: 2 or 3."""
     from fmikit.compiler import compile_spec
+    spec.require_fmi_version(fmi_version)      # before anything is compiled: the builder's one check and message
     compiled = compile_spec(spec)
     strict = {p.name: (p.min_open, p.max_open) for p in spec.parameters if p.min_open or p.max_open}
     with tempfile.TemporaryDirectory(prefix=f"compiled_{spec.model_identifier}_") as tmp:
