@@ -236,8 +236,7 @@ def test_what_the_writer_cannot_write_is_refused_with_the_reason():
     cases = [
         (PLANT, dict(fmi_version=4), "fmi_version=4"),
         (PLANT, dict(binary="java"), "binary='java'"),
-        (PLANT, dict(fmi_version=3, binary=PYTHON, interfaces=(CS, ME)),
-         "python binary implements Co-Simulation only in FMI 3.0"),
+        (TYPED_SPEC, dict(fmi_version=3, binary=PYTHON, interfaces=(ME,)), "TypedModel declares no continuous states"),
         (PLANT, dict(fmi_version=3, binary=NATIVE, source_files=["a.c"]), "FMI 3.0 lists no source files"),
         (PLANT, dict(binary=NATIVE, interfaces=()), "interfaces=(): 'CoSimulation' and/or 'ModelExchange'"),
         (PLANT, dict(binary=NATIVE, interfaces=(ME,), source_files=["a.c"]), "a Model Exchange only FMU ships none"),

@@ -64,8 +64,9 @@ _NEEDS_TOOL = {PYTHON: True, NATIVE: False}
 #: in FMI 2.0 and in FMI 3.0 (None: that version has no such flag), then its value in each interface of
 #: each version, either one for both binaries or {binary: value}; None: not written (the default holds).
 #: Every interface has FMU state. A Co-Simulation step is one call of the model's advance or of the
-#: toolkit's integrator (fmikit.continuous.RK4): no event mode, no early return. Model Exchange (the
-#: binaries of ME_BINARIES) needs no completed integrator step (there are no step events) and evaluates
+#: toolkit's integrator (fmikit.continuous.RK4): no event mode, no early return. Model Exchange (both
+#: binaries, both versions: fmi2_me.c and fmi3_me.c over the native layer, fmi2_python.c and fmi3_python.c
+#: over pyfmu_layer.c) needs no completed integrator step (there are no step events) and evaluates
 #: no discrete states apart from the event iteration.
 CAPABILITIES = (
     # FMI 2.0 name, FMI 3.0 name                                          FMI 2.0 CS, ME          FMI 3.0 CS, ME
@@ -90,9 +91,6 @@ CAPABILITIES = (
     (_, "canReturnEarlyAfterIntermediateUpdate",                          _, _,                    False, _),
     (_, "hasEventMode",                                                   _, _,                    False, _),
 )
-#: the FMI versions in which each binary implements Model Exchange: the native layer's (fmi2_me.c,
-#: fmi3_me.c), the Python FMU's (fmi2_python.c over pyfmu_layer.c's Model Exchange calls)
-ME_BINARIES = {NATIVE: (2, 3), PYTHON: (2,)}
 _COLUMNS = {(2, CS): 2, (2, ME): 3, (3, CS): 4, (3, ME): 5}
 
 _REAL, _BOOLEAN = BY_KIND["real"], BY_KIND["bool"]
@@ -205,9 +203,6 @@ def _check(spec, fmi_version, binary, interfaces, source_files):
         raise DescriptionError("source files are listed in the CoSimulation element: a Model Exchange only FMU "
                                "ships none")
     if ME in interfaces:
-        if fmi_version not in ME_BINARIES[binary]:
-            raise DescriptionError(f"the {binary} binary implements Co-Simulation only in FMI {fmi_version}.0: no "
-                                   "Model Exchange (a native build has it: --native)")
         if not spec.continuous:
             raise DescriptionError(f"{spec.model_identifier} declares no continuous states: no Model Exchange "
                                    "(states=[ContinuousState(...)], fmikit.continuous)")

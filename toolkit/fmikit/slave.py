@@ -273,7 +273,8 @@ class Slave(ContinuousSlave, Fmi2Slave):
             x = vals[o + k]
             if not (isinstance(x, (int, float)) and _isfinite(x)):
                 self._fmi_stale = True
-                raise ArithmeticError(f"output {self._META[o + k].name} = {x!r} is not finite")
+                m = self._META[o + k]   # an output or a local, named as the native layer names it
+                raise ArithmeticError(f"{m.causality} {m.name} = {x!r} is not finite")
         # finite outputs whose sum overflowed: nothing to report
 
     # --- FMI calls ---------------------------------------------------------------------------------------

@@ -108,6 +108,11 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component instance, fmi2Real currentCommun
 }
 
 /* ---- Model Exchange: the calls with FMI 2.0's own arguments (the others are PF_ME_CALLS) --------- */
+FMI2_Export fmi2Status fmi2EnterEventMode(fmi2Component instance) {
+    PF_ENTER("fmi2EnterEventMode", PF_ME_MODES)
+    return (fmi2Status)pf_me_enter_mode(s, "fmi2EnterEventMode", PF_EVENT);
+}
+
 FMI2_Export fmi2Status fmi2NewDiscreteStates(fmi2Component instance, fmi2EventInfo *fmi2eventInfo) {
     PF_ENTER("fmi2NewDiscreteStates", PF_IN(PF_EVENT))
     pf_event_info e;

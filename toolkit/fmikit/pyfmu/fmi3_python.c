@@ -1,5 +1,5 @@
 /*
- * FMI 3.0 Co-Simulation binary that runs a pythonfmu `Fmi2Slave` object (fmikit's slave, fmikit/slave.py;
+ * FMI 3.0 Co-Simulation and Model Exchange binary that runs a pythonfmu `Fmi2Slave` object (fmikit's slave, fmikit/slave.py;
  * docs/FMI3.md): the FMI 3.0 face of the Python FMU layer (pyfmu_layer.h), the same slave methods as the
  * FMI 2.0 binary over the same runtime. It translates FMI 3.0's arguments and statuses, and its name
  * table (API3) gives the layer FMI 3.0's words.
@@ -15,10 +15,12 @@
  * slave's current time.
  *
  * State machine (FMI 3.0 Co-Simulation, no event mode): Instantiated -> Initialization Mode -> Step Mode
- * -> Terminated; fmi3Reset returns to Instantiated from any of them. Event mode, early return,
- * intermediate update, clocks and Model Exchange are not provided: instantiating with eventModeUsed or
- * intermediate variables is refused, and the functions of those features answer fmi3Error with the
- * reason. resourcePath: the absolute path of the resources folder (trailing separator optional), or a
+ * -> Terminated; fmi3Reset returns to Instantiated from any of them. Model Exchange (fmi3InstantiateModel-
+ * Exchange, an FMU whose model description has it; FMI 3.0 section 3.2): Initialization Mode -> Event Mode
+ * <-> Continuous-Time Mode, the calls of pyfmu_calls.h's PF_ME_CALLS and those below over the layer's
+ * pf_me_* (the slave's fmikit/slave_me.py). Co-Simulation's event mode, early return, intermediate update
+ * and clocks are not provided: instantiating with eventModeUsed or intermediate variables is refused, and
+ * the functions of those features answer fmi3Error with the reason. resourcePath: the absolute path of the resources folder (trailing separator optional), or a
  * file URI. The binary's messages start with "<instance>: " (FMI 3.0's logger has no instance name).
  */
 #include <math.h>
@@ -39,6 +41,7 @@
 #define PF_TEXT(n2, n3) "fmi3" #n3
 #define PF_N_VALUES_PARAM , size_t nValues
 #define PF_N_VALUES nValues
+#define PF_FLOAT64 fmi3Float64
 #include "pyfmu_calls.h"
 
 static void emit3(pf_instance *s, int status, const char *category, const char *message) {
@@ -57,21 +60,25 @@ static void emit3(pf_instance *s, int status, const char *category, const char *
 #define FMI3_CALLS(X) FMI3_VALUE_CALLS(X) X(Binary, fmi3Binary, PF_BYTES)
 PF_DEFINE_CALLS(FMI3_CALLS)
 
-static const pf_api API3 = {
-    .version = 3, .version_name = "FMI 3.0", .emit = emit3,
-    .resources = pf_resources_from_path, .calls = CALLS, .n_calls = N_CALLS,
-    .state_names = {"Instantiated", "Initialization Mode", "Step Mode", "Step Mode", "Terminated", "fatal error"},
-    .wrong_state = "%s: not allowed in state %s (FMI 3.0 co-simulation state machine)",
-    .instantiate_call = "fmi3InstantiateCoSimulation", .free_call = "fmi3FreeInstance", .do_step_call = "fmi3DoStep",
-    .state_size_call = "fmi3SerializedFMUStateSize", .resources_argument = "resourcePath",
-    .token_argument = "instantiationToken", .token_attribute = "instantiationToken",
-    .token_patterns = {"instantiationToken=\"", NULL}, .token_mismatch = " (modelDescription.xml of another build?)",
-    .state_argument = "FMUState", .not_a_state_note = "; the instance is unchanged", .not_freed_note = "; not freed",
-    .state_magic = 0x464d4b33u,   /* "FMK3": distinct from the FMI 2.0 binary's states */
-    .prefix = 1, .typed = 1, .time_variable = 1, .step_failed_state = 0,
-};
+/* the name table of both interfaces but the instantiation call (API3, API3_ME) */
+#define API3_WORDS                                                                                         \
+    .version = 3, .version_name = "FMI 3.0", .emit = emit3,                                                \
+    .resources = pf_resources_from_path, .calls = CALLS, .n_calls = N_CALLS,                               \
+    .state_names = {"Instantiated", "Initialization Mode", "Step Mode", "Step Mode", "Terminated", "fatal error", \
+                    "Event Mode", "Continuous-Time Mode"},                                                 \
+    .wrong_state = "%s: not allowed in state %s (FMI 3.0 %s state machine)",                               \
+    .free_call = "fmi3FreeInstance", .do_step_call = "fmi3DoStep",                                         \
+    .state_size_call = "fmi3SerializedFMUStateSize", .resources_argument = "resourcePath",                 \
+    .token_argument = "instantiationToken", .token_attribute = "instantiationToken",                      \
+    .token_patterns = {"instantiationToken=\"", NULL}, .token_mismatch = " (modelDescription.xml of another build?)", \
+    .state_argument = "FMUState", .not_a_state_note = "; the instance is unchanged", .not_freed_note = "; not freed", \
+    .state_magic = 0x464d4b33u,   /* "FMK3": distinct from the FMI 2.0 binary's states */                  \
+    .prefix = 1, .typed = 1, .time_variable = 1, .step_failed_state = 0
+static const pf_api API3 = {API3_WORDS, .instantiate_call = "fmi3InstantiateCoSimulation"};
+static const pf_api API3_ME = {API3_WORDS, .instantiate_call = "fmi3InstantiateModelExchange"};
 
 PF_SHARED_CALLS(PF_ENTRY)
+PF_ME_CALLS(PF_ENTRY)
 FMI3_VALUE_CALLS(PF_VALUE_ENTRIES)
 
 FMI3_Export const char *fmi3GetVersion(void) { return fmi3Version; }
@@ -132,9 +139,13 @@ FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, f
                                                       fmi3String resourcePath, fmi3Boolean visible,
                                                       fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
                                                       fmi3LogMessageCallback logMessage) {
-    (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
-    only_co_simulation(logMessage, instanceEnvironment, instanceName, "fmi3InstantiateModelExchange");
-    return NULL;
+    pf_instance *s = pf_new(&API3_ME, instanceName ? instanceName : "", visible, loggingOn, (pf_logger)logMessage,
+                            instanceEnvironment);
+    if (!s) return NULL;
+    s->model_exchange = 1;   /* the model description must have it (the layer checks) */
+    if (!s->name[0]) return pf_refuse(s, "the instance name must be a non-empty string");
+    if (!instantiationToken) return pf_refuse(s, "instantiationToken is NULL");
+    return pf_instantiate(s, instantiationToken, resourcePath);
 }
 
 FMI3_Export fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
@@ -220,11 +231,15 @@ FMI3_Export fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentComm
 
 static const char NO_EVENT_MODE[] = "not available: this FMU has no event mode (hasEventMode is false)";
 static const char NO_CLOCKS[] = "not available: this FMU has no clocks";
-static const char NO_ME[] = "not available: this FMU implements Co-Simulation only";
 static const char NO_CONFIG[] = "not available: this FMU has no structural parameters";
 static const char NO_DEPENDENCIES[] = "not provided (providesPerElementDependencies is false: see ModelStructure)";
 
-FMI3_Export fmi3Status fmi3EnterEventMode(fmi3Instance instance) NOT_PROVIDED("fmi3EnterEventMode", NO_EVENT_MODE)
+/* Event Mode: Model Exchange's; Co-Simulation's is not provided */
+FMI3_Export fmi3Status fmi3EnterEventMode(fmi3Instance instance) {
+    if (instance && !((pf_instance *)instance)->model_exchange) NOT_PROVIDED("fmi3EnterEventMode", NO_EVENT_MODE)
+    PF_ENTER("fmi3EnterEventMode", PF_ME_MODES)
+    return (fmi3Status)pf_me_enter_mode(s, "fmi3EnterEventMode", PF_EVENT);
+}
 FMI3_Export fmi3Status fmi3EnterStepMode(fmi3Instance instance) NOT_PROVIDED("fmi3EnterStepMode", NO_EVENT_MODE)
 FMI3_Export fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
     NOT_PROVIDED("fmi3EvaluateDiscreteStates", NO_EVENT_MODE)
@@ -233,9 +248,21 @@ FMI3_Export fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boole
                                                 fmi3Boolean *nominalsOfContinuousStatesChanged,
                                                 fmi3Boolean *valuesOfContinuousStatesChanged,
                                                 fmi3Boolean *nextEventTimeDefined, fmi3Float64 *nextEventTime) {
-    (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged;
-    (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime;
-    NOT_PROVIDED("fmi3UpdateDiscreteStates", NO_EVENT_MODE)
+    const char *call = "fmi3UpdateDiscreteStates";
+    if (instance && !((pf_instance *)instance)->model_exchange) NOT_PROVIDED(call, NO_EVENT_MODE)
+    PF_ENTER(call, PF_IN(PF_EVENT))
+    pf_event_info e;
+    int given = discreteStatesNeedUpdate && terminateSimulation && nominalsOfContinuousStatesChanged &&
+                valuesOfContinuousStatesChanged && nextEventTimeDefined && nextEventTime;
+    int st = pf_me_update(s, call, given ? &e : NULL);
+    if (st > PF_WARNING) return (fmi3Status)st;
+    *discreteStatesNeedUpdate = e.new_discrete_states_needed;
+    *terminateSimulation = e.terminate_simulation;
+    *nominalsOfContinuousStatesChanged = e.nominals_changed;
+    *valuesOfContinuousStatesChanged = e.values_changed;
+    *nextEventTimeDefined = e.next_event_time_defined;
+    *nextEventTime = e.next_event_time;
+    return (fmi3Status)st;
 }
 FMI3_Export fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
     NOT_PROVIDED("fmi3EnterConfigurationMode", NO_CONFIG)
@@ -323,42 +350,26 @@ FMI3_Export fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3Val
     NOT_PROVIDED("fmi3ActivateModelPartition", NO_CLOCKS)
 }
 
-/* Model Exchange (issue 28 adds it over the same layer: these become its entry points) */
-FMI3_Export fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) NOT_PROVIDED("fmi3EnterContinuousTimeMode", NO_ME)
+/* ---- Model Exchange: the calls with FMI 3.0's own arguments (the others are PF_ME_CALLS) --------- */
 FMI3_Export fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                                    fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
-    (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
-    NOT_PROVIDED("fmi3CompletedIntegratorStep", NO_ME)
+    PF_ENTER("fmi3CompletedIntegratorStep", PF_IN(PF_CONTINUOUS_TIME))
+    (void)noSetFMUStatePriorToCurrentPoint;
+    int enter = 0, stop = 0;
+    int st = pf_me_completed_step(s, "fmi3CompletedIntegratorStep", enterEventMode ? &enter : NULL,
+                                  terminateSimulation ? &stop : NULL);
+    if (st > PF_WARNING) return (fmi3Status)st;
+    *enterEventMode = enter;
+    *terminateSimulation = stop;
+    return (fmi3Status)st;
 }
-FMI3_Export fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 time) {
-    (void)time;
-    NOT_PROVIDED("fmi3SetTime", NO_ME)
+
+FMI3_Export fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
+    PF_ENTER("fmi3GetNumberOfEventIndicators", PF_ALIVE)
+    return (fmi3Status)pf_me_count(s, "fmi3GetNumberOfEventIndicators", 1, nEventIndicators);
 }
-FMI3_Export fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 x[], size_t n) {
-    (void)x; (void)n;
-    NOT_PROVIDED("fmi3SetContinuousStates", NO_ME)
-}
-FMI3_Export fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 d[], size_t n) {
-    (void)d; (void)n;
-    NOT_PROVIDED("fmi3GetContinuousStateDerivatives", NO_ME)
-}
-FMI3_Export fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 z[], size_t n) {
-    (void)z; (void)n;
-    NOT_PROVIDED("fmi3GetEventIndicators", NO_ME)
-}
-FMI3_Export fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_t n) {
-    (void)x; (void)n;
-    NOT_PROVIDED("fmi3GetContinuousStates", NO_ME)
-}
-FMI3_Export fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 nominals[], size_t n) {
-    (void)nominals; (void)n;
-    NOT_PROVIDED("fmi3GetNominalsOfContinuousStates", NO_ME)
-}
-FMI3_Export fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *n) {
-    (void)n;
-    NOT_PROVIDED("fmi3GetNumberOfEventIndicators", NO_ME)
-}
-FMI3_Export fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *n) {
-    (void)n;
-    NOT_PROVIDED("fmi3GetNumberOfContinuousStates", NO_ME)
+
+FMI3_Export fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *nContinuousStates) {
+    PF_ENTER("fmi3GetNumberOfContinuousStates", PF_ALIVE)
+    return (fmi3Status)pf_me_count(s, "fmi3GetNumberOfContinuousStates", 0, nContinuousStates);
 }

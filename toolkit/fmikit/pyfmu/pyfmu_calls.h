@@ -48,8 +48,10 @@
       pf_deserialize_state(s, CALL, (const char *)serializedState, size, (void **)FMUState))
 
 /* The Model Exchange functions both versions have with the same parameters, passed straight to the layer
- * (the state machine of FMI 2.0 section 3.2.3): rows as PF_SHARED_CALLS'; expanded by the FMI 2.0 adapter
- * (PF_ME_CALLS(PF_ENTRY)). */
+ * (the state machines of FMI 2.0 section 3.2.3 and FMI 3.0 section 3.2): rows as PF_SHARED_CALLS', each
+ * adapter expands them (PF_ME_CALLS(PF_ENTRY)). A Co-Simulation instance is never in Event Mode or
+ * Continuous-Time Mode: they refuse it by its state. fmi<v>EnterEventMode is the adapter's (FMI 3.0
+ * Co-Simulation has an event mode of its own, which this FMU has not). */
 #define PF_ME_CALLS(X)                                                                                   \
     X(SetTime, SetTime, PF_ME_MODES, (PF_INSTANCE instance, PF_FLOAT64 time), pf_me_set_time(s, CALL, time)) \
     X(SetContinuousStates, SetContinuousStates, PF_IN(PF_CONTINUOUS_TIME),                               \
@@ -68,7 +70,6 @@
       PF_IN(PF_INSTANTIATED) | PF_ME_MODES | PF_IN(PF_TERMINATED),                                       \
       (PF_INSTANCE instance, PF_FLOAT64 nominals[], size_t nContinuousStates),                              \
       pf_me_get(s, CALL, PF_ME_NOMINALS, nominals, nContinuousStates))                                   \
-    X(EnterEventMode, EnterEventMode, PF_ME_MODES, (PF_INSTANCE instance), pf_me_enter_mode(s, CALL, PF_EVENT)) \
     X(EnterContinuousTimeMode, EnterContinuousTimeMode, PF_IN(PF_EVENT), (PF_INSTANCE instance),         \
       pf_me_enter_mode(s, CALL, PF_CONTINUOUS_TIME))
 

@@ -398,10 +398,10 @@ int pf_do_step(pf_instance *s, const char *call, double t, double h, double *sla
 }
 
 /* ---- Model Exchange --------------------------------------------------------------------------------- */
-/* slave.<method>(<the call in FMI 2.0's words>, a2): its result (new reference; NULL: an exception, reported),
+/* slave.<method>(<the call in the version's words>, a2): its result (new reference; NULL: an exception, reported),
  * its log drained (GIL held) */
 static PyObj *me_call(pf_instance *s, const char *call, pf_slave_name method, pf_slave_name name, PyObj *a2) {
-    PyObj *r = pf_slave_call(&s->slave, method, s->slave.names[name], a2, NULL);
+    PyObj *r = pf_slave_call(&s->slave, method, s->slave.names[PF_ME_CALL_NAME(name, s->api->version)], a2, NULL);
     if (!r) pf_report_exception(s, call);
     pf_drain(s);
     return r;
@@ -494,6 +494,23 @@ int pf_me_enter_mode(pf_instance *s, const char *call, pf_state mode) {
     py.GILState_Release(g);
     if (st <= PF_WARNING) s->state = mode;
     return st;
+}
+
+int pf_me_count(pf_instance *s, const char *call, int indicators, size_t *n) {
+    if (!n) { pf_say(s, PF_ERROR, "%s: NULL argument", call); return PF_ERROR; }
+    if (!s->model_exchange) {
+        pf_say(s, PF_ERROR, "%s: not allowed: the instance was instantiated for Co-Simulation", call);
+        return PF_ERROR;
+    }
+    if (!pf_python(s)) return PF_ERROR;
+    int g = py.GILState_Ensure();
+    PyObj *r = py.Object_GetAttr(s->slave.obj, s->slave.names[indicators ? PF_ME_N_INDICATORS : PF_ME_N_STATES]);
+    long k = r ? py.Long_AsLong(r) : -1;
+    if (r) py.DecRef(r);
+    if (k < 0) pf_report_exception(s, call);
+    else *n = (size_t)k;
+    py.GILState_Release(g);
+    return pf_finish(s, k < 0 ? PF_ERROR : PF_OK);
 }
 
 /* item k of the tuple r as a truth value (0 when it is not one) */

@@ -15,7 +15,7 @@
  *
  * Model Exchange goes over the same pieces: its states (Event Mode, Continuous-Time Mode) are pf_state's,
  * its slave methods PF_SLAVE_NAMES' (fmikit/slave_me.py), its calls pf_me_* here and its entry points
- * the rows of pyfmu_calls.h (PF_ME_CALLS) and a few lines in the adapter (FMI 2.0 only so far).
+ * the rows of pyfmu_calls.h (PF_ME_CALLS) and a few lines in each adapter.
  */
 #ifndef PYFMU_LAYER_H
 #define PYFMU_LAYER_H
@@ -188,6 +188,8 @@ int pf_me_get(pf_instance *s, const char *call, pf_me_vector what, double out[],
 int pf_me_enter_mode(pf_instance *s, const char *call, pf_state mode);
 int pf_me_update(pf_instance *s, const char *call, pf_event_info *info);
 int pf_me_completed_step(pf_instance *s, const char *call, int *enter_event_mode, int *terminate_simulation);
+/* the number of continuous states (indicators 0) or event indicators (1) of a Model Exchange instance */
+int pf_me_count(pf_instance *s, const char *call, int indicators, size_t *n);
 
 /* ---- FMU state: the slave's _get_fmu_state and the FMI state it was taken in ----------------------- */
 int pf_get_state(pf_instance *s, const char *call, void **state);

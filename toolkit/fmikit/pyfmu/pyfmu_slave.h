@@ -29,20 +29,30 @@ enum { PF_OK = 0, PF_WARNING = 1, PF_DISCARD = 2, PF_ERROR = 3, PF_FATAL = 4 };
     X(PF_TIME, "_time") X(PF_REFUSED, "_refused") X(PF_SPEAK, "_fmi_speak")                              \
     PF_ME_SLAVE_NAMES(X)
 
-/* Model Exchange (fmikit/slave_me.py): its methods, then their first argument, the name of the call in
- * the slave's messages (FMI 2.0's: only the FMI 2.0 binary has Model Exchange) */
+/* Model Exchange (fmikit/slave_me.py): its methods and counts, then their first argument, the name of the
+ * call in the slave's messages, in FMI 2.0's and FMI 3.0's words (the FMI 3.0 name's id follows the FMI
+ * 2.0 one's: PF_ME_CALL_NAME) */
+#define PF_ME_CALL(X, id, n2, n3) X(id, n2) X(id##_3, n3)
 #define PF_ME_SLAVE_NAMES(X)                                                                            \
     X(PF_ME_INSTANTIATED, "me_instantiated") X(PF_ME_SET_TIME, "me_set_time")                          \
     X(PF_ME_SET_STATES, "me_set_continuous_states") X(PF_ME_GET_STATES, "me_get_continuous_states")   \
     X(PF_ME_GET_DERIVATIVES, "me_get_derivatives") X(PF_ME_GET_INDICATORS, "me_get_event_indicators") \
     X(PF_ME_GET_NOMINALS, "me_get_nominals") X(PF_ME_ENTER_MODE, "me_enter_mode")                      \
     X(PF_ME_UPDATE, "me_update_discrete_states") X(PF_ME_COMPLETED, "me_completed_integrator_step")    \
-    X(PF_CALL_SET_TIME, "fmi2SetTime") X(PF_CALL_SET_STATES, "fmi2SetContinuousStates")                 \
-    X(PF_CALL_GET_STATES, "fmi2GetContinuousStates") X(PF_CALL_GET_DERIVATIVES, "fmi2GetDerivatives")   \
-    X(PF_CALL_GET_INDICATORS, "fmi2GetEventIndicators")                                                 \
-    X(PF_CALL_GET_NOMINALS, "fmi2GetNominalsOfContinuousStates") X(PF_CALL_EVENT_MODE, "fmi2EnterEventMode") \
-    X(PF_CALL_CONTINUOUS_TIME_MODE, "fmi2EnterContinuousTimeMode") X(PF_CALL_UPDATE, "fmi2NewDiscreteStates") \
-    X(PF_CALL_COMPLETED, "fmi2CompletedIntegratorStep")
+    X(PF_ME_N_STATES, "_N_STATES") X(PF_ME_N_INDICATORS, "_N_INDICATORS")                              \
+    PF_ME_CALL(X, PF_CALL_SET_TIME, "fmi2SetTime", "fmi3SetTime")                                       \
+    PF_ME_CALL(X, PF_CALL_SET_STATES, "fmi2SetContinuousStates", "fmi3SetContinuousStates")             \
+    PF_ME_CALL(X, PF_CALL_GET_STATES, "fmi2GetContinuousStates", "fmi3GetContinuousStates")             \
+    PF_ME_CALL(X, PF_CALL_GET_DERIVATIVES, "fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives")   \
+    PF_ME_CALL(X, PF_CALL_GET_INDICATORS, "fmi2GetEventIndicators", "fmi3GetEventIndicators")           \
+    PF_ME_CALL(X, PF_CALL_GET_NOMINALS, "fmi2GetNominalsOfContinuousStates",                           \
+               "fmi3GetNominalsOfContinuousStates")                                                    \
+    PF_ME_CALL(X, PF_CALL_EVENT_MODE, "fmi2EnterEventMode", "fmi3EnterEventMode")                      \
+    PF_ME_CALL(X, PF_CALL_CONTINUOUS_TIME_MODE, "fmi2EnterContinuousTimeMode", "fmi3EnterContinuousTimeMode") \
+    PF_ME_CALL(X, PF_CALL_UPDATE, "fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates")                 \
+    PF_ME_CALL(X, PF_CALL_COMPLETED, "fmi2CompletedIntegratorStep", "fmi3CompletedIntegratorStep")
+/* the id of a call's name in FMI `version`'s words */
+#define PF_ME_CALL_NAME(id, version) ((pf_slave_name)((id) + ((version) == 3)))
 
 #define PF_SLAVE_NAME_ID(id, name) id,
 typedef enum { PF_SLAVE_NAMES(PF_SLAVE_NAME_ID) PF_N_SLAVE_NAMES } pf_slave_name;
