@@ -40,7 +40,7 @@ import paper_scenario  # noqa: E402  (bench/, the script's folder)
 
 def _warm(common, runs):
     from fmikit.campaign import worker
-    return worker.run_batch(common, runs)[0]["status"]
+    return worker.run_runs(common, runs)[0]["status"]
 
 
 def measure(sc, systems, n_workers, tmp):
@@ -54,7 +54,7 @@ def measure(sc, systems, n_workers, tmp):
         client.wait_for_workers(n_workers)
         planner = Planner(sc, systems)
         common, runs = planner.common, [planner.run(0), planner.run(1)]
-        _ship(client, common, sc)
+        _ship(client, planner, sc)
         # warm-up on every worker: imports, FMU extraction, first instantiation (one short run each)
         short = dict(common, stop_time=sc.start_time + 10 * runs[0]["step"], metrics=None)
         status = client.run(_warm, short, runs)

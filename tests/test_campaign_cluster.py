@@ -206,7 +206,8 @@ def test_workers_that_cannot_read_the_client_s_folder(fmus, tmp_path, procs):
             assert _shipped(d, i) == SHIPPED
 
 
-SHIPPED = sorted(["RobotArmPlant.fmu", "ReferenceTrajectory.fmu", "SFSMC21.fmu", "modules.zip"])
+#: the FMUs, the scenario folder's modules and the campaign's plan (the pickled Planner the tasks name by hash)
+SHIPPED = sorted(["RobotArmPlant.fmu", "ReferenceTrajectory.fmu", "SFSMC21.fmu", "modules.zip", "plan.pkl"])
 
 
 def test_a_worker_that_joins_during_the_campaign_gets_the_files_and_runs(fmus, tmp_path, procs):

@@ -37,7 +37,7 @@ def test_paper_scenario_runs_are_the_study_runs(fmus, tmp_path):
     common, runs = plan(sc, cc.SYSTEMS)
     assert [r["columns"]["system.controller"] for r in runs] == list(study.CONTROLLER_FMUS)
     assert all(r["step"] == study.DEFAULT_STEP and r["parameters"] == {} for r in runs)
-    results = worker.run_batch(common, runs)
+    results = worker.run_runs(common, runs)
     expected = _run_py(tmp_path, "--stop-time", "0.3")
     for run, res in zip(runs, results):
         assert res["status"] == "ok", res["message"]

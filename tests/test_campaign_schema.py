@@ -9,7 +9,7 @@ from cosim import campaign as cc
 from cosim import study
 from fmikit.campaign import shipping
 from fmikit.campaign import ScenarioError, load, plan
-from fmikit.campaign.runner import batches
+from fmikit.campaign.runner import Planner, batches
 
 BASE = """
 [system]
@@ -231,12 +231,21 @@ def test_more_samples_extend_the_same_campaign(write):
     assert load(p, cc.SYSTEMS, ["campaign.seed=1"]).fingerprint != small.fingerprint
 
 
+def _rule_order(runs, done=()):
+    """The handing-out order, as a sort of every pending run's dict: waves of a quarter of the samples
+    (of the highest pending sample), the longest runs (smallest step) first within a wave, then by index."""
+    pending = [r for r in runs if r["run"] not in done]
+    wave = math.ceil((max(r["sample"] for r in pending) + 1) / 4)
+    return [r["run"] for r in sorted(pending, key=lambda r: (r["sample"] // wave, -1.0 / r["step"]))]
+
+
 def test_guided_batches_cover_every_run_once_longest_first(write):
     sc = load(_base_with_hf(write), cc.SYSTEMS, ["campaign.samples=50"])
     _, runs = plan(sc, cc.SYSTEMS)
-    bs = batches(runs, n_workers=2)
+    bs = batches(Planner(sc, cc.SYSTEMS), n_workers=2)
     flat = [r["run"] for b in bs for r in b]
     assert sorted(flat) == list(range(len(runs)))
+    assert flat == _rule_order(runs)
     sizes = [len(b) for b in bs]
     assert sizes == sorted(sizes, reverse=True) and sizes[0] == math.ceil(len(runs) / 8) and sizes[-1] == 1
     order = [r for b in bs for r in b]
@@ -245,4 +254,34 @@ def test_guided_batches_cover_every_run_once_longest_first(write):
     for w in set(waves):
         steps = [r["step"] for r in order if r["sample"] // 13 == w]
         assert steps == sorted(steps)      # within a wave: smallest step (longest run) first
-    assert [len(b) for b in batches(runs, 2, batch_size=7)][:-1] == [7] * (len(runs) // 7)
+    assert [len(b) for b in batches(Planner(sc, cc.SYSTEMS), 2, batch_size=7)][:-1] == [7] * (len(runs) // 7)
+
+
+@pytest.mark.parametrize("grid", [
+    # the step axis first, then two more (its stride in the grid index is 6), and steps out of order
+    'grid.simulation.step = [5e-4, 1e-3, 2.5e-4]\ngrid.system.controller = ["proposed", "sfsmc21"]\n'
+    'grid.plant.max_step = [1e-4, 5e-5, 2e-5]',
+    # no step axis: one class
+    'grid.system.controller = ["proposed", "sfsmc21"]',
+])
+def test_run_order_is_the_sort_rule_without_a_list_of_runs(write, grid):
+    """The lazy order (mixed-radix grid indices, a bitmap of finished runs) equals the sort of every pending
+    run, with and without finished runs (a resumed campaign: the wave follows the highest pending sample)."""
+    from fmikit.campaign.runner import RunOrder
+    from fmikit.campaign.store import RunSet
+    text = BASE.replace("q1_start = 0.2", "q1_start = 0.2\nhf_amplitude1 = 0.5").replace('grid.system.controller = ["proposed", "sfsmc21"]\ngrid.simulation.step = [1e-3, 5e-4]', grid)
+    sc = load(write(text.replace("samples = 5", "samples = 23")), cc.SYSTEMS)
+    _, runs = plan(sc, cc.SYSTEMS)
+    planner = Planner(sc, cc.SYSTEMS)
+    rng = np.random.default_rng(1)
+    reached = 0
+    for done in (set(), set(rng.choice(len(runs), len(runs) // 3, replace=False).tolist()),
+                 set(range(len(runs))) - {3, len(runs) // 2}):
+        rs = RunSet(len(runs))
+        rs.update(sorted(done))
+        assert len(rs) == len(done) and all((r in rs) == (r in done) for r in range(len(runs)))
+        order = RunOrder(planner, rs)
+        got = [r for r, _, _ in order.take(len(runs) + 5)]
+        assert got == _rule_order(runs, done) and order.left == 0 and order.peek() is None
+        reached += len(got)
+    assert reached > len(runs)

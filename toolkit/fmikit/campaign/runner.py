@@ -1,34 +1,27 @@
 """Run a campaign on Dask: plan the runs, batch them, collect results into part files, merge one table.
 
-Output folder ``DIR``:
+The output folder (parts, resume, the merge) is :mod:`fmikit.campaign.store`'s. A run that fails (FMU
+error, divergence, metrics error) is a row with status "failed" and its message. A run past its
+``timeout_s`` is a row with status "timeout" (the worker's child process holding it is killed and
+replaced, :mod:`fmikit.campaign.worker`); a run whose process dies is a row with status "lost". A batch
+whose worker is lost is recomputed by Dask on another worker; if Dask gives up on it (KilledWorker) its
+runs are resubmitted one per task, so only a run that kills every worker it lands on is recorded "lost".
+A resumed campaign retries "lost" runs, and "timeout" runs when asked (``retry_timeouts``).
 
-* ``campaign.json``     the scenario's fingerprint and size (a resumed campaign must be the same one)
-* ``parts/runs-*.parquet``  one file per finished batch, written by the client and renamed into place
-  (atomic): a part is there completely or not at all. A resumed campaign skips the runs they hold.
-* ``runs.parquet``      the merged table, one row per run, sorted by run index; no timings, so the same
-  scenario and seed give the same file bit for bit whatever the number of workers.
-* ``timings.parquet``   run, elapsed_s (wall time inside the worker), cpu_s (its process CPU time), worker
-* ``sessions.json``     one entry per invocation: start, wall time, runs run and skipped, workers
-* ``trajectories.parquet``  (when the scenario asks for them) run, time and the decimated variables
-
-A run that fails (FMU error, divergence, metrics error) is a row with status "failed" and its message. A
-run past its ``timeout_s`` is a row with status "timeout" (the worker's child process holding it is
-killed and replaced, :mod:`fmikit.campaign.worker`); a run whose process dies is a row with status
-"lost". A batch whose worker is lost is recomputed by Dask on another worker; if Dask gives up on it
-(KilledWorker) its runs are resubmitted one per task, so only a run that kills every worker it lands on
-is recorded "lost". A resumed campaign retries "lost" runs, and "timeout" runs when asked
-(``retry_timeouts``).
-
-Workers share nothing with the client but the scheduler: the FMUs and the modules of the scenario's folder
-go to every worker by content hash (:mod:`fmikit.campaign.shipping`), and each worker checks before any
-run that it has them and can import the metrics function.
+Workers share nothing with the client but the scheduler: the FMUs, the modules of the scenario's folder
+and the campaign's plan (the :class:`Planner`, pickled) go to every worker by content hash
+(:mod:`fmikit.campaign.shipping`), and each worker checks before any run that it has them and can import
+the metrics function. A task names its runs by index only; the worker makes each run from the plan and
+returns the batch's part, which the client writes as it is. So the client holds, and the scheduler
+passes on, a few hundred bytes per batch: neither the client nor a scheduler in its process (a
+LocalCluster's) grows with the number of runs, nor do Dask's logs of recent messages.
 """
 from __future__ import annotations
 
-import json
 import logging
 import math
 import os
+import pickle
 import time
 import uuid
 from pathlib import Path
@@ -36,14 +29,10 @@ from pathlib import Path
 from . import shipping, worker
 from .progress import Progress
 from .schema import Scenario, default_timeout_s, resolve_system
-from .worker import LOST, TIMEOUT
+from .store import LOST, PART_TRAJECTORY_ROWS, CampaignError, RunSet, Store, encode_part, run_cost
 
-META_COLUMNS = ("run", "grid", "sample", "status", "message")
-TIMING_COLUMNS = ("elapsed_s", "cpu_s", "worker")
-
-
-class CampaignError(RuntimeError):
-    """The campaign cannot run (e.g. the output folder holds another campaign)."""
+__all__ = ["Batcher", "CampaignError", "Planner", "RunOrder", "Store", "Tls", "batches", "manifest", "plan",
+           "run_campaign"]
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -95,9 +84,13 @@ class Planner:
                 return value
         return self.sc.step
 
-    def brief(self, r):
-        """What batching needs of run ``r``: {"run", "sample", "step"}."""
-        return {"run": r, "sample": self.sc.run_point(r)[1], "step": self.step(r)}
+    def __getstate__(self):
+        # what a worker needs to make runs (the scenario, the resolved systems, common); no draw cache
+        return {"sc": self.sc, "common": self.common, "_systems": self._systems}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._draw = (None, None)
 
     def run(self, r):
         """The picklable dict of run ``r``."""
@@ -154,206 +147,115 @@ def manifest(common):
     return m
 
 
-def batches(pending, n_workers, batch_size=None, factor=4, max_size=256):
-    """Guided batching of all runs at once: the longest runs first, batches shrinking towards the end.
+class RunOrder:
+    """The pending runs of a campaign in the order they are handed out, made one at a time.
 
-    Without ``batch_size``: each batch takes 1/(factor * n_workers) of what is left (1..max_size runs).
-    The runner uses :class:`Batcher` (the same rule, bounded by measured run times); this is its static form.
-    """
-    b = Batcher(pending, n_workers, batch_size, factor=factor, max_size=max_size)
+    Waves of a quarter of the samples (an interrupted campaign holds complete low samples: its runs can be
+    kept as a smaller campaign, ``campaign.samples`` lower); within a wave the longest runs first (most
+    macro steps, so the tail is short), then by run index. Only the finished runs' :class:`RunSet` and a
+    few counters are held, never a list of runs: the order follows from the grid's mixed-radix indices."""
+
+    def __init__(self, planner: Planner, done: RunSet | None = None):
+        sc = planner.sc
+        self.G, self.S = sc.grid_size, sc.samples
+        self.done = done if done is not None else RunSet(sc.n_runs)
+        self.left = sc.n_runs - len(self.done)
+        last = self.done.last_missing()
+        self.wave = max(1, math.ceil(((sc.run_point(last)[1] if last is not None else 0) + 1) / 4))
+        axes = [k for k, v in enumerate(sc.grid) if v.kind == "step"]
+        if axes:
+            k = axes[0]
+            values = sc.grid[k].values
+            self.stride = math.prod(len(v.values) for v in sc.grid[k + 1:])
+            self.block = self.stride * len(values)
+            by_cost = {}
+            for i, h in enumerate(values):
+                by_cost.setdefault(1.0 / h, []).append(i)
+            self.classes = [(tuple(by_cost[c]), values[by_cost[c][0]]) for c in sorted(by_cost, reverse=True)]
+        else:
+            self.stride = self.block = None
+            self.classes = [(None, sc.step)]
+        self._it = self._generate()
+        self._next = next(self._it, None)
+
+    def _grid_indices(self, digits):
+        if digits is None:
+            yield from range(self.G)
+            return
+        for base in range(0, self.G, self.block):
+            for i in digits:
+                yield from range(base + i * self.stride, base + (i + 1) * self.stride)
+
+    def _generate(self):
+        done, G = self.done, self.G
+        for w0 in range(0, self.S, self.wave):
+            for digits, step in self.classes:
+                for s in range(w0, min(w0 + self.wave, self.S)):
+                    for g in self._grid_indices(digits):
+                        if s * G + g not in done:
+                            yield s * G + g, s, step
+
+    def peek(self):
+        """The next (run, sample, step), or None."""
+        return self._next
+
+    def take(self, n):
+        out = []
+        while self._next is not None and len(out) < n:
+            out.append(self._next)
+            self._next = next(self._it, None)
+        self.left -= len(out)
+        return out
+
+
+def batches(planner, n_workers, batch_size=None, factor=4, max_size=4096, done=None):
+    """Every batch of a campaign at once (the order of :class:`RunOrder`, the sizes of :class:`Batcher`
+    without measurements: 1/(factor * n_workers) of what is left, 1..max_size runs); each run as
+    {"run", "sample", "step"}. The runner sizes its batches from measured run times instead."""
+    b = Batcher(RunOrder(planner, done), n_workers, batch_size, factor=factor, max_size=max_size)
     out = []
     while b.left:
-        out.append(b.next())
+        out.append([{"run": r, "sample": s, "step": h} for r, s, h in b.next()])
     return out
 
 
-def _cost(run):
-    """Relative cost of a run: its number of macro steps."""
-    return 1.0 / run["step"]
-
-
 class Batcher:
-    """Hands out batches of pending runs in waves of samples, longest first within a wave.
-
-    Waves (a quarter of the samples each) make an interrupted campaign hold complete low samples (its
-    runs can be kept as a smaller campaign: ``campaign.samples`` lower); longest first keeps the tail short.
+    """Hands out batches of the pending runs of a :class:`RunOrder`.
 
     Size of the next batch: ``batch_size`` if given; else the runs left / (factor * workers) (so the tail
     is short), at most ``max_size`` and at most what fits in ``target_s`` seconds at the run time measured
     so far (seconds per macro step, from finished runs), at least 1. Before any measurement: 1 run.
     """
 
-    def __init__(self, pending, n_workers, batch_size=None, factor=4, max_size=256, target_s=None):
-        wave = max(1, math.ceil((max((r["sample"] for r in pending), default=0) + 1) / 4))
-        self.order = sorted(pending, key=lambda r: (r["sample"] // wave, -_cost(r)))
-        self.i = 0
+    def __init__(self, order, n_workers, batch_size=None, factor=4, max_size=4096, target_s=None):
+        self.order = order
         self.n_workers = max(1, n_workers)
         self.batch_size, self.factor, self.max_size, self.target_s = batch_size, factor, max_size, target_s
         self.seconds = self.cost = 0.0
 
     @property
     def left(self):
-        return len(self.order) - self.i
+        return self.order.left
 
-    def measured(self, runs, results):
-        for run, res in zip(runs, results):
-            e = res.get("elapsed")
-            if e is not None and e == e:
-                self.seconds += e
-                self.cost += _cost(run)
+    def measured(self, seconds, cost):
+        """Runs finished: their measured time [s] and their cost (:func:`fmikit.campaign.store.run_cost`)."""
+        self.seconds += seconds
+        self.cost += cost
 
     def next(self):
+        """The next batch: [(run, sample, step)]."""
         if self.batch_size:
             size = self.batch_size
         else:
             size = min(self.max_size, math.ceil(self.left / (self.factor * self.n_workers)))
             if self.target_s is not None:
                 if self.cost > 0:
-                    per_run = self.seconds / self.cost * _cost(self.order[self.i])
+                    per_run = self.seconds / self.cost * (1.0 / self.order.peek()[2])
                     size = min(size, int(self.target_s / per_run) if per_run > 0 else size)
                 else:
                     size = 1
             size = max(1, size)
-        out = self.order[self.i:self.i + size]
-        self.i += len(out)
-        return out
-
-
-# ----------------------------------------------------------------------------------------------------------
-# Store
-# ----------------------------------------------------------------------------------------------------------
-
-class Store:
-    def __init__(self, out_dir, sc: Scenario, n_runs, restart=False, retry_timeouts=False):
-        self.dir = Path(out_dir)
-        self.parts = self.dir / "parts"
-        self.n_runs = n_runs
-        self.retry = (LOST, TIMEOUT) if retry_timeouts else (LOST,)
-        self.parts.mkdir(parents=True, exist_ok=True)
-        manifest = self.dir / "campaign.json"
-        meta = {"fingerprint": sc.fingerprint, "runs": n_runs, "scenario": sc.source,
-                "start_time": sc.start_time, "stop_time": sc.stop_time}
-        if manifest.exists() and not restart:
-            old = json.loads(manifest.read_text())
-            if old.get("fingerprint") != sc.fingerprint:
-                raise CampaignError(f"{self.dir} holds results of another campaign ({old.get('scenario')}); "
-                                    "use another --out or --restart")
-        if restart:
-            for p in self.parts.glob("*.parquet"):
-                p.unlink()
-            for name in ("runs.parquet", "timings.parquet", "trajectories.parquet", "sessions.json"):
-                (self.dir / name).unlink(missing_ok=True)
-        _atomic_write_text(manifest, json.dumps(meta, indent=2) + "\n")
-
-    def _run_parts(self):
-        return sorted(self.parts.glob("runs-*.parquet"))
-
-    def finished(self):
-        """Run indices held by the parts, except runs lost with their worker (and timed out, if asked): retried."""
-        import pyarrow.parquet as pq
-        done = set()
-        for p in self._run_parts():
-            t = pq.read_table(p, columns=["run", "status"]).to_pydict()
-            done.update(r for r, s in zip(t["run"], t["status"]) if s not in self.retry and r < self.n_runs)
-        return done
-
-    def write_part(self, runs, results):
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-        # written time first: the merge keeps a retried run's latest row
-        uid = f"{time.time_ns():020d}-{min(r['run'] for r in runs):07d}-{uuid.uuid4().hex[:8]}"
-        by_run = {r["run"]: r for r in runs}
-        rows = []
-        trajectories = []
-        for res in results:
-            run = by_run[res["run"]]
-            row = {"run": run["run"], "grid": run["grid"], "sample": run["sample"], "status": res["status"],
-                   "message": res["message"], **run["columns"],
-                   **{f"metric.{k}": v for k, v in res["metrics"].items()},
-                   "elapsed_s": res.get("elapsed", float("nan")), "cpu_s": res.get("cpu", float("nan")),
-                   "worker": res.get("worker", "")}
-            rows.append(row)
-            if res.get("trajectory"):
-                tr = res["trajectory"]
-                n = len(tr["time"])
-                trajectories.append({"run": [run["run"]] * n, **{k: list(map(float, v)) for k, v in tr.items()}})
-        if trajectories:
-            cols = {}
-            for t in trajectories:
-                for k, v in t.items():
-                    cols.setdefault(k, []).extend(v)
-            _atomic_parquet(pa.table(cols), self.parts / f"traj-{uid}.parquet", pq)
-        names = []
-        for row in rows:
-            names += [k for k in row if k not in names]
-        table = pa.table({k: [row.get(k) for row in rows] for k in names})
-        _atomic_parquet(table, self.parts / f"runs-{uid}.parquet", pq)
-
-    def log_session(self, entry):
-        """Append one invocation (start, wall time, runs done) to sessions.json (timings stay out of the table)."""
-        path = self.dir / "sessions.json"
-        sessions = json.loads(path.read_text()) if path.exists() else []
-        sessions.append(entry)
-        _atomic_write_text(path, json.dumps(sessions, indent=1) + "\n")
-
-    def merge(self, n_runs, var_cols):
-        """Write runs.parquet, timings.parquet (and trajectories.parquet); return the runs DataFrame and
-        the runs missing. ``var_cols``: the columns of the varied quantities, in scenario order."""
-        import pandas as pd
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-        frames, uids = [], []
-        for order, p in enumerate(self._run_parts()):           # in the order they were written
-            frames.append(pq.read_table(p).to_pandas().assign(_order=order))
-            uids.append(p.stem[len("runs-"):])
-        if not frames:
-            raise CampaignError(f"{self.parts} holds no finished run")
-        df = pd.concat(frames, ignore_index=True, sort=False)
-        df = df[df["run"] < n_runs]             # a campaign extended and then shrunk again keeps its first runs
-        # a run held twice (retried): a finished row over a lost or timed-out one, else the latest
-        df["_retried"] = df["status"].isin((LOST, TIMEOUT))
-        df = df.sort_values(["run", "_retried", "_order"], ascending=[True, True, False], kind="stable")
-        df = df.drop_duplicates("run", keep="first").drop(columns=["_retried", "_order"]).reset_index(drop=True)
-        missing = sorted(set(range(n_runs)) - set(df["run"]))
-        # column order: fixed, then the varied quantities in scenario order, then metrics in the order the
-        # lowest successful run gives them (independent of which worker finished first)
-        ok = df[df["status"] == "ok"]
-        metric_cols = [c for c in df.columns if c.startswith("metric.")]
-        if len(ok):
-            first = ok.iloc[0]
-            order = [c for c in df.columns if c.startswith("metric.") and not pd.isna(first[c])]
-            metric_cols = order + [c for c in metric_cols if c not in order]
-        for c in metric_cols:
-            df[c] = df[c].astype("float64")
-        table_cols = list(META_COLUMNS) + var_cols + metric_cols
-        out = df[table_cols].copy()
-        out["message"] = out["message"].fillna("")
-        _atomic_parquet(pa.Table.from_pandas(out, preserve_index=False), self.dir / "runs.parquet", pq)
-        _atomic_parquet(pa.Table.from_pandas(df[["run", *TIMING_COLUMNS]], preserve_index=False),
-                        self.dir / "timings.parquet", pq)
-        traj = []
-        kept = set(uids)
-        for p in sorted(self.parts.glob("traj-*.parquet")):
-            if p.stem[len("traj-"):] in kept:
-                traj.append(pq.read_table(p).to_pandas())
-        if traj:
-            t = pd.concat(traj, ignore_index=True)
-            t = t[t["run"].isin(set(out["run"]))].sort_values(["run", "time"], kind="stable")
-            t = t.drop_duplicates(["run", "time"], keep="first").reset_index(drop=True)
-            _atomic_parquet(pa.Table.from_pandas(t, preserve_index=False), self.dir / "trajectories.parquet", pq)
-        return out, missing
-
-
-def _atomic_parquet(table, path, pq):
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)
-
-
-def _atomic_write_text(path, text):
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+        return self.order.take(size)
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -455,25 +357,87 @@ def _worker_count(client) -> int:
     return max(1, len(client.nthreads()))
 
 
-def _ship(client, common, sc):
-    """Give every worker (also those joining later) the campaign's files; check each worker can run it."""
-    m = manifest(common)
+def _ship(client, planner, sc):
+    """Give every worker (also those joining later) the campaign's files and its plan; check each worker can
+    run it. Returns the plan's digest, the name the tasks give it."""
+    m = manifest(planner.common)
+    digest = m.add_bytes(worker.PLAN, pickle.dumps(planner, protocol=pickle.HIGHEST_PROTOCOL))
+    worker.register_plan(digest, planner)               # a batch run in this process finds it here
     client.register_plugin(m.plugin(), name=m.name)
     addresses = list(client.scheduler_info().get("workers", {}))
-    futures = [client.submit(worker.preflight, common, workers=[a], allow_other_workers=False, pure=False,
-                             key=f"campaign-preflight-{uuid.uuid4().hex[:8]}") for a in addresses]
+    futures = [client.submit(worker.preflight, planner.common, digest, workers=[a], allow_other_workers=False,
+                             pure=False, key=f"campaign-preflight-{uuid.uuid4().hex[:8]}") for a in addresses]
     for a, f in zip(addresses, futures):
         problem = f.result()
         if problem:
             raise CampaignError(f"{sc.source}: worker {a}: {problem} (install the package that provides it on "
                                 "every worker, or put the module in the scenario's folder)"
                                 if "metrics.function" in problem else f"{sc.source}: worker {a}: {problem}")
+    return digest
+
+
+def _lost_part(planner, run, e):
+    """The part of a run whose every worker was lost (Dask gave up on it)."""
+    msg = " ".join(f"{type(e).__name__}: {e}".split())
+    return encode_part([planner.run(run)], [{"run": run, "status": LOST, "message": f"worker lost: {msg}",
+                                             "metrics": {}, "elapsed": float("nan"), "worker": ""}], run_cost)
+
+
+def _run_batches(client, planner, digest, batcher, store, prog):
+    """Submit the batches, a few in flight per worker, and write each finished one's part; returns the
+    largest number of workers seen."""
+    from distributed import as_completed
+    n_workers = _worker_count(client)
+    tag = planner.sc.fingerprint[:8]
+    futures = {}
+
+    def submit(runs):
+        key = f"campaign-{tag}-{runs[0]}-{uuid.uuid4().hex[:8]}"
+        fut = client.submit(worker.run_batch, digest, worker.pack_runs(runs), key=key, pure=False)
+        futures[fut] = runs
+        return fut
+
+    try:
+        # later batches are sized from the run times measured
+        ac = as_completed([submit([r for r, _, _ in batcher.next()]) for _ in range(2 * n_workers) if batcher.left])
+        for fut in ac:
+            runs = futures.pop(fut)
+            try:
+                part = fut.result()
+            except Exception as e:  # noqa: BLE001 - KilledWorker and friends: the worker was lost
+                if len(runs) > 1:
+                    for r in runs:
+                        ac.add(submit([r]))
+                    continue
+                part = _lost_part(planner, runs[0], e)
+            store.write_part(part)
+            batcher.measured(part["seconds"], part["cost"])
+            # a worker that joined (or left) since the start changes how many batches are kept in flight
+            n_now = _worker_count(client)
+            n_workers, batcher.n_workers = max(n_workers, n_now), n_now
+            while batcher.left and len(futures) < 2 * n_now:
+                ac.add(submit([r for r, _, _ in batcher.next()]))
+            prog.update(ok=part["count"] - part["failed"], failed=part["failed"])
+    except KeyboardInterrupt:
+        for f in futures:
+            f.cancel()
+        raise
+    return n_workers
+
+
+def _max_batch(sc, max_size=4096):
+    """Runs per batch at most: a batch's part holds at most PART_TRAJECTORY_ROWS rows of trajectories."""
+    if not sc.trajectories:
+        return max_size
+    rows = math.ceil((sc.stop_time - sc.start_time) / sc.trajectories["every"]) + 1
+    return max(1, min(max_size, PART_TRAJECTORY_ROWS // rows))
 
 
 def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, batch_size=None, restart=False,
                  progress=True, client=None, stream=None, target_batch_s=5.0, tls=None, ssh=None, ssh_options=None,
                  remote_python=None, retry_timeouts=False, jobqueue=None):
-    """Run (or resume) the campaign; returns a summary dict.
+    """Run (or resume) the campaign; returns a summary dict (runs, skipped, ran, wall_s, workers, failed,
+    timeout, missing: the first runs no part holds, n_missing, scheduler, path).
 
     ``client``: an existing distributed.Client to use (then ``scheduler``/``workers`` are ignored).
     ``tls``: a :class:`Tls` for ``scheduler`` or ``ssh``. ``ssh``: host names; ``ssh_options``: asyncssh's
@@ -482,14 +446,12 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     ``target_batch_s``: batches are sized to take about this long (from measured run times), so that the
     scheduling cost per batch (a few ms) is a small fraction and progress is reported often.
     """
-    from distributed import as_completed
-
     planner = Planner(sc, systems)
-    common, n_runs = planner.common, sc.n_runs
+    n_runs = sc.n_runs
     store = Store(out_dir, sc, n_runs, restart=restart, retry_timeouts=retry_timeouts)
-    done = store.finished()
-    pending = [planner.brief(r) for r in range(n_runs) if r not in done]
-    prog = Progress(n_runs, already=len(done), stream=stream, enabled=progress)
+    order = RunOrder(planner, store.finished())
+    pending, skipped = order.left, n_runs - order.left
+    prog = Progress(n_runs, already=skipped, stream=stream, enabled=progress)
     started = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
     t0 = time.perf_counter()
     n_workers = address = None
@@ -499,58 +461,21 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
             owned = _Cluster(scheduler, workers, tls=tls, ssh=ssh, ssh_options=ssh_options,
                              remote_python=remote_python, jobqueue=jobqueue)
             client = owned.client
-        futures = {}
         try:
-            _ship(client, common, sc)
+            digest = _ship(client, planner, sc)
             address = client.scheduler.address
-            n_workers = _worker_count(client)
-            tag = sc.fingerprint[:8]
-
-            def submit(briefs):
-                batch = [planner.run(b["run"]) for b in briefs]
-                key = f"campaign-{tag}-{batch[0]['run']}-{uuid.uuid4().hex[:8]}"
-                fut = client.submit(worker.run_batch, common, batch, key=key, pure=False)
-                futures[fut] = batch
-                return fut
-
-            batcher = Batcher(pending, n_workers, batch_size, target_s=target_batch_s)
-            # a few batches in flight per worker; later batches are sized from the run times measured
-            ac = as_completed([submit(batcher.next()) for _ in range(2 * n_workers) if batcher.left])
-            for fut in ac:
-                batch = futures.pop(fut)
-                try:
-                    results = fut.result()
-                except Exception as e:  # noqa: BLE001 - KilledWorker and friends: the worker was lost
-                    if len(batch) > 1:
-                        for r in batch:
-                            ac.add(submit([r]))
-                        continue
-                    msg = " ".join(f"{type(e).__name__}: {e}".split())
-                    results = [{"run": batch[0]["run"], "status": LOST, "message": f"worker lost: {msg}",
-                                "metrics": {}, "elapsed": float("nan"), "worker": ""}]
-                store.write_part(batch, results)
-                batcher.measured(batch, results)
-                # a worker that joined (or left) since the start changes how many batches are kept in flight
-                n_now = _worker_count(client)
-                n_workers, batcher.n_workers = max(n_workers, n_now), n_now
-                while batcher.left and len(futures) < 2 * n_now:
-                    ac.add(submit(batcher.next()))
-                failed = sum(r["status"] != "ok" for r in results)
-                prog.update(ok=len(results) - failed, failed=failed)
-        except KeyboardInterrupt:
-            for f in futures:
-                f.cancel()
-            raise
+            batcher = Batcher(order, _worker_count(client), batch_size, target_s=target_batch_s,
+                              max_size=_max_batch(sc))
+            n_workers = _run_batches(client, planner, digest, batcher, store, prog)
         finally:
             if owned is not None:
                 owned.close()
     wall = time.perf_counter() - t0
     prog.close()
-    table, missing = store.merge(n_runs, list(planner.run(0)["columns"]))
+    merged = store.merge(n_runs, list(planner.run(0)["columns"]))
     if pending:                                 # a call that only merged finished parts is no session of work
-        store.log_session({"started": started, "wall_s": round(wall, 3), "ran": len(pending),
-                           "skipped": len(done), "workers": n_workers, "runs": n_runs})
-    return {"runs": n_runs, "skipped": len(done), "ran": len(pending), "wall_s": wall,
-            "workers": n_workers, "failed": int((table["status"] != "ok").sum()), "missing": missing,
-            "timeout": int((table["status"] == TIMEOUT).sum()), "scheduler": address,
-            "table": table, "path": str(Path(out_dir) / "runs.parquet")}
+        store.log_session({"started": started, "wall_s": round(wall, 3), "ran": pending,
+                           "skipped": skipped, "workers": n_workers, "runs": n_runs})
+    return {"runs": n_runs, "skipped": skipped, "ran": pending, "wall_s": wall, "workers": n_workers,
+            "failed": merged["failed"], "timeout": merged["timeout"], "missing": merged["missing"],
+            "n_missing": merged["n_missing"], "scheduler": address, "path": str(Path(out_dir) / "runs.parquet")}

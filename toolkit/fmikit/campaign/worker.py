@@ -1,10 +1,12 @@
 """What runs on a worker: a batch of runs, each captured (status, message, metrics).
 
 Everything here is a plain module-level function of picklable data, so it runs in any Dask worker
-process (or in the client's process) without shipping code. A Dask task (:func:`run_batch`) hands each
-run to a child process (:func:`child_main`, over :mod:`fmikit.campaign.child`'s pipes; it calls :func:`run_one`) and waits at most the
+process (or in the client's process) without shipping code. A Dask task (:func:`run_batch`) names the
+campaign's plan by its digest (the pickled :class:`fmikit.campaign.runner.Planner` the worker received
+with the campaign's files) and its runs by index; it makes each run from the plan, hands it to a child process (:func:`child_main`, over :mod:`fmikit.campaign.child`'s pipes; it calls :func:`run_one`) and waits at most the
 run's ``timeout_s``: past it, the child is killed with the FMU it holds, the run is a row with status
-"timeout", and a new child takes the next run.
+"timeout", and a new child takes the next run. It returns the batch's part, ready to be written
+(:func:`fmikit.campaign.store.encode_part`).
 """
 from __future__ import annotations
 
@@ -12,18 +14,21 @@ import atexit
 import importlib
 import math
 import os
+import pickle
 import signal
 import subprocess
 import sys
 import threading
 import time
+import zlib
 
 import numpy as np
 
 from . import adapter, child, shipping
+from .store import LOST, TIMEOUT, encode_part, run_cost
 
-TIMEOUT = "timeout"
-LOST = "lost"
+#: the file name of a campaign's plan among the shipped files
+PLAN = "plan.pkl"
 #: the Dask worker's local directory, where the shipped files are (set in the child); None: the client's paths
 FILES_ROOT = None
 _METRICS: dict = {}
@@ -211,11 +216,7 @@ _LOCK = threading.Lock()
 
 
 def _acquire():
-    try:
-        from distributed import get_worker
-        root = get_worker().local_directory
-    except (ImportError, ValueError):
-        root = None
+    root = _worker_root()
     with _LOCK:
         for i, c in enumerate(_IDLE):
             if c.root == root:
@@ -236,8 +237,50 @@ def _stop_children():
         c.stop()
 
 
-def run_batch(common, runs):
-    """Runs of one batch in order, each in the child within its ``timeout_s``; adds ``worker`` (host:pid)."""
+def pack_runs(runs) -> bytes:
+    """Run indices as a task carries them: the differences as int64, compressed (a few bytes a run: Dask keeps
+    its recent messages, and a batch's task is one of them)."""
+    return zlib.compress(np.diff(np.asarray(runs, dtype=np.int64), prepend=0).tobytes())
+
+
+def unpack_runs(data: bytes) -> list:
+    return np.cumsum(np.frombuffer(zlib.decompress(data), dtype=np.int64)).tolist()
+
+
+#: plans of this process by digest (registered by the client, or read from the files a worker received)
+_PLANS: dict = {}
+
+
+def register_plan(digest, planner):
+    _PLANS[digest] = planner
+
+
+def _worker_root():
+    try:
+        from distributed import get_worker
+        return get_worker().local_directory
+    except (ImportError, ValueError):
+        return None
+
+
+def _planner(plan):
+    """The Planner of ``plan`` (a Planner, or the digest of a shipped one); None when it was not received."""
+    if not isinstance(plan, str):
+        return plan
+    p = _PLANS.get(plan)
+    if p is None:
+        root = _worker_root()
+        path = shipping.local_path(root, plan, PLAN) if root else None
+        if path is None or not path.is_file():
+            return None
+        if len(_PLANS) >= 8:                    # a worker serving many campaigns keeps the latest ones
+            _PLANS.pop(next(iter(_PLANS)))
+        p = _PLANS[plan] = pickle.loads(path.read_bytes())
+    return p
+
+
+def run_runs(common, runs):
+    """Runs (their dicts) in order, each in the child within its ``timeout_s``; adds ``worker`` (host:pid)."""
     who = f"{os.uname().nodename}:{os.getpid()}"
     results = []
     c = _acquire().for_campaign(common)
@@ -265,8 +308,20 @@ def run_batch(common, runs):
     return results
 
 
-def preflight(common):
-    """None if this worker can run the campaign (files received, metrics importable), else one line."""
+def run_batch(plan, runs):
+    """The Dask task of a batch: the runs ``runs`` (:func:`pack_runs`, or a list of indices) of ``plan``
+    (:func:`_planner`); returns the batch's part (:func:`fmikit.campaign.store.encode_part`)."""
+    planner = _planner(plan)
+    if planner is None:
+        raise RuntimeError(f"the campaign's plan {plan[:12]} was not received by this worker")
+    batch = [planner.run(r) for r in (unpack_runs(runs) if isinstance(runs, bytes) else runs)]
+    return encode_part(batch, run_runs(planner.common, batch), run_cost)
+
+
+def preflight(common, plan=None):
+    """None if this worker can run the campaign (files and plan received, metrics importable), else one line."""
+    if plan is not None and _planner(plan) is None:
+        return f"the campaign's plan (sha256 {plan[:12]}) was not received"
     c = _acquire().for_campaign(common)
     try:
         return c.call(("check", common))
