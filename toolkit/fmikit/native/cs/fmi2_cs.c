@@ -36,7 +36,7 @@ static void emit2(fk_instance *c, int status, const char *category, const char *
 #define ENTER(call, modes)                                                                          \
     fk_instance *c = (fk_instance *)component;                                                      \
     if (!c) return fmi2Error;                                                                       \
-    if (fk_wrong_mode(c, call, modes)) return fmi2Error;
+    if (!(c->s->mode & (modes)) && fk_wrong_mode(c, call, modes)) return fmi2Error;
 
 /* ------------------------------------------------------------------------------------------------ */
 /* FMI 2.0 common functions                                                                          */
@@ -182,6 +182,10 @@ fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], s
     }
 #endif
     for (i = 0; i < nvr; i++) {
+        if (vr[i] < N_VARS && VAR(vr[i])->type == FMIKIT_REAL) {       /* checked inline: the step loop's call */
+            value[i] = c->values[vr[i]];
+            continue;
+        }
         if (fk_typed_vr(c, "fmi2GetReal", vr[i], 1 << FMIKIT_REAL, "Real") != FK_OK) {
             status = fmi2Error;
             continue;
@@ -195,12 +199,19 @@ fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], s
     size_t i;
     fmi2Status status = fmi2OK;
     ENTER("fmi2SetReal", SET_MODES);
-    if (fk_refused(c, "fmi2SetReal")) return fmi2Error;
+    if (c->s->failed && fk_refused(c, "fmi2SetReal")) return fmi2Error;
     if (nvr > 0 && (!vr || !value)) return fk_error(c, "fmi2SetReal", "NULL array");
-    for (i = 0; i < nvr; i++)
+    for (i = 0; i < nvr; i++) {
+        /* a Real input within its range, checked inline (the step loop's call); anything else as before */
+        if (vr[i] < N_VARS && VAR(vr[i])->type == FMIKIT_REAL && VAR(vr[i])->causality == FMIKIT_INPUT &&
+            fk_in_range(VAR(vr[i]), value[i])) {
+            c->values[vr[i]] = value[i];
+            continue;
+        }
         if (fk_typed_vr(c, "fmi2SetReal", vr[i], 1 << FMIKIT_REAL, "Real") != FK_OK ||
             fk_set_value(c, "fmi2SetReal", vr[i], value[i]) != FK_OK)
             status = fmi2Error;
+    }
     if (MODEL->feedthrough) c->s->dirty = 1;
     return status;
 }

@@ -133,12 +133,18 @@ int fk_init(fk_instance *c, const fk_api *api, const char *name, int logging_on,
     c->size = snapshot_size();
     c->s = (fk_snapshot *)calloc(1, c->size);
     c->name = (char *)malloc(strlen(name) + 1);
-    if (!c->s || !c->name) {
+    c->computed = (unsigned *)malloc((N_VARS ? N_VARS : 1) * sizeof *c->computed);
+    if (!c->s || !c->name || !c->computed) {
         free(c->s);
         free(c->name);
-        c->s = NULL, c->name = NULL;
+        free(c->computed);
+        c->s = NULL, c->name = NULL, c->computed = NULL;
         return 0;
     }
+    c->n_computed = 0;
+    for (size_t i = 0; i < N_VARS; i++)
+        if (VAR(i)->causality != FMIKIT_PARAMETER && VAR(i)->causality != FMIKIT_INPUT)
+            c->computed[c->n_computed++] = (unsigned)i;
     strcpy(c->name, name);
     bind(c);
     fk_start_values(c);
@@ -148,6 +154,7 @@ int fk_init(fk_instance *c, const fk_api *api, const char *name, int logging_on,
 void fk_free(fk_instance *c) {
     free(c->s);
     free(c->name);
+    free(c->computed);
 }
 
 void fk_start_values(fk_instance *c) {
@@ -171,13 +178,6 @@ void fk_start_values(fk_instance *c) {
 /* ------------------------------------------------------------------------------------------------ */
 /* bounds                                                                                            */
 
-/* x inside the variable's declared range (finite, and each end open or closed as the spec declares). */
-static int in_range(const fmikit_variable *v, double x) {
-    if (!isfinite(x)) return 0;
-    if (v->has_min && (v->min_open ? !(x > v->min) : !(x >= v->min))) return 0;
-    if (v->has_max && (v->max_open ? !(x < v->max) : !(x <= v->max))) return 0;
-    return 1;
-}
 
 /* x as Python's repr() shows a value of v's type: 1.5, 3, True */
 static const char *value_repr(const fmikit_variable *v, double x, char *buf) {
@@ -223,8 +223,8 @@ static int value_error(const fmikit_variable *v, double x, char *msg, size_t siz
                 return 1;
             }
         }
-        if (in_range(v, x)) return 0;
-    } else if (v->type == FMIKIT_REAL && in_range(v, x)) {
+        if (fk_in_range(v, x)) return 0;
+    } else if (v->type == FMIKIT_REAL && fk_in_range(v, x)) {
         return 0;
     }
     snprintf(msg, size, "%s = %s%s is outside the allowed range %s", v->name, value_repr(v, x, r), v->unit_suffix,
@@ -312,12 +312,13 @@ int fk_refresh(fk_instance *c, const char *call, const double *step_from) {
     if (MODEL->evaluate(c->data, c->values, c->s->time, &c->err))
         return refresh_failed(c, call, step_from, c->err.message, c->err.internal);
     c->s->dirty = 0;
-    for (i = 0; i < N_VARS; i++) {
-        const fmikit_variable *v = VAR(i);
+    for (i = 0; i < c->n_computed; i++) {
+        const fmikit_variable *v = VAR(c->computed[i]);
         char msg[320];
         int internal;
-        if (v->causality != FMIKIT_PARAMETER && v->causality != FMIKIT_INPUT &&
-            result_error(v, c->values[i], msg, sizeof msg, &internal))
+        double x = c->values[c->computed[i]];
+        if (v->type == FMIKIT_REAL && isfinite(x)) continue;   /* the common case, without a call */
+        if (result_error(v, x, msg, sizeof msg, &internal))
             return refresh_failed(c, call, step_from, msg, internal);
     }
     return FK_OK;
@@ -325,7 +326,7 @@ int fk_refresh(fk_instance *c, const char *call, const double *step_from) {
 
 int fk_do_step(fk_instance *c, const char *call, double t, double h) {
     char rt[32], rh[32];
-    if (fk_refused(c, call)) return FK_ERROR;
+    if (c->s->failed && fk_refused(c, call)) return FK_ERROR;
     if (!(h > 0.0 && isfinite(h) && isfinite(t)))
         return fk_fail(c, call, "communication step %s s at t = %s s: the step must be finite and > 0 "
                        "(step from t = %s s)", fmikit_repr(h, rh), fmikit_repr(t, rt), rt);

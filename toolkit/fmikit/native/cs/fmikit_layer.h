@@ -13,6 +13,7 @@
 #ifndef FMIKIT_LAYER_H
 #define FMIKIT_LAYER_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -78,7 +79,19 @@ struct fk_instance {
     fmikit_error err;
     char why[256];             /* reason a state is refused */
     int model_exchange;        /* instantiated for Model Exchange (fmi2_me.c, fmi3_me.c) */
+    /* the variables the model computes (outputs, locals, calculated parameters) in value-reference
+       order: what fk_refresh checks after evaluate (made once at fk_init, not per step) */
+    unsigned *computed;
+    size_t n_computed;
 };
+
+/* x inside the variable's declared range (finite, and each end open or closed as the spec declares) */
+static inline int fk_in_range(const fmikit_variable *v, double x) {
+    if (!isfinite(x)) return 0;
+    if (v->has_min && (v->min_open ? !(x > v->min) : !(x >= v->min))) return 0;
+    if (v->has_max && (v->max_open ? !(x < v->max) : !(x <= v->max))) return 0;
+    return 1;
+}
 
 /* allocates the block and the name, sets the start values; 1 on success (else out of memory) */
 int fk_init(fk_instance *c, const fk_api *api, const char *name, int logging_on,
