@@ -1,7 +1,7 @@
 """A campaign's output folder: its parts, what resume reads of them, and the merge into one table.
 
 * ``campaign.json``     the scenario's fingerprint and size (a resumed campaign must be the same one)
-* ``parts/runs-*.parquet``  one file per finished batch (its table is made where the batch ran,
+* ``parts/runs-*.parquet``  one file per finished batch (its columns are made where the batch ran,
   :func:`encode_part`), written by the client and renamed into place (atomic): a part is there
   completely or not at all; ``parts/traj-*.parquet`` beside it when the scenario asks for trajectories.
 * ``runs.parquet``, ``timings.parquet``, ``trajectories.parquet``: the merge of the parts (:meth:`Store.merge`).
@@ -80,13 +80,16 @@ class RunSet:
 # Parts
 # ----------------------------------------------------------------------------------------------------------
 
-def part_tables(runs, results):
-    """The part tables of a batch: (runs table, trajectories table or None). ``runs``: the run dicts of the
-    planner, ``results``: what the worker made of each (status, message, metrics, elapsed, cpu, worker,
-    trajectory); one row per result, in the results' order."""
-    import pyarrow as pa
+def encode_part(runs, results, cost=None):
+    """A finished batch as the worker returns it, in plain Python (a worker needs no pyarrow): {"runs":
+    {column: values} (one row per result, in the results' order), "trajectories": {column: values} or
+    None, "first": lowest run, "count", "failed" (results not ok), "seconds" (the measured run times),
+    "cost" (``cost(run)`` summed over the measured runs, for sizing later batches)}. ``runs``: the run dicts
+    of the planner; ``results``: what the worker made of each (status, message, metrics, elapsed, cpu,
+    worker, trajectory)."""
     by_run = {r["run"]: r for r in runs}
     rows, trajectories = [], []
+    seconds = c = 0.0
     for res in results:
         run = by_run[res["run"]]
         rows.append({"run": run["run"], "grid": run["grid"], "sample": run["sample"], "status": res["status"],
@@ -98,47 +101,29 @@ def part_tables(runs, results):
             tr = res["trajectory"]
             n = len(tr["time"])
             trajectories.append({"run": [run["run"]] * n, **{k: list(map(float, v)) for k, v in tr.items()}})
-    traj = None
-    if trajectories:
-        cols = {}
-        for t in trajectories:
-            for k, v in t.items():
-                cols.setdefault(k, []).extend(v)
-        traj = pa.table(cols)
-    names = []
-    for row in rows:
-        names += [k for k in row if k not in names]
-    return pa.table({k: [row.get(k) for row in rows] for k in names}), traj
-
-
-def encode_part(runs, results, cost=None):
-    """A finished batch as the client stores it: {"runs": Parquet bytes, "trajectories": Parquet bytes or None,
-    "first": lowest run, "count", "failed" (results not ok), "seconds" (the measured run times) and "cost"
-    (``cost(run)`` summed over the measured runs, for sizing later batches)}."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    def parquet(table):
-        sink = pa.BufferOutputStream()
-        pq.write_table(table, sink)
-        return sink.getvalue().to_pybytes()
-
-    table, traj = part_tables(runs, results)
-    by_run = {r["run"]: r for r in runs}
-    seconds = c = 0.0
-    for res in results:
         e = res.get("elapsed")
         if e is not None and e == e and cost is not None:
             seconds += e
-            c += cost(by_run[res["run"]])
-    return {"runs": parquet(table), "trajectories": parquet(traj) if traj is not None else None,
+            c += cost(run)
+    traj = None
+    if trajectories:
+        traj = {}
+        for t in trajectories:
+            for k, v in t.items():
+                traj.setdefault(k, []).extend(v)
+    names = []
+    for row in rows:
+        names += [k for k in row if k not in names]
+    return {"runs": {k: [row.get(k) for row in rows] for k in names}, "trajectories": traj,
             "first": min(r["run"] for r in results), "count": len(results),
             "failed": sum(r["status"] != OK for r in results), "seconds": seconds, "cost": c}
 
 
-def _atomic_bytes(data, path):
+def _atomic_parquet(columns, path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_bytes(data)
+    pq.write_table(pa.table(columns), tmp)
     os.replace(tmp, path)
 
 
@@ -242,8 +227,8 @@ class Store:
         # written time first: the merge keeps a retried run's latest row
         uid = f"{time.time_ns():020d}-{part['first']:07d}-{uuid.uuid4().hex[:8]}"
         if part.get("trajectories"):
-            _atomic_bytes(part["trajectories"], self.parts / f"traj-{uid}.parquet")
-        _atomic_bytes(part["runs"], self.parts / f"runs-{uid}.parquet")
+            _atomic_parquet(part["trajectories"], self.parts / f"traj-{uid}.parquet")
+        _atomic_parquet(part["runs"], self.parts / f"runs-{uid}.parquet")
 
     def log_session(self, entry):
         """Append one invocation (start, wall time, runs done) to sessions.json (timings stay out of the table)."""
