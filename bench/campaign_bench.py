@@ -1,7 +1,8 @@
-"""Campaign throughput on Dask with 1 and 2 local worker processes, Python and native FMUs, and the
-scheduling overhead.
+"""Campaign throughput on Dask with 1 and 2 local worker processes, Python and native FMUs, the
+scheduling overhead, and each campaign's wall time beside its arithmetic limit.
 
 ``python bench/campaign_bench.py [--samples N] [--native-samples M] [--rounds R] [--stop-time T]``
+``python bench/campaign_bench.py --scenario FILE [--set KEY=VALUE ...] [--workers W] [--rounds R]``
 
 The campaign: the paper's loop (plant, reference, proposed or SFSMC [21]) at h = 1e-4 s for ``--stop-time``
 seconds, masses and initial errors drawn, 2 x N runs on the Python FMUs and 2 x M runs on the native
@@ -15,7 +16,14 @@ rounds):
 * overhead: 1 - (sum of the run times measured inside the workers) / (wall time x workers), i.e. the
   fraction of the workers' time not spent inside runs (scheduling, transfers, idle tail, writing parts);
 * CPU share: the runs' process CPU time / their wall time (below 100% when other processes take the cores);
-  the speedup "with a core per worker" replaces the runs' wall time by their CPU time.
+  the speedup "with a core per worker" replaces the runs' wall time by their CPU time;
+* the arithmetic limit of a campaign on native FMUs (bench/campaign_arithmetic.py): the sum over its runs of
+  their macro steps times the ns per step of their models' own C, called directly, measured in this run;
+  on W workers the limit is that over W. Reported: wall time / limit, and the runs' CPU time / the
+  arithmetic (what the campaign costs per unit of the models' work, whatever else the cores run).
+
+``--scenario FILE`` measures that scenario (e.g. cosim/scenarios/robustness.toml, the robustness study) on
+``--workers`` local workers (default 2), ``--rounds`` times, each beside its limit.
 
 The load average of the machine before and after is printed: other processes share the 2 cores.
 The last line is one JSON object.
@@ -71,8 +79,55 @@ def measure(sc, systems, n_workers, tmp):
             "batches": len(list((out / "parts").glob("runs-*.parquet")))}
 
 
+def limit(sc, systems, workers):
+    """The arithmetic limit of ``sc`` on ``workers`` (campaign_arithmetic.campaign_limit), or None for
+    FMUs that ship no model C (Python FMUs)."""
+    import campaign_arithmetic as ca
+    try:
+        return ca.campaign_limit(sc, systems, workers)
+    except ca.ArithmeticUnavailable:
+        return None
+
+
+def with_limit(m, lim):
+    """Add the limit's figures to a measurement ``m``: limit_s (on its workers), wall / limit, CPU / arithmetic."""
+    if lim is not None:
+        m.update(limit_s=lim["cpu_s"] / m["workers"], arithmetic_cpu_s=lim["cpu_s"],
+                 wall_over_limit=m["wall_s"] / (lim["cpu_s"] / m["workers"]), cpu_over_arithmetic=m["cpu_s"] / lim["cpu_s"])
+    return m
+
+
+def bench_scenario(args):
+    """--scenario: that campaign on --workers local workers, --rounds times, beside its arithmetic limit."""
+    from cosim.campaign import SYSTEMS
+    from fmikit.campaign import load
+    sc = load(args.scenario, SYSTEMS, args.set)
+    tmp = tempfile.mkdtemp(prefix="campaign_bench_")
+    load_before = os.getloadavg()
+    rows = []
+    for r in range(args.rounds):
+        lim = limit(sc, SYSTEMS, args.workers)           # measured again each round: the machine's speed drifts
+        m = with_limit(measure(sc, SYSTEMS, args.workers, tmp), lim)
+        m["round"] = r
+        rows.append(m)
+        line = (f"round {r}: {sc.source}: {m['runs']} runs on {args.workers} workers in {m['wall_s']:.1f} s, "
+                f"overhead {100 * m['overhead']:.2f}%, CPU share {100 * m['cpu_share']:.0f}%")
+        if lim is not None:
+            line += (f"; arithmetic {lim['cpu_s']:.1f} s CPU, limit {m['limit_s']:.1f} s: wall / limit = "
+                     f"{m['wall_over_limit']:.3f}, runs' CPU / arithmetic = {m['cpu_over_arithmetic']:.3f}")
+        print(line, flush=True)
+    load_after = os.getloadavg()
+    print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min; 2 cores, shared)")
+    print(json.dumps({"scenario": sc.source, "workers": args.workers, "loadavg_before": load_before[0],
+                      "loadavg_after": load_after[0], "raw": rows}))
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default=None, help="measure this scenario file instead (with --workers, --set)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="with --scenario: override a key")
+    ap.add_argument("--workers", type=int, default=2, help="with --scenario: local worker processes")
     ap.add_argument("--samples", type=int, default=48, help="draws per controller (runs = 2 x samples), Python FMUs")
     ap.add_argument("--native-samples", type=int, default=480, help="the same with the native FMUs (0: none)")
     ap.add_argument("--fmu-dir", default=None,
@@ -80,6 +135,8 @@ def main(argv=None):
     ap.add_argument("--rounds", type=int, default=3, help="alternating 1-worker / 2-worker rounds")
     ap.add_argument("--stop-time", type=float, default=1.0, help="simulated time per run [s]")
     args = ap.parse_args(argv)
+    if args.scenario:
+        return bench_scenario(args)
 
     from cosim import build
     from cosim.campaign import SYSTEMS, uses_native
@@ -104,22 +161,33 @@ def main(argv=None):
     rows = []
     for r in range(args.rounds):
         for kind, sc in scenarios.items():
+            lim = limit(sc, SYSTEMS, 1)
             for n in (1, 2):
-                m = measure(sc, SYSTEMS, n, tmp)
+                m = with_limit(measure(sc, SYSTEMS, n, tmp), lim)
                 m["round"], m["fmus"] = r, kind
                 rows.append(m)
                 print(f"round {r}: {kind} FMUs, {n} worker(s): {m['runs']} runs in {m['wall_s']:.2f} s = "
                       f"{m['runs_per_s']:.3f} runs/s, {m['batches']} batches, overhead {100 * m['overhead']:.2f}%, "
-                      f"CPU share inside runs {100 * m['cpu_share']:.0f}%", flush=True)
+                      f"CPU share inside runs {100 * m['cpu_share']:.0f}%"
+                      + (f"; limit {m['limit_s']:.2f} s, wall / limit {m['wall_over_limit']:.3f}, CPU / arithmetic "
+                         f"{m['cpu_over_arithmetic']:.3f}" if lim else ""), flush=True)
+    return report(args, scenarios, rows, load_before)
+
+
+def report(args, scenarios, rows, load_before):
+    """The medians of the rounds: a table, the ratios, one JSON line."""
     load_after = os.getloadavg()
     keys = ("runs_per_s", "overhead", "cpu_s", "cpu_share")
     med = {(kind, n): {k: statistics.median(m[k] for m in rows if m["workers"] == n and m["fmus"] == kind)
                        for k in keys} for kind in scenarios for n in (1, 2)}
     print()
-    print("| FMUs | workers | runs/s (median) | overhead (median) | CPU share inside runs |")
-    print("|---|---|---|---|---|")
+    print("| FMUs | workers | runs/s (median) | overhead (median) | CPU share inside runs | wall / limit | CPU / arithmetic |")
+    print("|---|---|---|---|---|---|---|")
     for (kind, n), m in med.items():
-        print(f"| {kind} | {n} | {m['runs_per_s']:.3f} | {100 * m['overhead']:.2f}% | {100 * m['cpu_share']:.0f}% |")
+        lim = [x for x in rows if x["workers"] == n and x["fmus"] == kind and "wall_over_limit" in x]
+        ratios = (f"{statistics.median(x['wall_over_limit'] for x in lim):.3f} | "
+                  f"{statistics.median(x['cpu_over_arithmetic'] for x in lim):.3f}") if lim else "- | -"
+        print(f"| {kind} | {n} | {m['runs_per_s']:.3f} | {100 * m['overhead']:.2f}% | {100 * m['cpu_share']:.0f}% | {ratios} |")
     summary = {"stop_time": args.stop_time, "rounds": args.rounds}
     for kind in scenarios:
         one, two = med[(kind, 1)], med[(kind, 2)]

@@ -20,6 +20,9 @@ and the native (C) FMUs side by side (docs/NATIVE_SPEED.md):
   (n2) master on native FMUs with its Python step loop (native_loop=False);
   (n3) master on the Python FMUs with the C step loop (native_loop=True);
        n1-n3 join the rotation above; their rows are checked equal (bit for bit) to the master's (a);
+  (n0) the three models' own arithmetic: their generated C (shipped in the native FMUs) called directly in a
+       closed loop, no FMI (bench/campaign_arithmetic.py), in the same rotation; its values at the end are
+       checked equal (bit for bit) to n1's; n1 / n0 is the master's cost over the models' own (target <= 1.5);
   (n4) the C host tests/c_host/fmi2_loop_host.c running the paper loop on the native FMUs (no Python):
        ns per FMU-step (loop time / (steps x 3)), without and with recording every output every step;
   (n5) the step study `python cosim/run.py --steps 1e-3,1e-4,1e-5 --no-figures` wall time, Python FMUs
@@ -223,9 +226,9 @@ def baseline_runner(path, fmus, step, stop):
 
 def bench_loops(fmus, step, stop, chunks=20, baseline=None, native=None):
     """Steps per second of master, generated, floor, direct (a baseline master), and with ``native`` (the
-    native FMUs' paths) n1, n2, n3, run in turn in chunks (rotating which goes first) so that the drifts
-    of this machine's speed (seconds-scale) hit all of them alike. Returns (m, g, f, d, b, n1, n2, n3),
-    None for what was not run."""
+    native FMUs' paths) n1, n2, n3 and n0, run in turn in chunks (rotating which goes first) so that the
+    drifts of this machine's speed (seconds-scale) hit all of them alike. Returns (m, g, f, d, b, n1, n2, n3,
+    n0), None for what was not run."""
     n_steps = round(stop / step)
     per = n_steps // chunks
     runners = [master_runner(fmus, step, stop), generated_runner(fmus, step, stop), floor_runner(fmus, step, stop),
@@ -236,9 +239,9 @@ def bench_loops(fmus, step, stop, chunks=20, baseline=None, native=None):
         names.append("b")
     if native:
         runners += [master_runner(native, step, stop), master_runner(native, step, stop, native_loop=False),
-                    master_runner(fmus, step, stop, native_loop=True)]
-        names += ["n1", "n2", "n3"]
-        if runners[-3][2]._native_loop is None or runners[-1][2]._native_loop is None:
+                    master_runner(fmus, step, stop, native_loop=True), arithmetic_runner(native, step, stop)]
+        names += ["n1", "n2", "n3", "n0"]
+        if runners[-4][2]._native_loop is None or runners[-2][2]._native_loop is None:
             raise SystemExit("the master's C loop is not in use where it should be")
     k = len(runners)
     wall = [0.0] * k
@@ -256,11 +259,33 @@ def bench_loops(fmus, step, stop, chunks=20, baseline=None, native=None):
             b = runners[names.index(key)][2].result
             if not (len(a) == len(b) and a.data.tobytes() == b.data.tobytes()):
                 raise SystemExit(f"the {what}'s rows differ from the master's")
+        if "n0" in names:                          # the models' own C computed what the master's FMUs did
+            loop, last = runners[names.index("n0")][2], runners[names.index("n1")][2].result
+            if (per * chunks) % 10 == 0 and len(last) > per * chunks // 10:
+                row = [float(last[r][per * chunks // 10]) for r in RECORD]
+                if [loop.value(r).hex() for r in RECORD] != [x.hex() for x in row]:
+                    raise SystemExit("the models' own C loop differs from the master on the native FMUs")
     finally:
         for _, close, _ in runners:
             close()
     rates = dict(zip(names, (per * chunks / w for w in wall)))
-    return tuple(rates.get(x) for x in ("m", "g", "f", "d", "b", "n1", "n2", "n3"))
+    return tuple(rates.get(x) for x in ("m", "g", "f", "d", "b", "n1", "n2", "n3", "n0"))
+
+
+def arithmetic_runner(native, step, stop):
+    """(advance(n) -> None, close, loop): the paper loop's models' own C in a closed loop (no FMI)."""
+    import campaign_arithmetic as ca
+    fmus = {"plant": native["RobotArmPlant"], "reference": native["ReferenceTrajectory"],
+            "controller": native["ProposedANFTSMC"]}
+    loop = ca.ArithmeticLoop(fmus, study.CONNECTIONS, {}, step)
+    loop.start()
+    state = [0]
+
+    def advance(steps):
+        loop.run(state[0], steps)
+        state[0] += steps
+
+    return advance, lambda: None, loop
 
 
 def native_fmu_paths():
@@ -410,7 +435,7 @@ def main(argv=None):
     figures = []
     for _ in range(args.repeat):
         figures.append(bench_loops(fmus, args.step, args.stop_time, baseline=args.baseline_master, native=native))
-    m, g, f, d, b, n1, n2, n3 = (None if x[0] is None else statistics.median(x) for x in zip(*figures))
+    m, g, f, d, b, n1, n2, n3, n0 = (None if x[0] is None else statistics.median(x) for x in zip(*figures))
     costs = bench_call_costs(args.fmu_dir)
     host = None if native is None else bench_c_host(native, args.step, args.stop_time)
     study = None if args.no_study else bench_study(args.study_runs)
@@ -441,8 +466,10 @@ def main(argv=None):
     if native is not None:
         print("native (C) FMUs, same loop and rotation (rows bit-identical to (a)):")
         for label, v in (("(n1) master, native FMUs, C loop", n1), ("(n2) master, native FMUs, Py loop", n2),
-                         ("(n3) master, Python FMUs, C loop", n3)):
+                         ("(n3) master, Python FMUs, C loop", n3), ("(n0) the models' own C, no FMI", n0)):
             print(f"{label:<34}{v:>12.0f}{1e6 / v:>10.2f}")
+        print(f"n0 / n1 = {n0 / n1:.3f}   (master on native FMUs over the models' own arithmetic, per step; "
+              "target <= 1.5)")
         print(f"n1 / a = {n1 / m:.1f}x   (master on native vs on Python FMUs; target >= 10)")
         print(f"n2 / a = {n2 / m:.1f}x   (Python loop on native FMUs), n3 / a = {n3 / m:.2f}x (C loop on Python FMUs)")
         print(f"(n4) C host, native paper loop: {host[0]:.0f} ns per FMU-step without recording, {host[1]:.0f} ns "
@@ -463,6 +490,8 @@ def main(argv=None):
                       "native_master_c_loop_steps_per_s": None if n1 is None else round(n1, 1),
                       "native_master_py_loop_steps_per_s": None if n2 is None else round(n2, 1),
                       "python_fmus_c_loop_steps_per_s": None if n3 is None else round(n3, 1),
+                      "models_arithmetic_steps_per_s": None if n0 is None else round(n0, 1),
+                      "native_master_over_arithmetic": None if n0 is None else round(n0 / n1, 4),
                       "native_vs_python_master": None if n1 is None else round(n1 / m, 2),
                       "c_host_ns_per_fmu_step": None if host is None else round(host[0], 1),
                       "c_host_recording_ns_per_fmu_step": None if host is None else round(host[1], 1),
