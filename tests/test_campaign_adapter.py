@@ -57,3 +57,18 @@ def test_a_freed_instance_s_library_is_loaded_once_and_unloaded_with_its_extract
         s.freeLibrary = counted
     assert set(release_extractions()) >= folders
     assert len(unloaded) == 3 and not any(k[0] in folders for k in binding._idle_slaves)
+
+
+def test_a_run_on_native_fmus_is_one_call_into_the_c_loop(native_fmus, monkeypatch):
+    """No Python per macro step: the master hands the whole run to its C loop (one call for 2 000 steps),
+    and its Python step loop never runs; the rows equal the Python loop's bit for bit."""
+    from fmikit.master import Simulation, native_loop
+    paths = {k: str(v) for k, v in study.fmu_paths("proposed", native_fmus["RobotArmPlant"].parent).items()}
+    calls = []
+    run = native_loop.NativeLoop.run
+    monkeypatch.setattr(native_loop.NativeLoop, "run", lambda self, *a: calls.append(a) or run(self, *a))
+    got = adapter.simulate(paths, study.CONNECTIONS, {"plant": {"m1": 0.6}}, 1e-4, 0.2, record=RECORD)
+    assert len(calls) == 1 and calls[0][:2] == (0, 0) and calls[0][3] == 2000 and len(got) == 2001
+    ref = Simulation(adapter._system(paths, study.CONNECTIONS), 1e-4, 0.2, record=RECORD,
+                     parameters={"plant": {"m1": 0.6}}, native_loop=False).run()
+    assert len(calls) == 1 and got.data.tobytes() == ref.data.tobytes()
