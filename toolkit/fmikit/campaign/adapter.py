@@ -17,12 +17,17 @@ _SYSTEMS: dict = {}
 
 
 def _system(fmus, connections):
-    key = (tuple((inst, str(p), os.stat(p).st_mtime_ns, os.stat(p).st_size) for inst, p in fmus.items()),
-           tuple(tuple(c) for c in connections))
+    key = (tuple((inst, str(p), *_stamp(p)) for inst, p in fmus.items()), tuple(tuple(c) for c in connections))
     system = _SYSTEMS.get(key)
     if system is None:
         system = _SYSTEMS[key] = System(fmus, connections)
     return system
+
+
+def _stamp(path):
+    """(mtime, size) of a file: a System is made again when an FMU file changes under the same path."""
+    st = os.stat(path)
+    return st.st_mtime_ns, st.st_size
 
 
 def simulate(fmus, connections, parameters, step, stop_time, start_time=0.0, ordering="dependencies",

@@ -60,11 +60,20 @@ def _trajectory(result, variables, every_s, row_dt):
     return {"time": result.time[idx].copy(), **{v: result[v][idx].copy() for v in variables}}
 
 
+#: shipped files found in this process's worker folder, by hash (a shipped file never changes: it is named by
+#: its content), so that a run does not look for its FMUs again
+_SHIPPED: dict = {}
+
+
 def _file(common, digest):
     """Where the file of hash ``digest`` is: shipped into the worker's folder, else the client's own path."""
+    found = _SHIPPED.get(digest)
+    if found is not None:
+        return found
     if FILES_ROOT:
         p = shipping.local_path(FILES_ROOT, digest, common["files"][digest])
         if p.is_file():
+            _SHIPPED[digest] = str(p)
             return str(p)
     return common["sources"][digest]
 
