@@ -1,6 +1,6 @@
 """Build the six native (C) FMUs: ``python cosim/build.py --native [--force] [--out DIR] [NAME ...]``.
 
-Each is compiled from its Python spec by fmikit.native.compiler (the model C is generated from armcore's
+Each is compiled from its Python spec by fmikit.compiler (the model C is generated from armcore's
 Python; no equation is written in C by hand) and built by fmikit.native.cs.build for linux64 and win64.
 
 Placement and naming: ``<out>/native/<ModelIdentifier>.fmu`` (default ``fmus/native/``), beside the
@@ -13,30 +13,24 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import fmikit.compiler
 import fmikit.native
-from cosim.fmu_specs import FMU_DIR, GENERATION_TOOL, SPECS
+from cosim.fmu_specs import FMU_DIR, SPECS
 from fmikit.builder import BuildError
 
 LAYER = Path(fmikit.native.__file__).resolve().parent
+COMPILER = Path(fmikit.compiler.__file__).resolve().parent
 
 
 def native_dir(out_dir) -> Path:
     return Path(out_dir) / "native"
 
 
-def python_model_description(name) -> str:
-    """The Python FMU's modelDescription.xml (the source of the native one), written from its spec by
-    fmikit.modeldescription as cosim/build.py does (its GUID is replaced by the native one)."""
-    from fmikit.builder import load_spec
-    from fmikit.modeldescription import model_description
-    _module, spec = load_spec(SPECS[name])
-    return model_description(spec, generation_tool=GENERATION_TOOL).decode("utf-8")
-
-
 def source_files(name):
     """Every file whose change makes the native FMU ``name`` stale."""
     from fmikit.builder import source_files as spec_sources
     files = sorted((LAYER / "cs").glob("*.[ch]")) + sorted(LAYER.glob("*.py")) + sorted((LAYER / "cs").glob("*.py"))
+    files += sorted(COMPILER.glob("*.py"))
     files += [Path(__file__).resolve(), Path(__file__).resolve().parent / "fmu_specs.py"]
     return files + [Path(f) for f in spec_sources(SPECS[name])]
 
@@ -58,7 +52,7 @@ def build_one(name, out_dir, platforms=("linux64", "win64")) -> Path:
     from fmikit.native.cs.build import build_compiled_fmu
     module, spec = load_spec(SPECS[name])
     return build_compiled_fmu(spec, native_dir(out_dir) / f"{name}.fmu", platforms=platforms,
-                              xml=python_model_description(name), continuous_states=CONTINUOUS_STATES.get(name),
+                              continuous_states=CONTINUOUS_STATES.get(name),
                               derivatives=getattr(module, "derivatives", None))
 
 

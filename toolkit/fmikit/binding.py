@@ -1,14 +1,20 @@
 """The one FMU binding of fmikit (the master, :mod:`fmikit.check` and :mod:`fmikit.conformance` use it):
 extraction (once per FMU file and process), fmpy slaves, raw ctypes function pointers, typed value
-access, the FMU logger callbacks and the status codes, for FMI 2.0 and FMI 3.0 Co-Simulation FMUs.
+access, the FMU logger callbacks and the status codes, for FMI 2.0 and FMI 3.0 Co-Simulation and Model
+Exchange FMUs.
 
 One interface for both versions: :func:`instance` returns an :class:`Instance` (FMI 2.0) or an
 :class:`Instance3` (FMI 3.0) chosen from the FMU's ``fmiVersion``; both offer the same methods, and
 their :attr:`~Instance.api` (:data:`FMI2` or :data:`FMI3`) names the function and the ctypes element of
-each value access, so that a caller builds its call lists once and calls raw pointers in its loop.
-The caller's vocabulary is FMI 2.0's type names ("Real", "Integer", "Enumeration", "Boolean",
-"String"): :func:`variable_kind` maps an FMI 3.0 type to them (Float64 is "Real", Int32 "Integer").
-FMI 3.0 status codes are FMI 2.0's (OK 0 ... Fatal 4).
+each value access, so that a caller builds its call lists once and calls raw pointers in its loop. With
+``interface=MODEL_EXCHANGE`` it returns a :class:`ModelExchange2` or :class:`ModelExchange3`: the same
+interface without the step, and the Model Exchange calls (the caller integrates).
+The caller's vocabulary (a variable's "kind") is FMI 2.0's type names where FMI 2.0 has the type
+("Real", "Integer", "Enumeration", "Boolean", "String") and FMI 3.0's for the others ("Float32", "Int8"
+... "UInt64", "Binary"): :attr:`fmikit.types.FmiType.name`. :func:`row_of` maps a variable to its row of
+the one type table (:mod:`fmikit.types`), from which the calls, C types and conversions derive; every
+FMI 3.0 type but Clock is read and set, a Binary as bytes (its calls take the values' sizes too:
+:func:`value_buffer`). FMI 3.0 status codes are FMI 2.0's (OK 0 ... Fatal 4).
 
 Extraction cache: an FMU file is unzipped once per process, keyed by its resolved path, size and
 modification time (a rebuilt FMU is extracted again); every instance of it, in any Simulation, loads the
@@ -33,8 +39,10 @@ import tempfile
 import threading
 import weakref
 from functools import partial
-from ctypes import byref, c_bool, c_char_p, c_double, c_int, c_int32, c_int64, c_uint, c_void_p
+from ctypes import byref, c_bool, c_double, c_int, c_size_t, c_uint, c_uint8, c_void_p
 from pathlib import Path
+
+from . import types
 
 log = logging.getLogger("fmikit.master")
 fmu_log = logging.getLogger("fmikit.master.fmu")
@@ -72,28 +80,66 @@ class Api:
         """The name of the ``op`` ("get" or "set") function of ``kind``."""
         return (self.get if op == "get" else self.set)[kind]
 
+    def name(self, concept: str) -> str:
+        """The version's own name of a function or capability flag (:data:`NAMES`: "do_step" is fmi2DoStep
+        or fmi3DoStep, "can_get_set_state" canGetAndSetFMUstate or canGetAndSetFMUState)."""
+        return NAMES[self.version][concept]
+
+    def status(self, status: int) -> str:
+        """The version's name of a status (fmi2Error, fmi3Error)."""
+        return status_name(status, self.version)
+
     def __repr__(self):
         return f"<FMI {self.version} API>"
 
 
-FMI2 = Api(2, {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Enumeration": "fmi2GetInteger",
-               "Boolean": "fmi2GetBoolean", "String": "fmi2GetString"},
-           {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Enumeration": "fmi2SetInteger",
-            "Boolean": "fmi2SetBoolean", "String": "fmi2SetString"},
-           {"Real": c_double, "Integer": c_int, "Enumeration": c_int, "Boolean": c_int, "String": c_char_p},
-           False, "fmi2")
-#: FMI 3.0: an Enumeration is read and set as an Int64, a Boolean is a C bool
-FMI3 = Api(3, {"Real": "fmi3GetFloat64", "Integer": "fmi3GetInt32", "Enumeration": "fmi3GetInt64",
-               "Boolean": "fmi3GetBoolean", "String": "fmi3GetString"},
-           {"Real": "fmi3SetFloat64", "Integer": "fmi3SetInt32", "Enumeration": "fmi3SetInt64",
-            "Boolean": "fmi3SetBoolean", "String": "fmi3SetString"},
-           {"Real": c_double, "Integer": c_int32, "Enumeration": c_int64, "Boolean": c_bool, "String": c_char_p},
-           True, "fmi3")
+def _api(version, rows) -> Api:
+    """The Api of FMI ``version`` over the type-table ``rows`` it reads and sets, by their kinds
+    (:attr:`fmikit.types.FmiType.name`)."""
+    calls = {t.name: types.call(t, version) for t in rows}
+    return Api(version, {k: f"fmi{version}Get{c}" for k, c in calls.items()},
+               {k: f"fmi{version}Set{c}" for k, c in calls.items()},
+               {t.name: types.ctypes_type(t, version) for t in rows}, version == 3, f"fmi{version}")
 
-#: the kind (FMI 2.0 type name) of each FMI 3.0 type the binding reads and sets; the other FMI 3.0 types
-#: (Float32, Int8 ... UInt64, Binary, Clock) have none
-FMI3_KINDS = {"Float64": "Real", "Int32": "Integer", "Enumeration": "Enumeration", "Boolean": "Boolean",
-              "String": "String"}
+
+#: the types FMI 2.0 has (an Enumeration is read and set as an Integer)
+_ROWS2 = tuple(t for t in types.TYPES if t.fmi2)
+#: the FMI 3.0 types the binding reads and sets: every one of the table (Clock is none of them)
+_ROWS3 = types.TYPES
+
+FMI2 = _api(2, _ROWS2)
+#: FMI 3.0: an Enumeration is read and set as an Int64, a Boolean is a C bool
+FMI3 = _api(3, _ROWS3)
+
+#: the functions and capability flags of the lifecycle in each version's own words (fmi3 has no
+#: SetupExperiment: fmi3EnterInitializationMode takes the experiment)
+NAMES = {
+    2: {"instantiate": "fmi2Instantiate", "setup": "fmi2SetupExperiment", "enter": "fmi2EnterInitializationMode",
+        "exit": "fmi2ExitInitializationMode", "do_step": "fmi2DoStep", "terminate": "fmi2Terminate",
+        "reset": "fmi2Reset", "free": "fmi2FreeInstance", "get_state": "fmi2GetFMUstate",
+        "set_state": "fmi2SetFMUstate", "free_state": "fmi2FreeFMUstate", "state_size": "fmi2SerializedFMUstateSize",
+        "serialize": "fmi2SerializeFMUstate", "deserialize": "fmi2DeSerializeFMUstate",
+        "can_get_set_state": "canGetAndSetFMUstate", "can_serialize": "canSerializeFMUstate"},
+    3: {"instantiate": "fmi3InstantiateCoSimulation", "setup": None, "enter": "fmi3EnterInitializationMode",
+        "exit": "fmi3ExitInitializationMode", "do_step": "fmi3DoStep", "terminate": "fmi3Terminate",
+        "reset": "fmi3Reset", "free": "fmi3FreeInstance", "get_state": "fmi3GetFMUState",
+        "set_state": "fmi3SetFMUState", "free_state": "fmi3FreeFMUState", "state_size": "fmi3SerializedFMUStateSize",
+        "serialize": "fmi3SerializeFMUState", "deserialize": "fmi3DeserializeFMUState",
+        "can_get_set_state": "canGetAndSetFMUState", "can_serialize": "canSerializeFMUState"},
+}
+
+#: the kind of each FMI 3.0 type the binding reads and sets: its FMI 2.0 name where FMI 2.0 has the type
+#: (a Float64 is a "Real"), else its FMI 3.0 name ("Float32", "UInt64", "Binary"); Clock has none
+FMI3_KINDS = {t.fmi3: t.name for t in _ROWS3}
+
+
+#: the two interfaces an FMU may implement (fmpy's ``md.coSimulation`` and ``md.modelExchange``)
+CO_SIMULATION, MODEL_EXCHANGE = "CoSimulation", "ModelExchange"
+
+
+def interface_of(md, interface: str = CO_SIMULATION):
+    """fmpy's description of ``interface`` in ``md`` (None when the FMU does not implement it)."""
+    return md.coSimulation if interface == CO_SIMULATION else md.modelExchange
 
 
 def api_of(md) -> Api:
@@ -106,32 +152,57 @@ def api_of(md) -> Api:
     raise ValueError(f"FMI version {version} is neither 2.0 nor 3.0")
 
 
+def row_of(api, v):
+    """The :mod:`fmikit.types` row of the fmpy variable ``v`` of an FMU driven through ``api``: by its FMI
+    type as read, or by its kind once spoken (:func:`speak_fmi2_types`); None for a type the binding does
+    not read or set."""
+    row = types.of_variable(api.version, v.type) or types.BY_NAME.get(v.type)
+    return row if row is not None and row.name in api.get else None
+
+
 def variable_kind(md, v) -> str | None:
-    """The kind of variable ``v`` of ``md``: its FMI 2.0 type, or that of its FMI 3.0 type (None: a type
-    with no FMI 2.0 counterpart)."""
-    if api_of(md) is FMI2:
-        return v.type
-    return FMI3_KINDS.get(v.type)
+    """The kind of variable ``v`` of ``md`` (:attr:`fmikit.types.FmiType.name`: its FMI 2.0 type name, or
+    its FMI 3.0 one where FMI 2.0 has none); None for a type the binding does not read or set (Clock)."""
+    row = row_of(api_of(md), v)
+    return None if row is None else row.name
 
 
 def speak_fmi2_types(md):
     """The callers' vocabulary on a description read by fmpy (the caller's own copy; an FMI 2.0 one is
     left as it is): each FMI 3.0 variable's ``type`` becomes its kind (:data:`FMI3_KINDS`: Float64 is
-    "Real", Int32 "Integer"; one FMI 3.0 type per kind, so nothing is lost); a type with no kind keeps its
-    name. Returns ``md``."""
-    if api_of(md) is FMI3:
+    "Real", Int32 "Integer", Float32 stays "Float32"; one FMI 3.0 type per kind, so nothing is lost); a
+    type with no kind (Clock) keeps its name. Returns ``md``."""
+    api = api_of(md)
+    if api is FMI3:
         for v in md.modelVariables:
-            v.type = FMI3_KINDS.get(v.type, v.type)
+            row = row_of(api, v)
+            if row is not None:
+                v.type = row.name
     return md
 
 
-def size_of(v) -> int:
-    """The number of values of variable ``v``: 1 for a scalar, the product of its fixed dimensions."""
-    n = 1
+def dimensions_of(v) -> tuple[int, ...]:
+    """The dimensions of variable ``v`` (``()`` for a scalar): each a fixed ``start``, or the start value of
+    the structural parameter it refers to (FMI 3.0 ``<Dimension valueReference=...>``, resolved by fmpy)."""
+    dims = []
     for d in getattr(v, "dimensions", None) or ():
-        if d.start is None:
-            raise ValueError(f"variable '{v.name}': a dimension set by another variable is not supported")
-        n *= int(d.start)
+        if d.start is not None:
+            dims.append(int(d.start))
+            continue
+        size = getattr(getattr(d, "variable", None), "start", None)
+        try:
+            dims.append(int(size))
+        except (TypeError, ValueError):
+            raise ValueError(f"variable '{v.name}': its dimension refers to value reference {d.valueReference}, "
+                             f"which has no integer start value ({size!r})") from None
+    return tuple(dims)
+
+
+def size_of(v) -> int:
+    """The number of values of variable ``v``: 1 for a scalar, the product of its dimensions."""
+    n = 1
+    for d in dimensions_of(v):
+        n *= d
     return n
 
 
@@ -140,48 +211,118 @@ def size_of(v) -> int:
 # ----------------------------------------------------------------------------------------------------------
 
 #: the fmi2Get/Set<Type> call of each variable type (an Enumeration is read and set as an Integer)
-CALL_TYPE = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean",
-             "String": "String"}
-#: the conversion of a Python value to each kind's C value
-CONVERT = {"Real": float, "Integer": int, "Enumeration": int, "Boolean": int,
-           "String": lambda x: x.encode("utf-8")}
+CALL_TYPE = {t.name: t.call2 for t in _ROWS2}
+
+
+def _encode(x):
+    return x.encode("utf-8")
+
+
+#: the conversion of a Python value to its C value, by the Python type of the row
+_TO_C = {float: float, int: int, bool: int, str: _encode, bytes: bytes}
+#: the conversion of a Python value to each kind's C value (a Binary's bytes are copied into a buffer)
+CONVERT = {t.name: _TO_C[t.python] for t in _ROWS3}
+
+
+def is_binary(kind: str) -> bool:
+    """True for the Binary kind: its calls take an array of sizes before the values (FMI 3.0)."""
+    return types.BY_NAME[kind].python is bytes
+
+
+def value_buffer(api, kind: str, n: int):
+    """A ctypes array for ``n`` values of ``kind`` in ``api``'s get/set calls. A Binary one carries the
+    array of its values' sizes as ``.sizes``: fmi3Get/SetBinary take ``(instance, vrs, nvr, sizes, values,
+    nValues)``, and the binding passes both where the other types pass the values alone."""
+    buf = (api.ctype[kind] * n)()
+    if is_binary(kind):
+        buf.sizes = (c_size_t * n)()
+    return buf
+
+
+def c_values(api, kind: str, values):
+    """A :func:`value_buffer` holding the Python ``values`` (a Binary one keeps its bytes alive with it)."""
+    buf = value_buffer(api, kind, len(values))
+    if is_binary(kind):
+        data = [(c_uint8 * len(b)).from_buffer_copy(b) for b in map(bytes, values)]
+        buf._bytes = data
+        for k, b in enumerate(data):
+            buf[k] = ctypes.cast(b, buf._type_)
+            buf.sizes[k] = len(b)
+    else:
+        buf[:] = list(map(CONVERT[kind], values))
+    return buf
+
+
+def _text_at(buf, k):
+    raw = buf[k]
+    return None if raw is None else raw.decode("utf-8", "replace")
+
+
+def _binary_at(buf, k):
+    size = buf.sizes[k]
+    if size == 0:
+        return b""
+    return None if not buf[k] else ctypes.string_at(buf[k], size)
+
+
+def _bool_at(buf, k):
+    return bool(buf[k])
+
+
+def reader(kind: str):
+    """``f(buf, k)``: the Python value at ``k`` of a :func:`value_buffer` of ``kind`` after a get: a bool, a
+    str (None for NULL), bytes (None for NULL with a size), else the float or int (exact: an int64 or
+    uint64 is a Python int)."""
+    return {bool: _bool_at, str: _text_at, bytes: _binary_at}.get(types.BY_NAME[kind].python, _item)
+
+
+def _item(buf, k):
+    return buf[k]
+
+
+def _call(api, f, component, vrs, n, buf, n_values):
+    """One raw value-access call of ``api`` (a Binary buffer's sizes before its values)."""
+    if not api.n_values:
+        return f(component, vrs, n, buf)
+    if hasattr(buf, "sizes"):
+        return _binary_call(f, component, vrs, n, buf, n_values)
+    return f(component, vrs, n, buf, n_values)
+
+
+def _binary_call(f, component, vrs, n, buf, n_values):
+    """fmi3Get/SetBinary ``f`` with the sizes of the :func:`value_buffer` ``buf`` before its values."""
+    return f(component, vrs, n, buf.sizes, buf, n_values)
 
 
 def set_values(functions, component, vrs, values, call="Real", api=FMI2, n_values=None) -> int:
-    """fmi*Set of the ``call`` kind of ``values`` (Python values) on ``vrs``; the status.
-    ``n_values``: the number of values when the variables are arrays (FMI 3.0; default one per vr)."""
+    """fmi*Set of the ``call`` kind of ``values`` (Python values; a Binary's are bytes) on ``vrs``; the
+    status. ``n_values``: the number of values when the variables are arrays (FMI 3.0; default one per vr)."""
     n, m = len(vrs), len(values)
-    vals = (api.ctype[call] * m)(*map(CONVERT[call], values))
-    f = functions[api.function("set", call)]
-    if api.n_values:
-        return f(component, (c_uint * n)(*vrs), n, vals, m if n_values is None else n_values)
-    return f(component, (c_uint * n)(*vrs), n, vals)
+    buf = c_values(api, call, values)
+    return _call(api, functions[api.function("set", call)], component, (c_uint * n)(*vrs), n, buf,
+                 m if n_values is None else n_values)
 
 
 def get_values(functions, component, vrs, call="Real", api=FMI2, n_values=None):
-    """(status, [values]) of fmi*Get of the ``call`` kind on ``vrs``, as Python values (float, int, bool,
-    str); ``n_values``: the number of values when the variables are arrays (FMI 3.0)."""
+    """(status, [values]) of fmi*Get of the ``call`` kind on ``vrs``, as Python values (:func:`reader`:
+    float, int, bool, str, bytes); ``n_values``: the number of values when the variables are arrays (FMI 3.0)."""
     n = len(vrs)
     m = n if n_values is None else n_values
-    vals = (api.ctype[call] * m)()
-    f = functions[api.function("get", call)]
-    if api.n_values:
-        st = f(component, (c_uint * n)(*vrs), n, vals, m)
-    else:
-        st = f(component, (c_uint * n)(*vrs), n, vals)
-    if call == "Boolean":
-        return st, [bool(x) for x in vals]
-    if call == "String":
-        return st, [None if x is None else x.decode("utf-8", "replace") for x in vals]
-    return st, list(vals)
+    buf = value_buffer(api, call, m)
+    st = _call(api, functions[api.function("get", call)], component, (c_uint * n)(*vrs), n, buf, m)
+    at = reader(call)
+    return st, [at(buf, k) for k in range(m)]
 
 
 def _kind(api, v):
-    # an FMI 3.0 variable of the master's model descriptions already speaks the FMI 2.0 type names
-    kind = v.type if api is FMI2 else FMI3_KINDS.get(v.type, v.type if v.type in FMI3.get else None)
-    if kind is None:
-        raise ValueError(f"variable '{v.name}': type {v.type} is not read or set by fmikit")
-    return CALL_TYPE[kind] if api is FMI2 else kind
+    # the call kind of a variable: an FMI 3.0 variable of the master's model descriptions already speaks
+    # the FMI 2.0 type names; FMI 2.0 reads an Enumeration with fmi2GetInteger
+    row = row_of(api, v)
+    if row is None:
+        why = types.UNSUPPORTED_FMI3.get(v.type)
+        raise ValueError(f"variable '{v.name}': type {v.type} is not read or set by fmikit"
+                         + (f" ({why})" if why else ""))
+    return CALL_TYPE[row.name] if api is FMI2 else row.name
 
 
 def set_typed(functions, component, variables, values, api=FMI2) -> int:
@@ -266,21 +407,25 @@ def users(folder: str) -> int:
 _idle_slaves: dict[tuple, list] = {}
 
 
-def _take_slave(folder: str, md, name: str):
-    """An idle slave of the FMU (its library loaded), or a new one."""
-    key = (folder, md.coSimulation.modelIdentifier, md.guid)
+def _slave_key(folder: str, md, interface: str):
+    return folder, interface, interface_of(md, interface).modelIdentifier, md.guid
+
+
+def _take_slave(folder: str, md, name: str, interface: str = CO_SIMULATION):
+    """An idle slave of the FMU's ``interface`` (its library loaded), or a new one."""
+    key = _slave_key(folder, md, interface)
     with _lock:
         idle = _idle_slaves.get(key)
         if idle:
             slave = idle.pop()
             slave.instanceName = name
             return slave
-    return library(md, folder, name)
+    return library(md, folder, name, interface)
 
 
-def _keep_slave(folder: str, md, slave):
+def _keep_slave(folder: str, md, slave, interface: str = CO_SIMULATION):
     with _lock:
-        _idle_slaves.setdefault((folder, md.coSimulation.modelIdentifier, md.guid), []).append(slave)
+        _idle_slaves.setdefault(_slave_key(folder, md, interface), []).append(slave)
 
 
 def release_extractions() -> list[str]:
@@ -385,17 +530,22 @@ def _log3_callback():
 
 
 def instantiate3(functions, name: str, token: str, resources: str | None, cb, logging_on: bool,
-                 visible: bool = False, event_mode_used: bool = False):
-    """Raw fmi3InstantiateCoSimulation (no early return, no intermediate update) whose log messages go to
-    the sink of ``cb`` (:func:`callbacks`) under ``name``; returns (instance or None, environment key: pass
-    it to :func:`forget3` once the instance is freed). ``resources``: the resource path (a folder path
-    with its trailing separator, as FMI 3.0 wants it), or None for a NULL path."""
+                 visible: bool = False, event_mode_used: bool = False, interface: str = CO_SIMULATION):
+    """Raw fmi3InstantiateCoSimulation (no early return, no intermediate update; fmi3InstantiateModelExchange
+    for ``interface`` MODEL_EXCHANGE) whose log messages go to the sink of ``cb`` (:func:`callbacks`) under
+    ``name``; returns (instance or None, environment key: pass it to :func:`forget3` once the instance is
+    freed). ``resources``: the resource path (a folder path with its trailing separator, as FMI 3.0 wants
+    it), or None for a NULL path."""
     env = next(_ENV3_IDS)
     _ENVS3[env] = (cb.componentEnvironment or 0, name.encode("utf-8"))
-    c = functions["fmi3InstantiateCoSimulation"](
-        name.encode("utf-8"), token.encode("utf-8"), None if resources is None else resources.encode("utf-8"),
-        c_bool(visible), c_bool(logging_on), c_bool(event_mode_used), c_bool(False), (c_uint * 0)(), 0,
-        c_void_p(env), _log3_callback(), _NO_INTERMEDIATE_UPDATE())
+    common = (name.encode("utf-8"), token.encode("utf-8"), None if resources is None else resources.encode("utf-8"),
+              c_bool(visible), c_bool(logging_on))
+    if interface == MODEL_EXCHANGE:
+        c = functions["fmi3InstantiateModelExchange"](*common, c_void_p(env), _log3_callback())
+    else:
+        c = functions["fmi3InstantiateCoSimulation"](
+            *common, c_bool(event_mode_used), c_bool(False), (c_uint * 0)(), 0, c_void_p(env), _log3_callback(),
+            _NO_INTERMEDIATE_UPDATE())
     if not c:
         _ENVS3.pop(env, None)
     return c, env
@@ -439,14 +589,18 @@ def callbacks(sink: MessageSink):
 # instances
 # ----------------------------------------------------------------------------------------------------------
 
-def library(md, folder: str, instance_name: str = "fmikit"):
-    """fmpy's FMU2Slave (FMU3Slave for FMI 3.0) of the extracted FMU in ``folder``: its binary loaded, not
-    instantiated; its ``_functions`` are the FMI functions (free it with ``freeLibrary()``)."""
+def library(md, folder: str, instance_name: str = "fmikit", interface: str = CO_SIMULATION):
+    """fmpy's FMU2Slave (FMU3Slave for FMI 3.0; FMU2Model, FMU3Model for ``interface`` MODEL_EXCHANGE) of the
+    extracted FMU in ``folder``: its binary loaded, not instantiated; its ``_functions`` are the FMI
+    functions (free it with ``freeLibrary()``)."""
+    me = interface == MODEL_EXCHANGE
     if api_of(md) is FMI3:
-        from fmpy.fmi3 import FMU3Slave as Slave
+        from fmpy.fmi3 import FMU3Model, FMU3Slave
+        Slave = FMU3Model if me else FMU3Slave
     else:
-        from fmpy.fmi2 import FMU2Slave as Slave
-    return Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
+        from fmpy.fmi2 import FMU2Model, FMU2Slave
+        Slave = FMU2Model if me else FMU2Slave
+    return Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=interface_of(md, interface).modelIdentifier,
                  instanceName=instance_name)
 
 
@@ -455,9 +609,13 @@ def library(md, folder: str, instance_name: str = "fmikit"):
 FREE_AFTER_FATAL = False
 
 
-def instance(name: str, path: Path, md, cb, logging_on: bool):
-    """The :class:`Instance` (FMI 2.0) or :class:`Instance3` (FMI 3.0) of the FMU at ``path``."""
-    return (Instance3 if api_of(md) is FMI3 else Instance)(name, path, md, cb, logging_on)
+def instance(name: str, path: Path, md, cb, logging_on: bool, interface: str = CO_SIMULATION):
+    """The :class:`Instance` (FMI 2.0) or :class:`Instance3` (FMI 3.0) of the FMU at ``path``; for
+    ``interface`` MODEL_EXCHANGE its :class:`ModelExchange2` or :class:`ModelExchange3`."""
+    fmi3 = api_of(md) is FMI3
+    if interface == MODEL_EXCHANGE:
+        return (ModelExchange3 if fmi3 else ModelExchange2)(name, path, md, cb, logging_on)
+    return (Instance3 if fmi3 else Instance)(name, path, md, cb, logging_on)
 
 
 class Instance:
@@ -468,11 +626,11 @@ class Instance:
     """
 
     api = FMI2
+    interface = CO_SIMULATION
     #: the function names of the lifecycle, as the caller reports them
-    INSTANTIATE, ENTER, EXIT, DO_STEP = "fmi2Instantiate", "fmi2EnterInitializationMode", \
-        "fmi2ExitInitializationMode", "fmi2DoStep"
-    GET_STATE, SET_STATE, FREE_STATE = "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate"
-    TERMINATE, FREE = "fmi2Terminate", "fmi2FreeInstance"
+    INSTANTIATE, ENTER, EXIT, DO_STEP, GET_STATE, SET_STATE, FREE_STATE, TERMINATE, FREE = (
+        NAMES[2][k] for k in ("instantiate", "enter", "exit", "do_step", "get_state", "set_state", "free_state",
+                              "terminate", "free"))
 
     def __init__(self, name: str, path: Path, md, cb, logging_on: bool):
         self.name = name
@@ -481,7 +639,7 @@ class Instance:
         _use(self.folder, +1)
         self._released = False
         self._md = md
-        self.slave = _take_slave(self.folder, md, name)
+        self.slave = _take_slave(self.folder, md, name, self.interface)
         try:
             self._instantiate(cb, logging_on)
         except Exception as e:  # noqa: BLE001 - fmpy raises a bare Exception when NULL is returned
@@ -504,6 +662,15 @@ class Instance:
     def get(self, variables):
         """(worst status, [values]) of fmpy ``variables`` of any type."""
         return get_typed(self.slave._functions, self.slave.component, variables, self.api)
+
+    def call(self, concept: str, *args) -> int:
+        """The status of the lifecycle function ``concept`` (:data:`NAMES`: "terminate", "reset", ...) called
+        on this instance with ``args`` (fmpy's typed pointer: for set-up and check calls)."""
+        return self.function(self.api.name(concept))(self.component, *args)
+
+    def get_kind(self, kind: str, vrs, n_values=None):
+        """(status, values) of one kind on ``vrs`` (one value per vr unless ``n_values``)."""
+        return get_values(self.slave._functions, self.slave.component, vrs, kind, self.api, n_values)
 
     def set_kind(self, kind: str, vrs, values) -> tuple[int, str]:
         """Set ``values`` of one kind on ``vrs`` (one value per vr); (status, function name)."""
@@ -578,11 +745,32 @@ class Instance:
     #: FMI 3.0 reports the FMU's request to end the simulation in fmi3DoStep's out arguments
     terminate_requested = None
 
+    def asks_to_end(self) -> tuple[bool, str]:
+        """After fmi2DoStep returned fmi2Discard: (whether the FMU asks to end the simulation, FMI 2.0 section
+        4.2.3: fmi2GetBooleanStatus(fmi2Terminated) returns fmi2OK and true; what it returned, in words)."""
+        from fmpy.fmi2 import fmi2Terminated
+        flag = c_int(0)
+        st = self.function("fmi2GetBooleanStatus")(self.component, fmi2Terminated, byref(flag))
+        if st != OK:
+            return False, f"fmi2GetBooleanStatus(fmi2Terminated) returned {status_name(st)}"
+        return bool(flag.value), f"fmi2GetBooleanStatus(fmi2Terminated) is {'true' if flag.value else 'false'}"
+
+    def last_successful_time(self) -> float | None:
+        """fmi2GetRealStatus(fmi2LastSuccessfulTime) (after fmi2Discard: the time the FMU reached), or None
+        when the FMU does not answer it with fmi2OK."""
+        from fmpy.fmi2 import fmi2LastSuccessfulTime
+        t = c_double(0.0)
+        st = self.function("fmi2GetRealStatus")(self.component, fmi2LastSuccessfulTime, byref(t))
+        return t.value if st == OK else None
+
     def raw(self, name: str, release_gil: bool):
         """Untyped pointer to ``name`` for calls with ctypes arguments built once; PYFUNCTYPE keeps the GIL
         during the call (cheaper; pythonfmu takes it re-entrantly), CFUNCTYPE releases it."""
         proto = ctypes.CFUNCTYPE(c_int) if release_gil else ctypes.PYFUNCTYPE(c_int)
-        return proto(ctypes.cast(self.slave._functions[name], c_void_p).value)
+        f = proto(ctypes.cast(self.slave._functions[name], c_void_p).value)
+        if name in (FMI3.get["Binary"], FMI3.set["Binary"]):
+            return partial(_binary_call, f)      # called (instance, vrs, nvr, values, nValues) like the others
+        return f
 
     def terminate(self, time: float):
         """fmi2Terminate where FMI 2.0 allows it (initialized or after fmi2Discard); likewise fmi3Terminate
@@ -614,7 +802,7 @@ class Instance:
                 self._forget()
                 self.state = "freed"
                 self._released = True           # the library stays loaded for the next instance
-                _keep_slave(self.folder, self._md, self.slave)
+                _keep_slave(self.folder, self._md, self.slave, self.interface)
                 _use(self.folder, -1)
                 return
         except Exception:  # noqa: BLE001
@@ -645,10 +833,9 @@ class Instance3(Instance):
     """
 
     api = FMI3
-    INSTANTIATE, ENTER, EXIT, DO_STEP = "fmi3InstantiateCoSimulation", "fmi3EnterInitializationMode", \
-        "fmi3ExitInitializationMode", "fmi3DoStep"
-    GET_STATE, SET_STATE, FREE_STATE = "fmi3GetFMUState", "fmi3SetFMUState", "fmi3FreeFMUState"
-    TERMINATE, FREE = "fmi3Terminate", "fmi3FreeInstance"
+    INSTANTIATE, ENTER, EXIT, DO_STEP, GET_STATE, SET_STATE, FREE_STATE, TERMINATE, FREE = (
+        NAMES[3][k] for k in ("instantiate", "enter", "exit", "do_step", "get_state", "set_state", "free_state",
+                              "terminate", "free"))
 
     def _instantiate(self, cb, logging_on):
         slave = self.slave
@@ -676,6 +863,15 @@ class Instance3(Instance):
         from fmpy.fmi3 import fmi3FMUState
         return fmi3FMUState()
 
+    def asks_to_end(self) -> tuple[bool, str]:
+        """FMI 3.0 asks to end in fmi3DoStep's ``terminateSimulation`` (:attr:`terminate_requested`); an
+        fmi3Discard never does."""
+        return False, "FMI 3.0 asks to end the simulation in terminateSimulation, not with fmi3Discard"
+
+    def last_successful_time(self) -> float | None:
+        """fmi3DoStep's ``lastSuccessfulTime`` of the last step."""
+        return self._last_time.value
+
     def do_step(self, time: float, step: float, no_prior_state: bool = True) -> int:
         return self.function(self.DO_STEP)(self.component, time, step, c_bool(no_prior_state),
                                            byref(self._event_needed), byref(self.terminate_requested),
@@ -688,3 +884,86 @@ class Instance3(Instance):
 
     def _forget(self):
         forget3(getattr(self, "_env", 0))
+
+
+class _ModelExchangeCalls:
+    """The Model Exchange calls of an instance (shared by both versions; the names are the version's).
+
+    ``ME`` names the function of each role: ``set_time``, ``get_states``, ``set_states``, ``get_derivatives``,
+    ``get_event_indicators``, ``get_nominals`` (each ``(instance, double[] or double, size_t)`` -> status,
+    for raw calls: :meth:`Instance.raw`), ``enter_event_mode``, ``update_discrete_states``,
+    ``enter_continuous_time_mode``, ``completed_integrator_step``. The importer integrates the instance
+    between communication points (:mod:`fmikit.master.model_exchange`); it has no doStep."""
+
+    interface = MODEL_EXCHANGE
+    DO_STEP = None
+    ME: dict = {}
+
+    def enter_event_mode(self) -> int:
+        return self.function(self.ME["enter_event_mode"])(self.component)
+
+    def enter_continuous_time_mode(self) -> int:
+        return self.function(self.ME["enter_continuous_time_mode"])(self.component)
+
+    def completed_integrator_step(self, no_prior_state: bool = True) -> tuple[int, bool, bool]:
+        """(status, enterEventMode, terminateSimulation) of CompletedIntegratorStep."""
+        event, stop = self._flag(), self._flag()
+        st = self.function(self.ME["completed_integrator_step"])(self.component, self._flag(no_prior_state),
+                                                                  byref(event), byref(stop))
+        return st, bool(event.value), bool(stop.value)
+
+
+class ModelExchange2(_ModelExchangeCalls, Instance):
+    """One FMI 2.0 Model Exchange instance (fmi2Instantiate with fmi2ModelExchange), with the interface of
+    :class:`Instance` except the step, and the Model Exchange calls of :class:`_ModelExchangeCalls`."""
+
+    ME = {"set_time": "fmi2SetTime", "get_states": "fmi2GetContinuousStates",
+          "set_states": "fmi2SetContinuousStates", "get_derivatives": "fmi2GetDerivatives",
+          "get_event_indicators": "fmi2GetEventIndicators", "get_nominals": "fmi2GetNominalsOfContinuousStates",
+          "enter_event_mode": "fmi2EnterEventMode", "update_discrete_states": "fmi2NewDiscreteStates",
+          "enter_continuous_time_mode": "fmi2EnterContinuousTimeMode",
+          "completed_integrator_step": "fmi2CompletedIntegratorStep"}
+    _flag = c_int
+
+    def update_discrete_states(self):
+        """fmi2NewDiscreteStates: (status, newDiscreteStatesNeeded, terminateSimulation,
+        nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime)."""
+        from fmpy.fmi2 import fmi2EventInfo
+        info = fmi2EventInfo()
+        st = self.function(self.ME["update_discrete_states"])(self.component, byref(info))
+        return (st, bool(info.newDiscreteStatesNeeded), bool(info.terminateSimulation),
+                bool(info.nominalsOfContinuousStatesChanged), bool(info.valuesOfContinuousStatesChanged),
+                bool(info.nextEventTimeDefined), float(info.nextEventTime))
+
+
+class ModelExchange3(_ModelExchangeCalls, Instance3):
+    """One FMI 3.0 Model Exchange instance (fmi3InstantiateModelExchange), with the interface of
+    :class:`Instance3` except the step, and the Model Exchange calls of :class:`_ModelExchangeCalls`."""
+
+    INSTANTIATE = "fmi3InstantiateModelExchange"
+    ME = {"set_time": "fmi3SetTime", "get_states": "fmi3GetContinuousStates",
+          "set_states": "fmi3SetContinuousStates", "get_derivatives": "fmi3GetContinuousStateDerivatives",
+          "get_event_indicators": "fmi3GetEventIndicators", "get_nominals": "fmi3GetNominalsOfContinuousStates",
+          "enter_event_mode": "fmi3EnterEventMode", "update_discrete_states": "fmi3UpdateDiscreteStates",
+          "enter_continuous_time_mode": "fmi3EnterContinuousTimeMode",
+          "completed_integrator_step": "fmi3CompletedIntegratorStep"}
+    _flag = c_bool
+
+    def _instantiate(self, cb, logging_on):
+        slave = self.slave
+        resources = os.path.join(slave.unzipDirectory, "resources") + os.path.sep
+        slave.component, self._env = instantiate3(slave._functions, self.name, self._md.guid, resources, cb,
+                                                  logging_on, interface=MODEL_EXCHANGE)
+        if not slave.component:
+            raise InstantiationError(f"{self.INSTANTIATE} returned NULL")
+
+    def update_discrete_states(self):
+        """fmi3UpdateDiscreteStates: (status, discreteStatesNeedUpdate, terminateSimulation,
+        nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime)."""
+        flags = [c_bool(False) for _ in range(5)]
+        next_time = c_double(0.0)
+        st = self.function(self.ME["update_discrete_states"])(self.component, *map(byref, flags), byref(next_time))
+        return (st, *(bool(f.value) for f in flags), next_time.value)
+
+    def last_successful_time(self) -> float | None:
+        return None

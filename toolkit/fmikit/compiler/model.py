@@ -1,0 +1,202 @@
+"""The compilation of one spec: :class:`ModelCompiler` (the state of the whole compilation, with the
+statement, assignment, expression, operator and call compilers as its parts) and :func:`compile_spec`,
+which compiles the entry points the native layer calls from the spec's model factory, ``evaluate``,
+``advance``, ``calculate``, ``set_parameter`` and, for Model Exchange, the derivatives."""
+from __future__ import annotations
+
+import types
+
+from .assignments import Assignments
+from .calls import Calls
+from .cfile import ClassInfo, write
+from .cfunction import Function
+from .errors import CompileError, Refused
+from .expressions import Expressions
+from .operators import Operators
+from .sources import assigned_names, class_member, closure_constants, function_body, function_node
+from .statements import Statements
+from .values import V, convert, table_inputs, table_number, table_value, unpack
+
+
+class ModelCompiler(Statements, Assignments, Expressions, Operators, Calls):
+    """The compiler of one spec's model core: the classes met (a C struct each), the functions compiled
+    (a C function per signature) and the errors found. Its parts compile statements, assignments,
+    expressions, operators and calls, each over this state."""
+
+    def __init__(self, spec):
+        self.errors = []
+        self.classes = {}       # class -> ClassInfo
+        self.functions = {}     # (node id, signature) -> Function
+        self.order = []         # Functions in completion order (callees first)
+        self.model_errors = tuple(spec.model_errors)
+
+    def refuse(self, fn, node, what):
+        self.errors.append(f"{fn.where(node)}: {what}")
+
+    def class_info(self, cls):
+        if cls not in self.classes:
+            self.classes[cls] = ClassInfo(cls, f"{cls.__name__}_t" if cls.__name__ not in
+                                          {c.cls.__name__ for c in self.classes.values()} else
+                                          f"{cls.__name__}_{len(self.classes)}_t")
+        return self.classes[cls]
+
+
+class CompiledModel:
+    """The C source of a model (``source``) and what the build needs to know of it."""
+
+    def __init__(self, source, file_name):
+        self.source, self.file_name = source, file_name
+
+
+def compile_spec(spec, model_exchange=None) -> CompiledModel:
+    """The C source of ``spec``'s model over fmikit_model.h; raises CompileError listing every construct
+    outside the subset.
+
+    model_exchange: None, or (state attribute names, derivatives) for the Model Exchange hooks: the
+    continuous states are the model object's float attributes of those names, and
+    ``derivatives(model, time, inputs)`` returns their time derivatives (compiled like ``evaluate``)."""
+    if spec.has_arrays:      # the native layer's tables have one entry per declared variable
+        raise CompileError([f"{spec.model_identifier}: array variables ("
+                            + ", ".join(v.name for v in spec.variables if v.dimensions)
+                            + ") are not compiled to native code"])
+    mc = ModelCompiler(spec)
+    glue = []
+    cls = _configure(mc, spec, glue)
+    if cls is not None:
+        model = V("obj", "self", cls=cls)
+        for what in ("evaluate", "advance") + (("derivatives",) if model_exchange else ()):
+            pyfunc = model_exchange[1] if what == "derivatives" else getattr(spec, what)
+            glue.append((what, _compile_entry_point(mc, spec, model, what, pyfunc, model_exchange)))
+        tunable = [(vr, p) for vr, p in enumerate(spec.parameters) if p.tunable]
+        if tunable:
+            glue.append(("tune", _tune(mc, spec, model, tunable)))
+    if mc.errors:
+        raise CompileError(mc.errors)
+    states = list(model_exchange[0]) if model_exchange else []
+    if states:
+        fields = mc.class_info(cls).fields
+        bad = [a for a in states if a not in fields or fields[a].kind != "float"]
+        if bad:
+            raise CompileError([f"{spec.model_identifier}: continuous state {', '.join(bad)} is not a float "
+                                "attribute of the model object"])
+    return CompiledModel(write(mc, spec, cls, glue, states), f"{spec.model_identifier}_model.c")
+
+
+def _entry_function(name):
+    """The Function of an entry point of fmikit_model.h (``model_<name>``): its Python function, if any,
+    is set when known."""
+    fn = Function(None, "", name, {}, {})
+    fn.emit("int fk_e;")
+    fn.emit("(void)fk_e;")
+    return fn
+
+
+def _configure(mc, spec, glue):
+    """model_configure: the spec's ``model=`` factory (a lambda or a function whose body builds dicts of
+    the parameters and ends with ``return ModelClass(...)``, which initializes the model object in
+    place). The model class, or None after an error."""
+    try:
+        factory = spec.model
+        if not isinstance(factory, types.FunctionType):
+            raise Refused("the model factory is not a Python function")
+        node, filename = function_node(factory)
+        fn = Function(node, filename, "configure", factory.__globals__, closure_constants(factory))
+        if len(node.args.args) != 1:
+            raise Refused("a model factory with other than one parameter")
+        fn.locals, fn.reassigned = assigned_names(node)
+        fn.is_factory = True
+        params = {p.name: table_value(vr, p) for vr, p in enumerate(spec.parameters)}
+        fn.vars[node.args.args[0].arg] = V("dict", items=params)
+        fn.emit("int fk_e;")
+        fn.emit("(void)fk_e;")
+        mc.block(fn, function_body(node))
+        if fn.model_class is None:
+            raise Refused("the model factory does not return `ModelClass(...)`")
+        glue.append(("configure", fn))
+        return fn.model_class
+    except Refused as e:
+        mc.errors.append(f"{spec.model_identifier}: model factory: {e}")
+        return None
+
+
+def _compile_entry_point(mc, spec, model, what, pyfunc, model_exchange):
+    """model_evaluate (``calculate``, then ``evaluate``: the outputs and locals), model_advance or
+    model_derivatives: a call of ``pyfunc(model, time, [h,] inputs)``."""
+    fn = _entry_function(what)
+    if pyfunc is None:
+        fn.emit("return 0;")
+        return fn
+    n_params, n_inputs = len(spec.parameters), len(spec.inputs)
+    first_input = n_params + len(spec.calculated_parameters)
+    try:
+        fn.node, fn.filename = function_node(pyfunc)
+        inputs = table_inputs(first_input, spec.inputs)
+        args = [model, V("float", "time")] + ([V("float", "h")] if what == "advance" else []) + [inputs]
+        before = len(mc.errors)
+        if what == "evaluate" and len(spec.calculated_parameters):   # the calculated parameters, with the outputs
+            calculated = mc.call_function(fn, spec.calculate, [model])
+            _store_results(fn, spec.calculated_parameters, calculated, n_params, "calculate")
+        result = mc.call_function(fn, pyfunc, args)
+        if what == "evaluate" and len(mc.errors) == before:
+            _store_results(fn, spec.outputs + spec.locals, result, first_input + n_inputs, what)
+        elif what == "derivatives" and len(mc.errors) == before:
+            _store_derivatives(fn, result, len(model_exchange[0]), what)
+        fn.emit("return 0;")
+    except Refused as e:
+        mc.errors.append(f"{spec.model_identifier}: {what}: {e}")
+    return fn
+
+
+def _results(result, n, what):
+    """The ``n`` values of ``result`` (a tuple or array)."""
+    if result.kind not in ("tuple", "array"):
+        raise Refused(f"{what} returns a {result.kind}, not {n} values")
+    return unpack(result, n)
+
+
+def _store_results(fn, variables, result, first_vr, what):
+    """Write the values ``result`` (a tuple or array) computed for ``variables`` (value references from
+    ``first_vr``) into the table: numbers as doubles (the layer checks each against its variable's type),
+    a String the text of the String parameter or input it is."""
+    for k, (o, var) in enumerate(zip(_results(result, len(variables), what), variables)):
+        if var.kind == "string":
+            if o.kind != "text":
+                raise Refused(f"{what}: value {k} ({var.causality} {var.name}, a String) is a {o.kind}: a String "
+                              "result must be the text of a String parameter or input")
+            fn.emit(f"fmikit_copy_text(v, {first_vr + k}, {o.py});")
+            continue
+        if not o.is_num:
+            raise Refused(f"{what}: value {k} ({var.causality} {var.name}) is a {o.kind}")
+        fn.emit(f"v[{first_vr + k}] = {table_number(fn, o, var)};")
+
+
+def _store_derivatives(fn, result, n, what):
+    """Write the ``n`` derivatives ``result`` (floats) into ``dx``."""
+    for k, o in enumerate(_results(result, n, what)):
+        if not o.is_num:
+            raise Refused(f"{what}: value {k} is a {o.kind}")
+        fn.emit(f"dx[{k}] = {convert(fn, o, 'float').c};")
+
+
+def _tune(mc, spec, model, tunable):
+    """model_tune: ``model.set_parameter(name, value)`` compiled for each tunable parameter (its name a
+    constant, its value read from the table)."""
+    fn = _entry_function("tune")
+    _found, setter = class_member(model.cls, "set_parameter")
+    try:
+        if not isinstance(setter, types.FunctionType):
+            raise Refused(f"tunable parameter {tunable[0][1].name}: the model class has no set_parameter(name, "
+                          "value) written in Python")
+        fn.node, fn.filename = function_node(setter)
+        fn.emit("switch (vr) {")
+        for vr, p in tunable:
+            fn.emit(f"case {vr}: {{   /* {p.name} */")
+            mc.call_function(fn, setter, [model, V("str", py=p.name), table_value(vr, p)])
+            fn.emit("    return 0;")
+            fn.emit("}")
+        fn.emit("default:")
+        fn.emit("    return 0;")
+        fn.emit("}")
+    except Refused as e:
+        mc.errors.append(f"{spec.model_identifier}: set_parameter: {e}")
+    return fn
