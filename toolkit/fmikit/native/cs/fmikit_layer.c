@@ -178,7 +178,6 @@ void fk_start_values(fk_instance *c) {
 /* ------------------------------------------------------------------------------------------------ */
 /* bounds                                                                                            */
 
-
 /* x as Python's repr() shows a value of v's type: 1.5, 3, True */
 static const char *value_repr(const fmikit_variable *v, double x, char *buf) {
     if (v->type == FMIKIT_REAL) return fmikit_repr(x, buf);
