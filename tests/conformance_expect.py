@@ -4,7 +4,8 @@ result each, no ``host-exit``), each is "pass" ("not checked" is not), and each 
 (its result's message says "nothing to check"). A pair listed there that does check something fails too:
 the list is the exact set.
 """
-from fmikit.conformance import CHECKS
+from fmikit.conformance import CHECKS, checks_me
+from fmikit.conformance.archive import open_fmu
 
 #: (check, model identifier) -> why the suite has nothing to check there; the same for every build of the
 #: model (Python or native, FMI 2.0 or 3.0)
@@ -22,9 +23,18 @@ def expected_vacuous(model):
     return {check for check, m in NOTHING_TO_CHECK if m == model}
 
 
-def assert_every_check_ran(results, model, checks=CHECKS):
-    """``results`` (fmikit.conformance.run's, on a build of ``model``) are exactly ``checks``, each "pass",
-    each with something checked but those NOTHING_TO_CHECK lists for ``model``."""
+def expected_checks(fmu):
+    """The checks fmikit.conformance.run runs on ``fmu``: the suite's, then, on an FMU with Model Exchange,
+    the Model Exchange ones (fmikit/conformance/checks_me.py)."""
+    return list(CHECKS) + (list(checks_me.CHECKS) if open_fmu(fmu).md.modelExchange is not None else [])
+
+
+def assert_every_check_ran(results, model, checks=None):
+    """``results`` (fmikit.conformance.run's, on a build of ``model``) are exactly ``checks`` (default:
+    :func:`expected_checks` of their FMU), each "pass", each with something checked but those
+    NOTHING_TO_CHECK lists for ``model``."""
+    if checks is None:
+        checks = expected_checks(results[0].fmu) if results else CHECKS
     assert [r.check for r in results] == list(checks), results          # none missing, no host-exit
     not_passed = [(r.check, r.status, r.message) for r in results if r.status != "pass"]
     assert not_passed == [], not_passed
