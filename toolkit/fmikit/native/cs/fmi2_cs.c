@@ -19,8 +19,7 @@
 static const fk_api API2 = {
     {'F', 'M', 'I', 'K', 'I', 'T', 'S', '1'}, "FMI 2.0", "fmi2Reset", "fmi2FreeInstance",
     {"instantiated", "initialization mode", "step complete", "terminated", "event mode", "continuous-time mode"},
-    "GUID", "a native fmikit FMU",
-    {"Real", "Boolean", "Integer", "Enumeration", "String"},
+    "GUID", "a native fmikit FMU", FK_TYPE_NAMES2,
 };
 
 typedef struct {
