@@ -89,11 +89,13 @@ def broken(tmp_path_factory):
         return path
 
     return {
-        "not a zip": (fmu("not_zip", raw=b"no zip"), r"cannot read the model description of .*: BadZipFile: "),
-        "no description": (fmu("no_description"), r"KeyError: \"There is no item named 'modelDescription.xml'"),
-        "malformed": (fmu("malformed", xml[:200]), r"cannot read the model description of .*: XMLSyntaxError: "),
+        "not a zip": (fmu("not_zip", raw=b"no zip"), r"not_zip\.fmu: not a zip archive: File is not a zip file$"),
+        "no description": (fmu("no_description"), r"no_description\.fmu: the archive has no modelDescription\.xml at "
+                                                  r"its root$"),
+        "malformed": (fmu("malformed", xml[:200]), r"malformed\.fmu: modelDescription\.xml is not well-formed XML: "),
         "FMI 1.0": (fmu("fmi1", xml.replace('fmiVersion="2.0"', 'fmiVersion="1.0"')),
-                    r"fmi1\.fmu is an FMI 1\.0 FMU; the master runs FMI 2\.0 and FMI 3\.0"),
+                    r"fmi1\.fmu: fmiVersion '1\.0' is neither 2\.0 nor 3\.0 \(fmikit reads FMI 2\.0 and FMI 3\.0 "
+                    r"FMUs\)$"),
         "no interface": (fmu("no_interface", re.sub(r"<CoSimulation[^>]*/>", "", xml)),
                          r"no_interface\.fmu implements neither Co-Simulation nor Model Exchange"),
         "no binary": (fmu("no_binary", xml, binary=None),

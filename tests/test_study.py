@@ -178,7 +178,7 @@ def test_model_description_does_not_parse(fmus, tmp_path):
                 data = data[: len(data) // 2]           # truncated XML
             dst.writestr(info, data)
     p = _run("--plant-fmu", bad, "--controllers", "proposed", "--stop-time", 0.01, "--out", tmp_path / "o")
-    _assert_one_line_error(p, "model description", "BadPlant.fmu")
+    _assert_one_line_error(p, "modelDescription.xml is not well-formed XML", "BadPlant.fmu")
 
 
 def test_bad_connection(fmus, tmp_path):

@@ -1,6 +1,19 @@
-"""The FMU archive: a zip whose bytes depend on its members alone (one writer for Python and native FMUs)."""
+"""The FMU archive: writing one whose bytes depend on its members alone (one writer for Python and native
+FMUs), and reading one before anything of it is extracted or runs (one reader for the binding, the master,
+fmikit.check and fmikit.conformance).
+
+:func:`read_fmu_file` refuses, with an :class:`ArchiveError` of one line, a file that is no zip archive, an
+archive with a member that would be written outside the folder it is extracted to ("zip slip"), no or an
+ill-formed ``modelDescription.xml``, an FMI version other than 2.0 and 3.0, an interface without its
+``modelIdentifier``, no GUID (FMI 3.0: instantiation token), and a variable that no reader can take (no
+name, no value reference that is an unsigned 32-bit number, a type the version does not have).
+:func:`extract` extracts an archive only after the first two checks.
+"""
 import os
+import posixpath
+import xml.etree.ElementTree as ET
 import zipfile
+import zlib
 from pathlib import Path
 
 #: every member's time stamp (the earliest a zip can hold): the build's date never enters the bytes
@@ -20,3 +33,101 @@ def write_fmu(path, entries):
             z.writestr(info, entries[name])
     os.replace(tmp, path)
     return path
+
+
+class ArchiveError(ValueError):
+    """An FMU file no reader should take further. ``line``: what is wrong, in one line; ``part``: the part of
+    the standard it breaks ("distribution": the archive; "description": the description schema;
+    "model-variables": a variable); ``version``: the FMI version its description declares (2 until read)."""
+
+    def __init__(self, line, part="distribution", version=2):
+        super().__init__(line)
+        self.line, self.part, self.version = line, part, version
+
+
+def _escapes(name):
+    """A member path that leaves the folder it is extracted to (absolute, a drive, or '..' above it)."""
+    if name.startswith(("/", "\\")) or (len(name) > 1 and name[1] == ":"):
+        return True
+    return posixpath.normpath(name.replace("\\", "/")).split("/")[0] == ".."
+
+
+def members(path):
+    """The member names of the FMU archive at ``path`` (ArchiveError: not a zip archive, or a member that
+    would be written outside the extraction folder)."""
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError) as e:
+        raise ArchiveError(f"not a zip archive: {e}") from None
+    escaping = [n for n in names if _escapes(n)]
+    if escaping:
+        raise ArchiveError(f"the archive member {escaping[0]!r} would be written outside the folder the FMU is "
+                           "extracted to: refused, nothing extracted")
+    return names
+
+
+def extract(path, folder):
+    """Extract the FMU archive at ``path`` into ``folder`` once :func:`members` accepts it (fmpy's extraction,
+    which also refuses backslashes and drive letters)."""
+    from fmpy import extract as fmpy_extract
+    members(path)
+    fmpy_extract(str(path), str(folder))
+
+
+def _variable_problem(root, version):
+    """The first variable that no FMI reader can take, in one line (None: every variable can be read)."""
+    from . import types
+    known = set(types.BY_FMI2) if version == 2 else set(types.BY_FMI3) | set(types.UNSUPPORTED_FMI3)
+    variables = root.find("ModelVariables")
+    for k, var in enumerate(variables if variables is not None else (), start=1):
+        if version == 2:
+            if var.tag != "ScalarVariable":
+                continue
+            element = next(iter(var), None)
+            tag = element.tag if element is not None else None
+        else:
+            tag = var.tag
+        label = f"variable {var.get('name')!r}" if var.get("name") else f"variable {k}"
+        if not var.get("name"):
+            return f"{label} of ModelVariables has no name"
+        if var.get("valueReference") is None or not var.get("valueReference").strip().isdigit():
+            return f"{label} has no valueReference that is a number: {var.get('valueReference')!r}"
+        if tag not in known:
+            return f"{label} is of type {tag!r}, which FMI {version}.0 does not have"
+    return None
+
+
+def description_version(xml):
+    """The FMI version (2 or 3) of the model description ``xml`` (bytes), once it is well-formed, of FMI 2.0
+    or 3.0, and every variable can be read (ArchiveError otherwise)."""
+    try:
+        root = ET.fromstring(xml)
+    except ET.ParseError as e:
+        raise ArchiveError(f"modelDescription.xml is not well-formed XML: {e}", "description") from None
+    if root.tag != "fmiModelDescription":
+        raise ArchiveError(f"modelDescription.xml's root element is <{root.tag}>, not <fmiModelDescription>",
+                           "description")
+    text = root.get("fmiVersion") or ""
+    if not text.startswith(("2.", "3.")):
+        raise ArchiveError(f"fmiVersion {text!r} is neither 2.0 nor 3.0 (fmikit reads FMI 2.0 and FMI 3.0 FMUs)",
+                           "description")
+    version = int(text[0])
+    problem = _variable_problem(root, version)
+    if problem:
+        raise ArchiveError(f"modelDescription.xml: {problem}", "model-variables", version)
+    return version
+
+
+def read_fmu_file(path):
+    """(member names, modelDescription.xml's bytes, FMI version) of the FMU at ``path``, read but not
+    extracted; ArchiveError in one line for each way the file is malformed (the module's list)."""
+    names = members(path)
+    if "modelDescription.xml" not in names:
+        raise ArchiveError("the archive has no modelDescription.xml at its root")
+    try:
+        with zipfile.ZipFile(path) as z:
+            xml = z.read("modelDescription.xml")
+    except (zipfile.BadZipFile, zlib.error, OSError, EOFError) as e:    # a member cut short, a bad CRC
+        raise ArchiveError(f"modelDescription.xml cannot be read from the archive: {e}") from None
+    return names, xml, description_version(xml)

@@ -282,8 +282,9 @@ _lock = threading.Lock()
 
 
 def extraction(path: Path) -> str:
-    """The folder ``path`` is extracted to (extracting it on first use in this process)."""
-    from fmpy import extract
+    """The folder ``path`` is extracted to (extracting it on first use in this process; an archive with a
+    member that would be written outside that folder is refused first: :func:`fmikit.archive.extract`)."""
+    from .archive import extract
 
     path = Path(path).resolve()
     st = path.stat()
@@ -293,7 +294,7 @@ def extraction(path: Path) -> str:
         if folder is None:
             folder = tempfile.mkdtemp(prefix=f"fmikit_{path.stem}_")
             try:
-                extract(str(path), folder)
+                extract(path, folder)
             except BaseException:
                 shutil.rmtree(folder, ignore_errors=True)
                 raise

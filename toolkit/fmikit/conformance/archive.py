@@ -1,28 +1,27 @@
 """Opening an FMU file before anything of it runs: one clear line for each way it can be malformed.
 
 :func:`open_fmu` reads the archive and its model description without extracting or loading anything. It
-raises :class:`Malformed` (one line, with the clause it breaks) for a file that is no zip archive, an
-archive with a member that would be written outside the extraction folder, no or an ill-formed
-``modelDescription.xml``, a description fmpy cannot read, and an FMU with neither a binary nor sources. What
+raises :class:`Malformed` (one line, with the clause it breaks) for what :func:`fmikit.archive.read_fmu_file`
+refuses (the one reader of the binding, the master and the checks: no zip archive, a member that would be
+written outside the extraction folder, no or an ill-formed ``modelDescription.xml``, a variable no reader can
+take, ...), a description fmpy cannot read, and an FMU with neither a binary nor sources. What
 fmikit cannot run (no Co-Simulation interface, no binary for this platform) is not malformed: it is the
 ``runnable`` reason of the :class:`Opened` FMU, and the checks that need a running FMU are "not checked".
 """
 from __future__ import annotations
 
-import posixpath
-import xml.etree.ElementTree as ET
-import zipfile
 from pathlib import Path
 
+from ..archive import ArchiveError, read_fmu_file
 from .rules import clause
 
 
-class Malformed(Exception):
+class Malformed(ArchiveError):
     """The FMU file is malformed: ``line`` says how, ``clause`` (a key of rules.CLAUSES) what it breaks."""
 
     def __init__(self, line, clause_key="distribution", version=2):
-        super().__init__(line)
-        self.line, self.clause, self.version = line, clause_key, version
+        super().__init__(line, clause_key, version)
+        self.clause = clause_key
 
     def text(self):
         return f"{self.line} ({clause(self.clause, self.version)})"
@@ -34,71 +33,6 @@ class Opened:
 
     def __init__(self, path, md, version, runnable):
         self.path, self.md, self.version, self.runnable = Path(path), md, version, runnable
-
-
-def _escapes(name):
-    """A member path that leaves the folder it is extracted to (absolute, a drive, or '..' above it)."""
-    if name.startswith(("/", "\\")) or (len(name) > 1 and name[1] == ":"):
-        return True
-    return posixpath.normpath(name.replace("\\", "/")).split("/")[0] == ".."
-
-
-def _archive(path):
-    try:
-        with zipfile.ZipFile(path) as z:
-            names = z.namelist()
-            escaping = [n for n in names if _escapes(n)]
-            if escaping:
-                raise Malformed(f"the archive member {escaping[0]!r} would be written outside the folder the FMU is "
-                                "extracted to: refused, nothing extracted")
-            if "modelDescription.xml" not in names:
-                raise Malformed("the archive has no modelDescription.xml at its root")
-            return names, z.read("modelDescription.xml")
-    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, EOFError) as e:
-        raise Malformed(f"not a zip archive: {e}") from None
-
-
-def _variables(root, version):
-    """The first variable that no FMI reader can take (no name, no value reference, a type the version
-    does not have): a Malformed line, before fmpy reads the description."""
-    from .. import types
-    known = set(types.BY_FMI2) if version == 2 else set(types.BY_FMI3) | set(types.UNSUPPORTED_FMI3)
-    variables = root.find("ModelVariables")
-    for k, var in enumerate(variables if variables is not None else (), start=1):
-        if version == 2:
-            if var.tag != "ScalarVariable":
-                continue
-            element = next(iter(var), None)
-            tag = element.tag if element is not None else None
-        else:
-            tag = var.tag
-        label = f"variable {var.get('name')!r}" if var.get("name") else f"variable {k}"
-        if not var.get("name"):
-            return f"{label} of ModelVariables has no name"
-        if var.get("valueReference") is None or not var.get("valueReference").strip().isdigit():
-            return f"{label} has no valueReference that is a number: {var.get('valueReference')!r}"
-        if tag not in known:
-            return f"{label} is of type {tag!r}, which FMI {version}.0 does not have"
-    return None
-
-
-def _version(xml):
-    try:
-        root = ET.fromstring(xml)
-    except ET.ParseError as e:
-        raise Malformed(f"modelDescription.xml is not well-formed XML: {e}", "description") from None
-    if root.tag != "fmiModelDescription":
-        raise Malformed(f"modelDescription.xml's root element is <{root.tag}>, not <fmiModelDescription>",
-                        "description")
-    text = root.get("fmiVersion") or ""
-    if not text.startswith(("2.", "3.")):
-        raise Malformed(f"fmiVersion {text!r} is neither 2.0 nor 3.0: fmikit checks FMI 2.0 and FMI 3.0 FMUs",
-                        "description")
-    version = int(text[0])
-    problem = _variables(root, version)
-    if problem:
-        raise Malformed(f"modelDescription.xml: {problem}", "model-variables", version)
-    return version
 
 
 def _runnable(md, names, version):
@@ -129,8 +63,10 @@ def open_fmu(path) -> Opened:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no such FMU file: {path}")
-    names, xml = _archive(path)
-    version = _version(xml)
+    try:
+        names, _xml, version = read_fmu_file(path)
+    except ArchiveError as e:
+        raise Malformed(e.line, e.part, e.version) from None
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as e:  # noqa: BLE001 - fmpy raises whatever its parser meets; one line says what

@@ -40,6 +40,7 @@ from . import native_loop
 from . import parameters as P
 from .algorithm import ALGORITHMS, Convert, DiscreteLayout, Layout
 from .. import binding
+from ..archive import ArchiveError
 from ..binding import Instance, InstantiationError, MessageSink, callbacks, log
 from .errors import DISCARD, ERROR, FATAL, WARNING, ConfigurationError, SimulationError, status_name
 from .system import _one_line, check_binary
@@ -520,6 +521,8 @@ class Simulation:
                                                                                                  interface)]
             raise SimulationError(f"FMU instance '{name}': {fname} failed at t={t0!r}: {e}",
                                   result=self.result, instance=name, function=fname, time=t0) from e
+        except ArchiveError as e:          # the file changed since the System read it
+            raise ConfigurationError(f"instance '{name}': {path.name}: {e.line}") from None
         except Exception as e:  # noqa: BLE001 - a binary that does not load (missing symbol, wrong format, ...)
             raise ConfigurationError(f"instance '{name}': the binary of {path.name} cannot be loaded: "
                                      f"{_one_line(e)}") from e

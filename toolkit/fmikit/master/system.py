@@ -12,6 +12,7 @@ from typing import Iterable, Mapping
 
 from . import parameters as P
 from .. import binding
+from ..archive import ArchiveError, read_fmu_file
 from .errors import ConfigurationError
 
 
@@ -40,30 +41,19 @@ def _one_line(e: BaseException) -> str:
     return f"{type(e).__name__}: {text}" if text else type(e).__name__
 
 
-def _declared_version(path: Path) -> str | None:
-    """The fmiVersion attribute of the FMU's description (None when it cannot be read: fmpy says why)."""
-    import zipfile
-    from xml.etree import ElementTree
-    try:
-        with zipfile.ZipFile(path) as z, z.open("modelDescription.xml") as f:
-            for _event, element in ElementTree.iterparse(f, events=("start",)):
-                return element.get("fmiVersion")
-    except Exception:  # noqa: BLE001 - any problem is reported by fmpy's reading
-        return None
-    return None
-
-
 def read_model_description(inst: str, path: Path):
     """fmpy's description of the FMU at ``path``, in the master's vocabulary of types; a ConfigurationError
-    of one line when it is missing, unreadable, of another FMI version, or implements neither interface."""
+    of one line when it is missing, malformed (:func:`fmikit.archive.read_fmu_file`: not a zip, a member that
+    would leave the extraction folder, an ill-formed description, another FMI version, ...), unreadable, or
+    implements neither interface."""
     from fmpy import read_model_description as read
 
     if not path.is_file():
         raise ConfigurationError(f"instance '{inst}': FMU file {str(path)!r} does not exist")
-    version = _declared_version(path)
-    if version is not None and not version.startswith(("2.", "3.")):
-        raise ConfigurationError(f"instance '{inst}': {path.name} is an FMI {version} FMU; the master runs FMI 2.0 "
-                                 "and FMI 3.0")
+    try:
+        read_fmu_file(path)
+    except ArchiveError as e:
+        raise ConfigurationError(f"instance '{inst}': {path.name}: {e.line}") from None
     try:
         md = read(str(path), validate=False)
     except Exception as e:  # noqa: BLE001 - any reading problem is a configuration error
