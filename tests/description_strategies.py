@@ -22,9 +22,11 @@ from xml.sax.saxutils import quoteattr
 
 from hypothesis import strategies as st
 
-TYPES2 = ("Real", "Integer", "Boolean", "String", "Enumeration")
-TYPES3 = ("Float64", "Float32", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64",
-          "Boolean", "String", "Binary", "Enumeration", "Clock")
+from fmikit import types
+
+#: the variable types of each version, from fmikit's one type table (FMI 3.0: with the types it does not run)
+TYPES2 = tuple(t.fmi2 for t in types.TYPES if t.fmi2)
+TYPES3 = tuple(t.fmi3 for t in types.TYPES) + tuple(types.UNSUPPORTED_FMI3)
 #: a type no FMI version has
 UNKNOWN_TYPE = "Complex"
 CAUSALITIES = ("parameter", "input", "output", "local", "calculatedParameter")
@@ -32,9 +34,9 @@ VARIABILITY = {"parameter": ("fixed", "tunable"), "calculatedParameter": ("fixed
                "input": ("continuous", "discrete"), "output": ("continuous", "discrete"),
                "local": ("continuous", "discrete"), "structuralParameter": ("fixed", "tunable"),
                "independent": ("continuous",)}
-INTEGER_TYPES = {"Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64", "Integer",
-                 "Enumeration"}
-FLOAT_TYPES = {"Real", "Float64", "Float32"}
+#: the element names of the integer types (Enumerations included) and of the float types, in either version
+INTEGER_TYPES = {name for t in types.TYPES if t.is_integer for name in (t.fmi2, t.fmi3) if name}
+FLOAT_TYPES = {name for t in types.TYPES if t.is_float for name in (t.fmi2, t.fmi3) if name}
 
 
 class Generated(NamedTuple):
