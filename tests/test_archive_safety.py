@@ -93,3 +93,35 @@ def test_check_and_conformance_read_it_through_the_same_reader(slip):
         open_fmu(fmu)
     assert isinstance(info.value, archive.ArchiveError)
     assert info.value.text() == f"{LINE} (FMI 2.0 §2.3)"
+
+
+_FMI3 = ('<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="{t}">'
+         '<CoSimulation modelIdentifier="m"/><ModelVariables>'
+         '<Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>'
+         '<UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="2"/>'
+         '<Float64 name="y" valueReference="2" causality="output" variability="continuous">DIMS</Float64>'
+         '</ModelVariables><ModelStructure><Output valueReference="2"/></ModelStructure></fmiModelDescription>')
+
+
+@pytest.mark.parametrize("change, part, line", [
+    (("DIMS", '<Dimension valueReference="1"/>'), None, None),
+    (("DIMS", '<Dimension start="2"/>'), None, None),
+    (("DIMS", '<Dimension start="x"/>'), "model-variables", "variable 'y': its <Dimension start='x'> is not a size"),
+    (("DIMS", '<Dimension valueReference="7"/>'), "model-variables",
+     "variable 'y': its <Dimension valueReference='7'> names no variable"),
+    (('start="2"', 'start="two"'), "model-variables",
+     "variable 'y': its <Dimension valueReference='1'> names 'n', whose start 'two' is not a size"),
+    (('<Output valueReference="2"/>', '<Output valueReference="2" dependencies="1 9"/>'), "model-structure",
+     "ModelStructure: <Output valueReference='2'> names '9', no variable's value reference"),
+    ((' instantiationToken="{t}"', ""), "description", "<fmiModelDescription> has no instantiationToken"),
+    (('valueReference="2" causality', 'valueReference="-2" causality'), "model-variables",
+     "variable 'y' has no valueReference that is an unsigned 32-bit number: '-2'"),
+])
+def test_an_fmi3_description_no_reader_can_take_is_one_line_naming_what(change, part, line):
+    xml = _FMI3.replace(*change).replace("DIMS", '<Dimension valueReference="1"/>').encode()
+    if line is None:
+        assert archive.description_version(xml) == 3
+        return
+    with pytest.raises(archive.ArchiveError) as info:
+        archive.description_version(xml)
+    assert (info.value.line, info.value.part, info.value.version) == (f"modelDescription.xml: {line}", part, 3)

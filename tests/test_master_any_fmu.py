@@ -96,6 +96,19 @@ def broken(tmp_path_factory):
         "FMI 1.0": (fmu("fmi1", xml.replace('fmiVersion="2.0"', 'fmiVersion="1.0"')),
                     r"fmi1\.fmu: fmiVersion '1\.0' is neither 2\.0 nor 3\.0 \(fmikit reads FMI 2\.0 and FMI 3\.0 "
                     r"FMUs\)$"),
+        "no guid": (fmu("no_guid", re.sub(r' guid="[^"]*"', "", xml)),
+                    r"no_guid\.fmu: modelDescription\.xml: <fmiModelDescription> has no guid$"),
+        "no modelIdentifier": (fmu("no_identifier", xml.replace(' modelIdentifier="terminator"', "")),
+                               r"no_identifier\.fmu: modelDescription\.xml: <CoSimulation> has no modelIdentifier$"),
+        "huge value reference": (fmu("huge_vr", xml.replace('valueReference="1"', 'valueReference="4294967296"')),
+                                 r"huge_vr\.fmu: modelDescription\.xml: variable 'stopRequestTime' has no "
+                                 r"valueReference that is an unsigned 32-bit number: '4294967296'$"),
+        "no type element": (fmu("no_type", xml.replace('<Real start="8.8"/>', "")),
+                            r"no_type\.fmu: modelDescription\.xml: variable 'stopRequestTime' has no type element "
+                            r"\(<Real>, <Integer>, \.\.\.\)$"),
+        "structure": (fmu("structure", xml.replace('<Unknown index="1"/>', '<Unknown index="1" dependencies="3"/>')),
+                      r"structure\.fmu: modelDescription\.xml: ModelStructure: <Outputs><Unknown index='1'> names "
+                      r"'3', no index of ModelVariables \(1 to 2\)$"),
         "no interface": (fmu("no_interface", re.sub(r"<CoSimulation[^>]*/>", "", xml)),
                          r"no_interface\.fmu implements neither Co-Simulation nor Model Exchange"),
         "no binary": (fmu("no_binary", xml, binary=None),
@@ -105,8 +118,9 @@ def broken(tmp_path_factory):
     }
 
 
-@pytest.mark.parametrize("what", ["not a zip", "no description", "malformed", "FMI 1.0", "no interface",
-                                  "no binary", "bad binary"])
+@pytest.mark.parametrize("what", ["not a zip", "no description", "malformed", "FMI 1.0", "no guid",
+                                  "no modelIdentifier", "huge value reference", "no type element", "structure",
+                                  "no interface", "no binary", "bad binary"])
 def test_a_broken_fmu_is_one_configuration_error_line(what, broken, tmp_path):
     path, expected = broken[what]
     with pytest.raises(ConfigurationError) as info:

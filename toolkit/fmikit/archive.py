@@ -5,8 +5,9 @@ fmikit.check and fmikit.conformance).
 :func:`read_fmu_file` refuses, with an :class:`ArchiveError` of one line, a file that is no zip archive, an
 archive with a member that would be written outside the folder it is extracted to ("zip slip"), no or an
 ill-formed ``modelDescription.xml``, an FMI version other than 2.0 and 3.0, an interface without its
-``modelIdentifier``, no GUID (FMI 3.0: instantiation token), and a variable that no reader can take (no
-name, no value reference that is an unsigned 32-bit number, a type the version does not have).
+``modelIdentifier``, no GUID (FMI 3.0: instantiation token), a variable that no reader can take (no name,
+no value reference that is an unsigned 32-bit number, a type the version does not have, an array dimension
+that gives no size), and a ModelStructure entry naming a variable that does not exist.
 :func:`extract` extracts an archive only after the first two checks.
 """
 import os
@@ -91,10 +92,77 @@ def _variable_problem(root, version):
         label = f"variable {var.get('name')!r}" if var.get("name") else f"variable {k}"
         if not var.get("name"):
             return f"{label} of ModelVariables has no name"
-        if var.get("valueReference") is None or not var.get("valueReference").strip().isdigit():
-            return f"{label} has no valueReference that is a number: {var.get('valueReference')!r}"
+        vr = (var.get("valueReference") or "").strip()
+        if not vr.isdigit() or int(vr) >= 1 << 32:
+            return (f"{label} has no valueReference that is an unsigned 32-bit number: "
+                    f"{var.get('valueReference')!r}")
+        if tag is None:
+            return f"{label} has no type element (<Real>, <Integer>, ...)"
         if tag not in known:
             return f"{label} is of type {tag!r}, which FMI {version}.0 does not have"
+    return _dimension_problem(list(variables)) if version == 3 and variables is not None else None
+
+
+def _dimension_problem(variables):
+    """The first FMI 3.0 array dimension that gives no size: a ``start`` that is no integer, or a
+    ``valueReference`` of no variable whose start is one integer (None: every dimension has a size)."""
+    starts = {(v.get("valueReference") or "").strip(): v for v in variables}
+    for var in variables:
+        for d in var.findall("Dimension"):
+            where = f"variable {var.get('name')!r}: its <Dimension"
+            if d.get("start") is not None:
+                if not d.get("start").strip().isdigit():
+                    return f"{where} start={d.get('start')!r}> is not a size"
+                continue
+            ref = (d.get("valueReference") or "").strip()
+            size = starts.get(ref)
+            if size is None:
+                return f"{where} valueReference={d.get('valueReference')!r}> names no variable"
+            if not (size.get("start") or "").strip().isdigit():
+                return (f"{where} valueReference={ref!r}> names {size.get('name')!r}, whose start "
+                        f"{size.get('start')!r} is not a size")
+    return None
+
+
+def _root_problem(root, version):
+    """A required attribute of the root or of an interface that is missing (None: all are there)."""
+    token = "guid" if version == 2 else "instantiationToken"
+    if not root.get(token):
+        return f"<fmiModelDescription> has no {token}"
+    for interface in root:
+        if interface.tag in ("CoSimulation", "ModelExchange", "ScheduledExecution") \
+                and not interface.get("modelIdentifier"):
+            return f"<{interface.tag}> has no modelIdentifier"
+    return None
+
+
+#: the elements of ModelStructure that name a variable and its dependencies (FMI 3.0; FMI 2.0: <Unknown>)
+_STRUCTURE3 = ("Output", "ContinuousStateDerivative", "ClockedState", "InitialUnknown", "EventIndicator")
+
+
+def _structure_problem(root, version):
+    """The first ModelStructure entry that names no variable, or depends on one that does not exist (FMI 2.0:
+    by 1-based index into ModelVariables, FMI 3.0: by value reference); None when every one does."""
+    structure = root.find("ModelStructure")
+    if structure is None:
+        return None
+    variables = root.find("ModelVariables")
+    variables = list(variables) if variables is not None else []
+    if version == 2:
+        n = sum(v.tag == "ScalarVariable" for v in variables)
+        entries = [(f"<{group.tag}><Unknown index={u.get('index')!r}>", [u.get("index") or ""],
+                    u.get("dependencies")) for group in structure for u in group if u.tag == "Unknown"]
+        known = {str(k) for k in range(1, n + 1)}
+        what = f"no index of ModelVariables (1 to {n})"
+    else:
+        entries = [(f"<{e.tag} valueReference={e.get('valueReference')!r}>", [e.get("valueReference") or ""],
+                    e.get("dependencies")) for e in structure if e.tag in _STRUCTURE3]
+        known = {(v.get("valueReference") or "").strip() for v in variables}
+        what = "no variable's value reference"
+    for label, named, dependencies in entries:
+        for ref in named + (dependencies or "").split():
+            if ref.strip() not in known:
+                return f"ModelStructure: {label} names {ref!r}, {what}"
     return None
 
 
@@ -113,9 +181,15 @@ def description_version(xml):
         raise ArchiveError(f"fmiVersion {text!r} is neither 2.0 nor 3.0 (fmikit reads FMI 2.0 and FMI 3.0 FMUs)",
                            "description")
     version = int(text[0])
+    problem = _root_problem(root, version)
+    if problem:
+        raise ArchiveError(f"modelDescription.xml: {problem}", "description", version)
     problem = _variable_problem(root, version)
     if problem:
         raise ArchiveError(f"modelDescription.xml: {problem}", "model-variables", version)
+    problem = _structure_problem(root, version)
+    if problem:
+        raise ArchiveError(f"modelDescription.xml: {problem}", "model-structure", version)
     return version
 
 
