@@ -131,3 +131,44 @@ def test_a_broken_fmu_is_one_configuration_error_line(what, broken, tmp_path):
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and r.stdout == "" and r.stderr.count("\n") == 1
     assert r.stderr.startswith("error: instance 't': ") and re.search(expected, r.stderr), r.stderr
+
+
+def _terminator_with(tmp_path, name, pattern, replacement):
+    """tests/foreign_fmus/terminator with ``pattern`` of its description replaced."""
+    path = tmp_path / f"{name}.fmu"
+    with zipfile.ZipFile(foreign_fmus.build("terminator")) as src, zipfile.ZipFile(path, "w") as dst:
+        for member in src.namelist():
+            data = src.read(member)
+            if member == "modelDescription.xml":
+                data = re.sub(pattern, replacement, data.decode()).encode()
+            dst.writestr(member, data)
+    return path
+
+
+def test_the_cli_runs_the_default_experiment(tmp_path):
+    """Without --step, --stop and --start the command line runs the first FMU's DefaultExperiment, its start
+    time included (as fmpy.simulate_fmu does): the rows fmpy gives."""
+    fmu = _terminator_with(tmp_path, "experiment", r"<DefaultExperiment [^>]*/>",
+                           '<DefaultExperiment startTime="0.5" stopTime="2" stepSize="0.25"/>')
+    csv = tmp_path / "rows.csv"
+    r = subprocess.run([sys.executable, "-m", "fmikit.master", f"t={fmu}", "--csv", str(csv)], capture_output=True,
+                       text=True, timeout=300)
+    assert (r.returncode, r.stderr, r.stdout) == (0, "", "7 rows, last at t=2; columns: time, t.x\n")
+    ref = simulate_fmu(str(fmu), output=["x"])
+    rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+    assert rows[:, 0].tolist() == ref["time"].tolist() == [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]
+    assert rows[:, 1].tolist() == ref["x"].tolist()
+
+
+@pytest.mark.parametrize("attribute, text", [("stopTime", "abc"), ("stepSize", "INF"), ("stopTime", "NaN"),
+                                             ("startTime", "abc")])
+def test_the_cli_names_a_default_experiment_number_that_is_none(attribute, text, tmp_path):
+    """--step / --stop / --start default to the DefaultExperiment: a number there that is no finite number is
+    one line naming it (exit 2), not Python's float() error."""
+    path = _terminator_with(tmp_path, "odd_experiment", rf'{attribute}="[^"]*"', f'{attribute}="{text}"')
+    r = subprocess.run([sys.executable, "-m", "fmikit.master", f"t={path}"], capture_output=True, text=True,
+                       timeout=300)
+    option = {"stopTime": "--stop", "stepSize": "--step", "startTime": "--start"}[attribute]
+    assert (r.returncode, r.stdout) == (2, "")
+    assert r.stderr == (f"error: instance 't': the DefaultExperiment's {attribute} '{text}' is not a finite number "
+                        f"(give {option})\n")

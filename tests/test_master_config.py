@@ -1,4 +1,5 @@
 """Configuration checks of the generic master (fmikit.master): every error is a ConfigurationError."""
+import math
 import sys
 from pathlib import Path
 
@@ -116,6 +117,12 @@ def test_missing_fmu_and_bad_instance_name(fmus, tmp_path):
     (dict(step=0.3, stop_time=1.0), "is not an integer"),
     (dict(step=0.0, stop_time=1.0), "positive"),
     (dict(step=0.1, stop_time=0.0), "greater than start_time"),
+    (dict(step=0.1, stop_time=math.inf), r"^start_time and stop_time must be finite numbers, got start_time=0\.0, "
+                                         r"stop_time=inf$"),
+    (dict(step=0.1, stop_time=1.0, start_time=math.nan), "must be finite numbers, got start_time=nan"),
+    (dict(step=1e-300, stop_time=1.0), r"^the recorder cannot hold 1e\+300 rows of 2 columns \(1e\+300 steps of "
+                                       r"1e-300 s, recorded every 1; Maximum allowed size exceeded\): a larger step "
+                                       r"or record_every is needed$"),
     (dict(step=0.1, stop_time=1.0, ordering="gauss"), "ordering"),
     (dict(step=0.1, stop_time=1.0, record=["plant.nope"]), "no variable 'nope'"),
     (dict(step=0.1, stop_time=1.0, record=["plant.x", "plant.x"]), "listed twice"),

@@ -448,10 +448,22 @@ def check_instances(lib, options):
 
 
 def _experiment(md):
+    """(start, stop, step) of the DefaultExperiment (defaults: 0, start + 1, a thousandth of the interval); a
+    failure naming the attribute when one is not a number (the schema's xs:double)."""
     de = md.defaultExperiment
-    start = float(de.startTime) if de and de.startTime is not None else 0.0
-    stop = float(de.stopTime) if de and de.stopTime is not None else start + 1.0
-    step = float(de.stepSize) if de and de.stepSize is not None else (stop - start) / 1000
+
+    def number(attr, default):
+        text = getattr(de, attr, None) if de is not None else None
+        if text is None:
+            return default
+        try:
+            return float(text)
+        except (TypeError, ValueError):
+            expect(False, f"DefaultExperiment {attr}={text!r} is not a number", "default-experiment")
+
+    start = number("startTime", 0.0)
+    stop = number("stopTime", start + 1.0)
+    step = number("stepSize", (stop - start) / 1000)
     return start, stop, step
 
 
@@ -466,8 +478,8 @@ def _terminated(inst):
 
 def check_default_experiment(lib, options):
     start, stop, step = _experiment(lib.md)
-    expect(step > 0 and math.isfinite(step) and stop >= start, f"DefaultExperiment [{start}, {stop}] s step "
-                                                               f"{step} s cannot be run", "default-experiment")
+    expect(step > 0 and all(map(math.isfinite, (start, stop, step))) and stop >= start,
+           f"DefaultExperiment [{start}, {stop}] s step {step} s cannot be run", "default-experiment")
     inst = lib.instantiate("experiment")
     try:
         st = inst.initialize(t0=start)

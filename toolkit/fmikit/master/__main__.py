@@ -5,8 +5,9 @@
         [--model-exchange INST | --model-exchange-all] [--solver cvode|euler] [--rtol R]
         [--step-sizes constant|differences] [--ordering dependencies|jacobi]
 
-An instance is named INST, or after its file (the stem, dots replaced by '_'). --step and --stop default
-to the first FMU's DefaultExperiment (stepSize, stopTime). Inputs left unconnected keep their start values.
+An instance is named INST, or after its file (the stem, dots replaced by '_'). --step, --stop and --start
+default to the first FMU's DefaultExperiment (stepSize, stopTime, startTime; --start else 0), as
+fmpy.simulate_fmu takes them. Inputs left unconnected keep their start values.
 --record defaults to every output the master reads. Prints the rows' count, last time and columns (and the
 note when an FMU ended the run early) and writes the rows to --csv.
 
@@ -17,6 +18,7 @@ Exit status: 0 when the run reached its stop time or an FMU asked to end it; 1 w
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -48,12 +50,31 @@ def _parameters(assignments) -> dict:
 
 
 def _defaults(system, step, stop, start):
-    """--step / --stop from the first FMU's DefaultExperiment when not given."""
-    de = next(iter(system.model_descriptions.values())).defaultExperiment
-    if step is None and de is not None and de.stepSize is not None:
-        step = float(de.stepSize)
-    if stop is None and de is not None and de.stopTime is not None:
-        stop = float(de.stopTime)
+    """--step / --stop / --start from the first FMU's DefaultExperiment when not given (--start: else 0), as
+    fmpy.simulate_fmu takes them."""
+    inst, md = next(iter(system.model_descriptions.items()))
+    de = md.defaultExperiment
+
+    def declared(attr, option):
+        text = getattr(de, attr, None) if de is not None else None
+        if text is None:
+            return None
+        try:
+            value = float(text)
+        except (TypeError, ValueError):
+            value = math.nan
+        if not math.isfinite(value):
+            raise ConfigurationError(f"instance '{inst}': the DefaultExperiment's {attr} {text!r} is not a finite "
+                                     f"number (give {option})")
+        return value
+
+    if step is None:
+        step = declared("stepSize", "--step")
+    if stop is None:
+        stop = declared("stopTime", "--stop")
+    if start is None:
+        start = declared("startTime", "--start")
+        start = 0.0 if start is None else start
     if step is None or stop is None:
         raise ConfigurationError("--step and --stop are needed (the first FMU declares no DefaultExperiment "
                                  "stepSize/stopTime)")
@@ -67,7 +88,7 @@ def parser() -> argparse.ArgumentParser:
                     help="connect output SRC (inst.var) to input DST")
     ap.add_argument("--step", type=float, default=None)
     ap.add_argument("--stop", type=float, default=None)
-    ap.add_argument("--start", type=float, default=0.0)
+    ap.add_argument("--start", type=float, default=None)
     ap.add_argument("--set", action="append", default=[], metavar="INST.NAME=VALUE")
     ap.add_argument("--record", action="append", default=None, metavar="INST.VAR")
     ap.add_argument("--every", type=int, default=1, help="record every K-th communication point")

@@ -157,7 +157,10 @@ class Simulation:
             raise ConfigurationError(str(e)) from None
         if not (math.isfinite(step) and step > 0):
             raise ConfigurationError(f"step must be a positive finite number, got {step!r}")
-        if not (math.isfinite(start_time) and math.isfinite(stop_time) and stop_time > start_time):
+        if not (math.isfinite(start_time) and math.isfinite(stop_time)):
+            raise ConfigurationError(f"start_time and stop_time must be finite numbers, got start_time="
+                                     f"{start_time!r}, stop_time={stop_time!r}")
+        if not stop_time > start_time:
             raise ConfigurationError(f"stop_time ({stop_time!r}) must be greater than start_time ({start_time!r})")
         ratio = (stop_time - start_time) / step
         n_steps = round(ratio)
@@ -200,7 +203,16 @@ class Simulation:
         observation = Observation(self.layout.S_np, ctypes.addressof(self.layout.S), self.layout.index,
                                   self.N, self.t0, self.h, self.discrete.values)
         for obs in self.observers:
-            obs.start(observation)
+            try:
+                obs.start(observation)
+            except (MemoryError, ValueError) as e:
+                if not isinstance(obs, TimeSeriesObserver):
+                    raise
+                # numpy cannot allocate the rows ("Maximum allowed size exceeded", MemoryError)
+                raise ConfigurationError(f"the recorder cannot hold {self.N // obs.every + 1:.3g} rows of "
+                                         f"{len(obs.names)} columns ({self.N:.3g} steps of {self.h!r} s, recorded "
+                                         f"every {obs.every}; {' '.join(str(e).split()) or type(e).__name__}): "
+                                         "a larger step or record_every is needed") from None
 
         self.n = 0                      # step counter: current time is t0 + n*h
         self._instances: dict[str, Instance] = {}
