@@ -6,10 +6,11 @@ consistent, sometimes not; value references small, huge (2^31, 2^32 - 1) or nega
 fit, that do not (out of range, of another type, an array's list of the wrong length), or none; min/max
 sometimes inverted; FMI 3.0 arrays whose dimensions are fixed or set by a (structural) parameter; outputs in
 ModelStructure with dependencies that exist or not; attributes left out (a variable's name, value
-reference or causality, the model identifier, the GUID, the independent variable). :func:`pack` zips one
-with the binary of ``tests/foreign_fmus/generic2`` or ``generic3`` (any value reference of any type accepted
-and kept), renamed to the drawn model identifier; an FMI 3.0 array's size goes to ``resources/sizes.txt``
-for the binary.
+reference or causality, the model identifier, the GUID, the independent variable); a DefaultExperiment or
+none, its numbers sound or not. :func:`pack` zips one with the binary of ``tests/foreign_fmus/generic2`` or
+``generic3`` (any value reference of any type accepted and kept), renamed to the drawn model identifier; an
+FMI 3.0 array's size goes to ``resources/sizes.txt`` for the binary. :func:`step_rules` draws what the
+binary's doStep returns (every status, a request to end the simulation or not: ``resources/step.txt``).
 
 The checks (tests/test_generated_descriptions.py) and the master's tests use it: whatever is drawn, a
 tool must give a report or one clear line, never a traceback.
@@ -40,11 +41,15 @@ FLOAT_TYPES = {name for t in types.TYPES if t.is_float for name in (t.fmi2, t.fm
 
 
 class Generated(NamedTuple):
-    """A drawn description: its FMI version, text, model identifier, and {value reference: size} of arrays."""
+    """A drawn description: its FMI version, text, model identifier, {value reference: size} of arrays, its
+    variables as (name or None, type, causality or None, start text or None), and its DefaultExperiment's
+    {attribute: text} (None: it has none)."""
     version: int
     xml: str
     identifier: str
     sizes: dict
+    variables: tuple = ()
+    experiment: dict | None = None
 
 
 def _number_text(draw, typ):
@@ -108,11 +113,29 @@ def _variable(draw, version, index, structural_vrs):
             lo, hi = hi + 1, lo                        # inverted
         attrs["min"], attrs["max"] = str(lo), str(hi)
     if typ == "Enumeration":
-        attrs["declaredType"] = draw(st.sampled_from(["Mode", "Missing"]))
+        attrs["declaredType"] = "Missing" if draw(st.integers(0, 9)) == 9 else "Mode"    # now and then undefined
     if typ == "Clock":
         attrs.pop("start", None)
         attrs["intervalVariability"] = "triggered"
     return typ, attrs, dims, vr, size
+
+
+def _default_experiment(draw):
+    """A DefaultExperiment's {attribute: text} (or None: no element): its times and step numbers that run,
+    or not (zero, negative, not finite, not a number, a step that does not divide the interval)."""
+    # (hypothesis draws small integers most: 0 is the likeliest choice, so it is an element, a sound number)
+    if draw(st.integers(0, 3)) == 3:
+        return None
+    attrs = {}
+    for name, texts in (("startTime", ["0", "-1", "0.25", "abc"]),
+                        ("stopTime", ["1", "0.5", "2", "0", "-1", "abc", "INF", "NaN"]),
+                        ("stepSize", ["0.1", "0.05", "0.3", "0", "-0.1", "abc", "NaN", "INF"]),
+                        ("tolerance", ["1e-6", "abc"])):
+        choice = draw(st.integers(0, 9))
+        if choice == 9:
+            continue                                   # left out
+        attrs[name] = texts[0] if choice < 5 else draw(st.sampled_from(texts))     # mostly the sound one
+    return attrs
 
 
 ITEMS = '<Item name="a" value="1"/><Item name="b" value="3"/>'
@@ -175,15 +198,18 @@ def descriptions(draw, version=None):
         cs.pop("modelIdentifier")
     elif dropped == "guid":
         root.pop("guid" if version == 2 else "instantiationToken")
+    experiment = _default_experiment(draw)
     lines = [f'<?xml version="1.0" encoding="UTF-8"?>', f"<fmiModelDescription {_attrs(root)}>",
-             f"  <CoSimulation {_attrs(cs)}/>", _TYPES[version], "  <ModelVariables>"]
+             f"  <CoSimulation {_attrs(cs)}/>", _TYPES[version]] + \
+        ([f"  <DefaultExperiment {_attrs(experiment)}/>"] if experiment is not None else []) + ["  <ModelVariables>"]
     if version == 3 and dropped != "time":
         lines.append('    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>')
     for typ, attrs, dims, _vr, _size in variables:
         lines.append(_element2(typ, attrs) if version == 2 else _element3(typ, attrs, dims))
     lines += ["  </ModelVariables>", _structure(version, variables), "</fmiModelDescription>", ""]
     sizes = {vr: size for _typ, _a, dims, vr, size in variables if dims and size > 1 and vr >= 0}
-    return Generated(version, "\n".join(lines), identifier, sizes)
+    declared = tuple((a.get("name"), typ, a.get("causality"), a.get("start")) for typ, a, _d, _vr, _s in variables)
+    return Generated(version, "\n".join(lines), identifier, sizes, declared, experiment)
 
 
 def _binary(version):
@@ -195,8 +221,32 @@ def _binary(version):
         return z.read(f"binaries/{folder}/generic{version}.so")
 
 
-def pack(generated, out):
-    """Zip ``generated`` with the generic binary (named after its model identifier) into ``out``."""
+class StepRule(NamedTuple):
+    """What the generic binary's doStep does from the first step at t >= ``start`` on (resources/step.txt):
+    return ``status`` (0 OK ... 4 Fatal; a warning's step is done, a discard's, an error's and a fatal's
+    are not), and ask to end the simulation (fmi2Terminated after a discard; FMI 3.0 terminateSimulation)
+    when ``terminate``."""
+    start: float
+    status: int
+    terminate: bool
+
+    def text(self):
+        return f"{self.start!r} {self.status} {int(self.terminate)}\n"
+
+
+@st.composite
+def step_rules(draw):
+    """None (every step OK) or a :class:`StepRule` of each status, asking to end or not (hypothesis draws the
+    first of a list most: a discard first, the status that may end the simulation in either version)."""
+    status = draw(st.sampled_from([2, 3, None, 1, 4, 0]))
+    if status is None:
+        return None
+    return StepRule(draw(st.sampled_from([0.0, 0.2, 0.35])), status, draw(st.integers(0, 2)) < 2)  # 2 in 3 ask
+
+
+def pack(generated, out, step_rule=None):
+    """Zip ``generated`` with the generic binary (named after its model identifier) into ``out``, with
+    ``step_rule`` (a :class:`StepRule`) for its doStep."""
     out = Path(out)
     folder = "linux64" if generated.version == 2 else "x86_64-linux"
     with zipfile.ZipFile(out, "w") as z:
@@ -204,4 +254,6 @@ def pack(generated, out):
         z.writestr(f"binaries/{folder}/{generated.identifier}.so", _binary(generated.version))
         if generated.sizes:
             z.writestr("resources/sizes.txt", "".join(f"{vr} {n}\n" for vr, n in generated.sizes.items()))
+        if step_rule is not None:
+            z.writestr("resources/step.txt", step_rule.text())
     return out

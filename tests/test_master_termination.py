@@ -97,3 +97,44 @@ def test_the_cli_ends_with_exit_0_and_the_note(tmp_path):
 def test_simulate_ends_early_too():
     result = simulate({"t": foreign_fmus.build("terminator3")}, step=0.1, stop_time=10.0)
     assert result.names == ["t.x"] and len(result) == 89 and result.note.startswith("the simulation ended at t=8.8")
+
+
+def _generic3_with(tmp_path, rule):
+    """tests/foreign_fmus/generic3 (one output x) whose fmi3DoStep returns as ``rule`` says (resources/step.txt)."""
+    import zipfile
+
+    import description_strategies as gen
+    with zipfile.ZipFile(foreign_fmus.build("generic3")) as z:
+        xml = z.read("modelDescription.xml").decode()
+    return gen.pack(gen.Generated(3, xml, "generic3", {}), tmp_path / f"generic3_{rule.status}.fmu", rule)
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_terminate_simulation_with_fmi3_warning_ends_the_run_as_fmpy_does(tmp_path, native, caplog):
+    """terminateSimulation is defined with fmi3Warning as with fmi3OK (FMI 3.0 section 4.2.1): the run ends at
+    the step that set it (the C loop stops at the warning, before it reads its own flag), with fmpy's rows;
+    the warning is logged in FMI 3.0's words."""
+    import description_strategies as gen
+    fmu = _generic3_with(tmp_path, gen.StepRule(0.2, 1, True))
+    ref = simulate_fmu(str(fmu), output_interval=0.1, stop_time=0.5)
+    with caplog.at_level("WARNING", logger="fmikit.master"):
+        sim = Simulation(System({"g": fmu}), 0.1, 0.5, record=["g.x"], native_loop=native)
+        result = sim.run(close=False)
+    assert (sim._native_loop is not None) == native
+    sim.close()
+    assert len(result) == len(ref) == 4 and result.time.tobytes() == ref["time"].tobytes()
+    assert result.note == ("the simulation ended at t=0.3, step 3 of 5, at the request of FMU instance 'g' "
+                           "(fmi3DoStep set terminateSimulation); 4 rows recorded")
+    said = [r.getMessage() for r in caplog.records if r.name == "fmikit.master"]
+    assert said == ["FMU instance 'g': fmi3DoStep returned fmi3Warning at t=0.2", result.note]
+
+
+def test_an_fmi3_fatal_is_named_in_fmi3_words(tmp_path, caplog):
+    import description_strategies as gen
+    fmu = _generic3_with(tmp_path, gen.StepRule(0.2, 4, False))
+    with caplog.at_level("WARNING", logger="fmikit.master"), pytest.raises(SimulationError) as info:
+        Simulation(System({"g": fmu}), 0.1, 0.5, record=["g.x"]).run()
+    assert str(info.value).startswith("FMU instance 'g': fmi3DoStep returned fmi3Fatal at t=0.2 (step 2 of 5): ")
+    said = [r.getMessage() for r in caplog.records if r.name == "fmikit.master"]
+    assert said == ["FMU instance 'g' returned fmi3Fatal: not freed, its library stays loaded (freeing it crashes "
+                    "pythonfmu 0.7.0 later)"]

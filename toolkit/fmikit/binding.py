@@ -692,7 +692,7 @@ class Instance:
             self.state = "terminated"
             if st:
                 log.warning("FMU instance '%s': %s returned %s at t=%.12g", self.name, self.TERMINATE,
-                            status_name(st), time)
+                            self.api.status(st), time)
         except Exception:  # noqa: BLE001 - cleanup goes on for the other instances
             log.exception("FMU instance '%s': %s failed", self.name, self.TERMINATE)
 
@@ -703,7 +703,7 @@ class Instance:
             return
         if self.state == "fatal" and not FREE_AFTER_FATAL:
             log.warning("FMU instance '%s' returned %s: not freed, its library stays loaded (freeing it "
-                        "crashes pythonfmu 0.7.0 later)", self.name, status_name(FATAL))
+                        "crashes pythonfmu 0.7.0 later)", self.name, self.api.status(FATAL))
             self._released = True
             return
         try:

@@ -1,6 +1,9 @@
 /* Any FMI 3.0 description's binary: a table of (value reference, type) -> values, filled by the set calls
    (a get of values never set gives zeros, false, "" or no bytes), an array's size from
-   resources/sizes.txt. Every call returns fmi3OK; the FMU state is a copy of the table. */
+   resources/sizes.txt. Every call returns fmi3OK, but fmi3DoStep as resources/step.txt asks when the FMU has
+   one ("FROM STATUS TERMINATE": every step from t >= FROM returns STATUS, logged, and sets
+   terminateSimulation to TERMINATE; the step of an OK or a warning is done, the others' are not). The FMU
+   state is a copy of the table. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +19,9 @@ enum kind { F64, F32, I8, U8, I16, U16, I32, U32, I64, U64, BOOL, STR, BIN, CLOC
 typedef struct { unsigned vr; int kind, used; double f[ELEMENTS]; int64_t i[ELEMENTS]; uint64_t u[ELEMENTS];
                  char s[TEXT]; size_t nbytes; } Slot;
 typedef struct { Slot slot[SLOTS]; double time; unsigned size_vr[SIZES]; size_t size_n[SIZES]; int n_sizes; } Table;
+/* an instance: its table first (the FMU state), then what resources/step.txt asks of fmi3DoStep */
+typedef struct { Table table; int has_rule, status, terminate; double from; fmi3InstanceEnvironment env;
+                 fmi3LogMessageCallback log; } Instance;
 
 static Slot *slot(Table *t, unsigned vr, int kind) {
     Slot *free_slot = NULL;
@@ -103,6 +109,16 @@ fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t n
     return fmi3OK;
 }
 
+static void read_rule(Instance *in, const char *resources) {
+    char path[4096];
+    if (!resources) return;
+    snprintf(path, sizeof path, "%sstep.txt", resources);
+    FILE *f = fopen(path, "r");
+    if (!f) return;
+    in->has_rule = fscanf(f, "%lf %d %d", &in->from, &in->status, &in->terminate) == 3;
+    fclose(f);
+}
+
 static void read_sizes(Table *t, const char *resources) {
     char path[4096];
     if (!resources) return;
@@ -126,9 +142,13 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
                                          const fmi3ValueReference required[], size_t n_required,
                                          fmi3InstanceEnvironment env, fmi3LogMessageCallback log,
                                          fmi3IntermediateUpdateCallback update) {
-    Table *t = calloc(1, sizeof(Table));
-    if (t) read_sizes(t, resources);
-    return t;
+    Instance *in = calloc(1, sizeof(Instance));
+    if (!in) return NULL;
+    read_sizes(&in->table, resources);
+    read_rule(in, resources);
+    in->env = env;
+    in->log = log;
+    return in;
 }
 fmi3InstantiateModelExchangeTYPE fmi3InstantiateModelExchange;
 fmi3Instance fmi3InstantiateModelExchange(fmi3String name, fmi3String token, fmi3String resources, fmi3Boolean visible,
@@ -161,12 +181,21 @@ fmi3Status fmi3Reset(fmi3Instance c) {
 }
 fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean no_prior, fmi3Boolean *event_needed,
                       fmi3Boolean *terminate, fmi3Boolean *early_return, fmi3Float64 *last_time) {
-    ((Table *)c)->time = t + h;
+    Instance *in = c;
+    int ruled = in->has_rule && t >= in->from;
+    int done = !ruled || in->status <= fmi3Warning;
+    if (ruled && in->log) {
+        char message[160];
+        snprintf(message, sizeof message, "fmi3DoStep(%g, %g): status %d%s for every step from t = %g "
+                 "(resources/step.txt)", t, h, in->status, in->terminate ? " and terminateSimulation" : "", in->from);
+        in->log(in->env, (fmi3Status)in->status, "logStatus", message);
+    }
+    if (done) in->table.time = t + h;
     *event_needed = fmi3False;
-    *terminate = fmi3False;
+    *terminate = ruled && in->terminate ? fmi3True : fmi3False;
     *early_return = fmi3False;
-    *last_time = t + h;
-    return fmi3OK;
+    *last_time = in->table.time;
+    return ruled ? (fmi3Status)in->status : fmi3OK;
 }
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *s) {
     if (!*s) *s = malloc(sizeof(Table));

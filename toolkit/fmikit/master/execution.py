@@ -376,10 +376,14 @@ class Simulation:
         passed on as _EndRequested; else raise SimulationError."""
         if n is not None:
             self.n = n
-        if status == WARNING:
-            log.warning("FMU instance '%s': %s returned fmi2Warning at t=%.12g", inst, function, t)
-            return
         obj = self._instances.get(inst)
+        if status == WARNING:
+            api = self.system.apis.get(inst, binding.FMI2)
+            log.warning("FMU instance '%s': %s returned %s at t=%.12g", inst, function, api.status(WARNING), t)
+            if function == getattr(obj, "DO_STEP", None) and self._terminate_set(inst, obj):
+                obj.state = "discarded"
+                raise _EndRequested(inst, f"{function} set terminateSimulation")
+            return
         ends, how = self._asks_to_end(obj, status, function)
         if ends:
             obj.state = "discarded"                 # fmi2Terminate / fmi3Terminate are allowed after it
@@ -402,6 +406,18 @@ class Simulation:
                 + (f" {detail}" if detail else "")
         raise SimulationError(text + (f": {said}" if said else ""),
                               result=self.result, instance=inst, function=function, time=t, status=status)
+
+    def _terminate_set(self, inst: str, obj) -> bool:
+        """Whether the last fmi3DoStep of FMI 3.0 instance ``inst`` set terminateSimulation, which is defined
+        with fmi3Warning as with fmi3OK (the flag of a call from Python; the C loop stops at the warning
+        before it reads its own out argument: that one)."""
+        flag = getattr(obj, "terminate_requested", None)
+        if flag is None:
+            return False
+        loop = self._native_loop
+        return bool(flag.value) or loop is not None and any(
+            out is not None and out.terminate_simulation
+            for (name, _f), out in zip(loop.positions[:loop.n_dosteps], loop.step3_out) if name == inst)
 
     @staticmethod
     def _asks_to_end(obj, status: int, function: str) -> tuple[bool, str]:
