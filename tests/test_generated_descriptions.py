@@ -3,7 +3,9 @@ valid and invalid ones — missing attributes, unknown types, huge value referen
 toolkit does not run — packed as FMUs with a binary that accepts any value reference. Each gives a report
 or one clear line: never a traceback, never a check that could not complete, never a dead worker.
 
-The default run draws a few descriptions of each version; the ``slow`` one many more."""
+The default run draws 10 descriptions of each version, the ``slow`` one 60; each prints its counts (a
+``default-experiment failed`` is one whose DefaultExperiment cannot be run: a number that is none, an
+interval or step that cannot be run)."""
 import tempfile
 from pathlib import Path
 
@@ -28,7 +30,8 @@ def _clean(result):
 
 
 def _judge(version, examples):
-    counts = {"examples": 0, "malformed": 0, "ran": 0, "not checked": 0, "undriven": 0}
+    counts = {"examples": 0, "malformed": 0, "ran": 0, "not checked": 0, "undriven": 0,
+              "default-experiment failed": 0}
     folder = Path(tempfile.mkdtemp(prefix="generated_fmus_"))
 
     @settings(max_examples=examples, deadline=None, derandomize=True, database=None,
@@ -41,6 +44,8 @@ def _judge(version, examples):
         assert report.text().startswith(f"== {fmu.name}")
         for r in report.results:
             _clean(r)
+        counts["default-experiment failed"] += any(r.check == "default-experiment" and r.status == "fail"
+                                                   for r in report.results)
         results = conformance.run(fmu, CHECKS, jobs=1, time_limit=30)
         for r in results:
             _clean(r)
@@ -56,20 +61,21 @@ def _judge(version, examples):
             counts["undriven"] += any("not driven:" in r.summary for r in results)
 
     judge()
+    print(f"FMI {version}.0:", counts)
     return counts
 
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_generated_descriptions_give_a_report_or_one_line(version):
-    counts = _judge(version, 6)
-    assert counts["examples"] == 6
-    assert counts["ran"] >= 2 and counts["malformed"] >= 1, counts
+    counts = _judge(version, 10)
+    assert counts["examples"] == 10
+    assert counts["ran"] >= 3 and counts["malformed"] >= 3 and counts["default-experiment failed"] >= 1, counts
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("version", [2, 3])
 def test_many_generated_descriptions(version):
     counts = _judge(version, 60)
-    assert counts["ran"] >= 10 and counts["malformed"] >= 5, counts
+    assert counts["ran"] >= 10 and counts["malformed"] >= 5 and counts["default-experiment failed"] >= 3, counts
     if version == 3:
         assert counts["undriven"] >= 1, counts          # Clocks and unknown types are named as not driven
