@@ -64,6 +64,10 @@ def _parse_start(port):
     else:
         parts = [text]
     values = [port.row.parse(p) if isinstance(p, str) else p for p in parts]
+    outside = next((x for x in values if port.row.python is int and not port.row.contains(x)), None)
+    if outside is not None:     # the values drawn around it would be no values of the type either
+        raise ValueError(f"variable '{port.name}': start {outside} is outside {port.row.name}'s range "
+                         f"[{port.row.lo}, {port.row.hi}]")
     if port.array:
         if len(values) == 1:
             values = values * port.size
