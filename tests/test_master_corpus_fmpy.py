@@ -1,6 +1,8 @@
 """The master runs every Co-Simulation FMU of the foreign-style corpus (tests/foreign_fmus/) bit-equal to
 ``fmpy.simulate_fmu`` at the same fixed step: the same rows, the same times (the same last time for the FMUs
-that end the run early), every recorded column bit for bit, and the same columns.
+that end the run early), every column fmpy records of the same dtype, bit for bit, and the same columns but
+the String and Binary outputs fmpy does not record (all_types3's: the master records them; their types are
+asserted). The counts of FMUs and columns are printed.
 
 The FMUs are the corpus's own list: every folder whose FMU fmpy reads with a Co-Simulation interface is
 compared, so a new folder is covered without editing this test. Not compared, each for its reason and asserted
@@ -62,17 +64,17 @@ def _fmpy_columns(md, ref):
 
 
 def _same_bits(mine, theirs):
-    """Every value the same: floats bit for bit (a narrower float widened exactly), integers and Booleans as
-    Python ints (the master's float64 column of an integer compared without rounding), texts as strings."""
+    """Every value the same: a number column of the same dtype and bytes, texts as strings."""
     mine, theirs = np.asarray(mine), np.asarray(theirs)
     if len(mine) != len(theirs):
         return False
-    if theirs.dtype.kind == "f":
-        wide = np.promote_types(mine.dtype, theirs.dtype)
-        return mine.astype(wide).tobytes() == theirs.astype(wide).tobytes()
-    if theirs.dtype.kind in "biu":
-        return [int(x) if float(x).is_integer() else x for x in mine.tolist()] == [int(x) for x in theirs.tolist()]
+    if theirs.dtype.kind in "biuf":
+        return mine.dtype == theirs.dtype and mine.tobytes() == theirs.tobytes()
     return [str(x) for x in mine.tolist()] == [x.decode() if isinstance(x, bytes) else str(x) for x in theirs.tolist()]
+
+
+#: the types whose outputs fmpy.simulate_fmu does not record (the master records them: compared apart)
+UNRECORDED_BY_FMPY = ("String", "Binary")
 
 
 def _refused(name, fmu):
@@ -93,15 +95,18 @@ def _compare(fmu, md):
     ref = simulate_fmu(str(fmu), start_time=start, stop_time=stop, output_interval=step)
     assert len(result) == len(ref) and result.time.tobytes() == ref["time"].tobytes(), (len(result), len(ref))
     theirs = _fmpy_columns(md, ref)
-    mine = {name: result[name] for name in result.names + list(result.texts)}
-    assert sorted(mine) == sorted(theirs)
+    mine = {name: result[name] for name in result.names + list(result.columns) + list(result.texts)}
+    types_of = {f"a.{v.name}": v.type for v in md.modelVariables if v.causality == "output"}
+    extra = sorted(set(mine) - set(theirs))
+    assert set(theirs) <= set(mine) and all(types_of.get(n) in UNRECORDED_BY_FMPY for n in extra), (extra, theirs)
     differing = [name for name in theirs if not _same_bits(mine[name], theirs[name])]
     assert differing == [], differing
-    return result, ref, stop
+    return result, ref, stop, len(theirs), extra
 
 
 def test_the_master_runs_every_co_simulation_fmu_of_the_corpus_bit_equal_to_fmpy():
     compared, ended_early, refused, discarding, other_interfaces = [], [], [], [], []
+    columns = {"compared bit for bit": 0, "of a type fmpy does not record": 0}
     for name in foreign_fmus.names():
         fmu = foreign_fmus.build(name)
         if name in MALFORMED:
@@ -119,14 +124,19 @@ def test_the_master_runs_every_co_simulation_fmu_of_the_corpus_bit_equal_to_fmpy
             assert str(info.value) == DISCARDING[name]
             discarding.append(name)
             continue
-        result, ref, stop = _compare(fmu, md)
+        result, ref, stop, n_columns, extra = _compare(fmu, md)
         compared.append(name)
+        columns["compared bit for bit"] += n_columns
+        columns["of a type fmpy does not record"] += len(extra)
         if ref["time"][-1] < stop:                             # the FMU asked to end the run: same last time
             assert result.note and result.time[-1] == ref["time"][-1], (name, result.note)
             ended_early.append(name)
         else:
             assert result.note is None and result.time[-1] == stop, name
-    assert len(compared) >= 13, compared
+    print(f"{len(compared)} FMUs compared ({len(ended_early)} ending early), {len(refused)} refused, "
+          f"{len(discarding)} discarding, {len(other_interfaces)} of other interfaces; columns: {columns}")
+    assert len(compared) >= 14 and "all_types3" in compared, compared
+    assert columns["compared bit for bit"] >= 30 and columns["of a type fmpy does not record"] >= 2, columns
     assert {"terminator", "terminator3"} <= set(ended_early) and len(ended_early) >= 2, ended_early
     assert sorted(refused) == sorted(MALFORMED) and discarding == sorted(DISCARDING)
     assert len(other_interfaces) >= 5, other_interfaces           # the ME balls and oscillators, scheduled3
