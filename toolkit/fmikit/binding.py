@@ -370,8 +370,9 @@ _lock = threading.Lock()
 
 
 def extraction(path: Path) -> str:
-    """The folder ``path`` is extracted to (extracting it on first use in this process)."""
-    from fmpy import extract
+    """The folder ``path`` is extracted to (extracting it on first use in this process; an archive with a
+    member that would be written outside that folder is refused first: :func:`fmikit.archive.extract`)."""
+    from .archive import extract
 
     path = Path(path).resolve()
     st = path.stat()
@@ -381,7 +382,7 @@ def extraction(path: Path) -> str:
         if folder is None:
             folder = tempfile.mkdtemp(prefix=f"fmikit_{path.stem}_")
             try:
-                extract(str(path), folder)
+                extract(path, folder)
             except BaseException:
                 shutil.rmtree(folder, ignore_errors=True)
                 raise
@@ -782,7 +783,7 @@ class Instance:
             self.state = "terminated"
             if st:
                 log.warning("FMU instance '%s': %s returned %s at t=%.12g", self.name, self.TERMINATE,
-                            status_name(st), time)
+                            self.api.status(st), time)
         except Exception:  # noqa: BLE001 - cleanup goes on for the other instances
             log.exception("FMU instance '%s': %s failed", self.name, self.TERMINATE)
 
@@ -793,7 +794,7 @@ class Instance:
             return
         if self.state == "fatal" and not FREE_AFTER_FATAL:
             log.warning("FMU instance '%s' returned %s: not freed, its library stays loaded (freeing it "
-                        "crashes pythonfmu 0.7.0 later)", self.name, status_name(FATAL))
+                        "crashes pythonfmu 0.7.0 later)", self.name, self.api.status(FATAL))
             self._released = True
             return
         try:

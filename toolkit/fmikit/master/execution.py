@@ -40,6 +40,7 @@ from . import native_loop
 from . import parameters as P
 from .algorithm import ALGORITHMS, Convert, DiscreteLayout, Layout
 from .. import binding
+from ..archive import ArchiveError
 from ..binding import Instance, InstantiationError, MessageSink, callbacks, log
 from .errors import DISCARD, ERROR, FATAL, WARNING, ConfigurationError, SimulationError, status_name
 from .system import _one_line, check_binary
@@ -156,7 +157,10 @@ class Simulation:
             raise ConfigurationError(str(e)) from None
         if not (math.isfinite(step) and step > 0):
             raise ConfigurationError(f"step must be a positive finite number, got {step!r}")
-        if not (math.isfinite(start_time) and math.isfinite(stop_time) and stop_time > start_time):
+        if not (math.isfinite(start_time) and math.isfinite(stop_time)):
+            raise ConfigurationError(f"start_time and stop_time must be finite numbers, got start_time="
+                                     f"{start_time!r}, stop_time={stop_time!r}")
+        if not stop_time > start_time:
             raise ConfigurationError(f"stop_time ({stop_time!r}) must be greater than start_time ({start_time!r})")
         ratio = (stop_time - start_time) / step
         n_steps = round(ratio)
@@ -199,7 +203,16 @@ class Simulation:
         observation = Observation(self.layout.S_np, ctypes.addressof(self.layout.S), self.layout.index,
                                   self.N, self.t0, self.h, self.discrete.values)
         for obs in self.observers:
-            obs.start(observation)
+            try:
+                obs.start(observation)
+            except (MemoryError, ValueError) as e:
+                if not isinstance(obs, TimeSeriesObserver):
+                    raise
+                # numpy cannot allocate the rows ("Maximum allowed size exceeded", MemoryError)
+                raise ConfigurationError(f"the recorder cannot hold {self.N // obs.every + 1:.3g} rows of "
+                                         f"{len(obs.names)} columns ({self.N:.3g} steps of {self.h!r} s, recorded "
+                                         f"every {obs.every}; {' '.join(str(e).split()) or type(e).__name__}): "
+                                         "a larger step or record_every is needed") from None
 
         self.n = 0                      # step counter: current time is t0 + n*h
         self._instances: dict[str, Instance] = {}
@@ -363,10 +376,14 @@ class Simulation:
         passed on as _EndRequested; else raise SimulationError."""
         if n is not None:
             self.n = n
-        if status == WARNING:
-            log.warning("FMU instance '%s': %s returned fmi2Warning at t=%.12g", inst, function, t)
-            return
         obj = self._instances.get(inst)
+        if status == WARNING:
+            api = self.system.apis.get(inst, binding.FMI2)
+            log.warning("FMU instance '%s': %s returned %s at t=%.12g", inst, function, api.status(WARNING), t)
+            if function == getattr(obj, "DO_STEP", None) and self._terminate_set(inst, obj):
+                obj.state = "discarded"
+                raise _EndRequested(inst, f"{function} set terminateSimulation")
+            return
         ends, how = self._asks_to_end(obj, status, function)
         if ends:
             obj.state = "discarded"                 # fmi2Terminate / fmi3Terminate are allowed after it
@@ -389,6 +406,18 @@ class Simulation:
                 + (f" {detail}" if detail else "")
         raise SimulationError(text + (f": {said}" if said else ""),
                               result=self.result, instance=inst, function=function, time=t, status=status)
+
+    def _terminate_set(self, inst: str, obj) -> bool:
+        """Whether the last fmi3DoStep of FMI 3.0 instance ``inst`` set terminateSimulation, which is defined
+        with fmi3Warning as with fmi3OK (the flag of a call from Python; the C loop stops at the warning
+        before it reads its own out argument: that one)."""
+        flag = getattr(obj, "terminate_requested", None)
+        if flag is None:
+            return False
+        loop = self._native_loop
+        return bool(flag.value) or loop is not None and any(
+            out is not None and out.terminate_simulation
+            for (name, _f), out in zip(loop.positions[:loop.n_dosteps], loop.step3_out) if name == inst)
 
     @staticmethod
     def _asks_to_end(obj, status: int, function: str) -> tuple[bool, str]:
@@ -520,6 +549,8 @@ class Simulation:
                                                                                                  interface)]
             raise SimulationError(f"FMU instance '{name}': {fname} failed at t={t0!r}: {e}",
                                   result=self.result, instance=name, function=fname, time=t0) from e
+        except ArchiveError as e:          # the file changed since the System read it
+            raise ConfigurationError(f"instance '{name}': {path.name}: {e.line}") from None
         except Exception as e:  # noqa: BLE001 - a binary that does not load (missing symbol, wrong format, ...)
             raise ConfigurationError(f"instance '{name}': the binary of {path.name} cannot be loaded: "
                                      f"{_one_line(e)}") from e
