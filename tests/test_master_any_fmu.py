@@ -89,11 +89,26 @@ def broken(tmp_path_factory):
         return path
 
     return {
-        "not a zip": (fmu("not_zip", raw=b"no zip"), r"cannot read the model description of .*: BadZipFile: "),
-        "no description": (fmu("no_description"), r"KeyError: \"There is no item named 'modelDescription.xml'"),
-        "malformed": (fmu("malformed", xml[:200]), r"cannot read the model description of .*: XMLSyntaxError: "),
+        "not a zip": (fmu("not_zip", raw=b"no zip"), r"not_zip\.fmu: not a zip archive: File is not a zip file$"),
+        "no description": (fmu("no_description"), r"no_description\.fmu: the archive has no modelDescription\.xml at "
+                                                  r"its root$"),
+        "malformed": (fmu("malformed", xml[:200]), r"malformed\.fmu: modelDescription\.xml is not well-formed XML: "),
         "FMI 1.0": (fmu("fmi1", xml.replace('fmiVersion="2.0"', 'fmiVersion="1.0"')),
-                    r"fmi1\.fmu is an FMI 1\.0 FMU; the master runs FMI 2\.0 and FMI 3\.0"),
+                    r"fmi1\.fmu: fmiVersion '1\.0' is neither 2\.0 nor 3\.0 \(fmikit reads FMI 2\.0 and FMI 3\.0 "
+                    r"FMUs\)$"),
+        "no guid": (fmu("no_guid", re.sub(r' guid="[^"]*"', "", xml)),
+                    r"no_guid\.fmu: modelDescription\.xml: <fmiModelDescription> has no guid$"),
+        "no modelIdentifier": (fmu("no_identifier", xml.replace(' modelIdentifier="terminator"', "")),
+                               r"no_identifier\.fmu: modelDescription\.xml: <CoSimulation> has no modelIdentifier$"),
+        "huge value reference": (fmu("huge_vr", xml.replace('valueReference="1"', 'valueReference="4294967296"')),
+                                 r"huge_vr\.fmu: modelDescription\.xml: variable 'stopRequestTime' has no "
+                                 r"valueReference that is an unsigned 32-bit number: '4294967296'$"),
+        "no type element": (fmu("no_type", xml.replace('<Real start="8.8"/>', "")),
+                            r"no_type\.fmu: modelDescription\.xml: variable 'stopRequestTime' has no type element "
+                            r"\(<Real>, <Integer>, \.\.\.\)$"),
+        "structure": (fmu("structure", xml.replace('<Unknown index="1"/>', '<Unknown index="1" dependencies="3"/>')),
+                      r"structure\.fmu: modelDescription\.xml: ModelStructure: <Outputs><Unknown index='1'> names "
+                      r"'3', no index of ModelVariables \(1 to 2\)$"),
         "no interface": (fmu("no_interface", re.sub(r"<CoSimulation[^>]*/>", "", xml)),
                          r"no_interface\.fmu implements neither Co-Simulation nor Model Exchange"),
         "no binary": (fmu("no_binary", xml, binary=None),
@@ -103,8 +118,9 @@ def broken(tmp_path_factory):
     }
 
 
-@pytest.mark.parametrize("what", ["not a zip", "no description", "malformed", "FMI 1.0", "no interface",
-                                  "no binary", "bad binary"])
+@pytest.mark.parametrize("what", ["not a zip", "no description", "malformed", "FMI 1.0", "no guid",
+                                  "no modelIdentifier", "huge value reference", "no type element", "structure",
+                                  "no interface", "no binary", "bad binary"])
 def test_a_broken_fmu_is_one_configuration_error_line(what, broken, tmp_path):
     path, expected = broken[what]
     with pytest.raises(ConfigurationError) as info:
@@ -115,3 +131,44 @@ def test_a_broken_fmu_is_one_configuration_error_line(what, broken, tmp_path):
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and r.stdout == "" and r.stderr.count("\n") == 1
     assert r.stderr.startswith("error: instance 't': ") and re.search(expected, r.stderr), r.stderr
+
+
+def _terminator_with(tmp_path, name, pattern, replacement):
+    """tests/foreign_fmus/terminator with ``pattern`` of its description replaced."""
+    path = tmp_path / f"{name}.fmu"
+    with zipfile.ZipFile(foreign_fmus.build("terminator")) as src, zipfile.ZipFile(path, "w") as dst:
+        for member in src.namelist():
+            data = src.read(member)
+            if member == "modelDescription.xml":
+                data = re.sub(pattern, replacement, data.decode()).encode()
+            dst.writestr(member, data)
+    return path
+
+
+def test_the_cli_runs_the_default_experiment(tmp_path):
+    """Without --step, --stop and --start the command line runs the first FMU's DefaultExperiment, its start
+    time included (as fmpy.simulate_fmu does): the rows fmpy gives."""
+    fmu = _terminator_with(tmp_path, "experiment", r"<DefaultExperiment [^>]*/>",
+                           '<DefaultExperiment startTime="0.5" stopTime="2" stepSize="0.25"/>')
+    csv = tmp_path / "rows.csv"
+    r = subprocess.run([sys.executable, "-m", "fmikit.master", f"t={fmu}", "--csv", str(csv)], capture_output=True,
+                       text=True, timeout=300)
+    assert (r.returncode, r.stderr, r.stdout) == (0, "", "7 rows, last at t=2; columns: time, t.x\n")
+    ref = simulate_fmu(str(fmu), output=["x"])
+    rows = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+    assert rows[:, 0].tolist() == ref["time"].tolist() == [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0]
+    assert rows[:, 1].tolist() == ref["x"].tolist()
+
+
+@pytest.mark.parametrize("attribute, text", [("stopTime", "abc"), ("stepSize", "INF"), ("stopTime", "NaN"),
+                                             ("startTime", "abc")])
+def test_the_cli_names_a_default_experiment_number_that_is_none(attribute, text, tmp_path):
+    """--step / --stop / --start default to the DefaultExperiment: a number there that is no finite number is
+    one line naming it (exit 2), not Python's float() error."""
+    path = _terminator_with(tmp_path, "odd_experiment", rf'{attribute}="[^"]*"', f'{attribute}="{text}"')
+    r = subprocess.run([sys.executable, "-m", "fmikit.master", f"t={path}"], capture_output=True, text=True,
+                       timeout=300)
+    option = {"stopTime": "--stop", "stepSize": "--step", "startTime": "--start"}[attribute]
+    assert (r.returncode, r.stdout) == (2, "")
+    assert r.stderr == (f"error: instance 't': the DefaultExperiment's {attribute} '{text}' is not a finite number "
+                        f"(give {option})\n")

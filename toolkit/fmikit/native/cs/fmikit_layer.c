@@ -174,14 +174,20 @@ int fk_init(fk_instance *c, const fk_api *api, const char *name, int logging_on,
     c->s = (fk_snapshot *)calloc(1, c->size);
     c->name = (char *)malloc(strlen(name) + 1);
     c->work = fk_work_size() ? (double *)calloc(fk_work_size(), sizeof(double)) : NULL;
-    if (!c->s || !c->name || (fk_work_size() && !c->work)) {
+    c->computed = (unsigned *)malloc((N_VARS ? N_VARS : 1) * sizeof *c->computed);
+    if (!c->s || !c->name || (fk_work_size() && !c->work) || !c->computed) {
         free(c->s);
         free(c->name);
         free(c->work);
-        c->s = NULL, c->name = NULL, c->work = NULL;
+        free(c->computed);
+        c->s = NULL, c->name = NULL, c->work = NULL, c->computed = NULL;
         return 0;
     }
     c->first_computed = first_computed();
+    c->n_computed = 0;
+    for (size_t i = 0; i < N_VARS; i++)
+        if (VAR(i)->causality != FMIKIT_PARAMETER && VAR(i)->causality != FMIKIT_INPUT)
+            c->computed[c->n_computed++] = (unsigned)i;
     strcpy(c->name, name);
     bind(c);
     fk_start_values(c);
@@ -192,6 +198,7 @@ void fk_free(fk_instance *c) {
     free(c->s);
     free(c->name);
     free(c->work);
+    free(c->computed);
 }
 
 void fk_start_values(fk_instance *c) {
@@ -221,14 +228,6 @@ void fk_start_values(fk_instance *c) {
 
 /* ------------------------------------------------------------------------------------------------ */
 /* bounds                                                                                            */
-
-/* x inside the variable's declared range (finite, and each end open or closed as the spec declares). */
-static int in_range(const fmikit_variable *v, double x) {
-    if (!isfinite(x)) return 0;
-    if (v->has_min && (v->min_open ? !(x > v->min) : !(x >= v->min))) return 0;
-    if (v->has_max && (v->max_open ? !(x < v->max) : !(x <= v->max))) return 0;
-    return 1;
-}
 
 /* the largest finite float32 (FLT_MAX), as fmikit.types.FLT_MAX */
 #define FK_FLT_MAX 3.4028234663852886e+38
@@ -295,9 +294,9 @@ static int value_error(const fmikit_variable *v, double x, char *msg, size_t siz
                     return 1;
                 }
             }
-            if (in_range(v, x)) return 0;
+            if (fk_in_range(v, x)) return 0;
         }
-    } else if (in_range(v, x) && (v->type == FMIKIT_REAL || (x >= -FK_FLT_MAX && x <= FK_FLT_MAX))) {
+    } else if (fk_in_range(v, x) && (v->type == FMIKIT_REAL || (x >= -FK_FLT_MAX && x <= FK_FLT_MAX))) {
         return 0;
     }
     snprintf(msg, size, "%s = %s%s is outside the allowed range %s", v->name, value_repr(v, x, r), v->unit_suffix,
@@ -427,12 +426,12 @@ int fk_refresh(fk_instance *c, const char *call, const double *step_from) {
     if (MODEL->evaluate(c->data, c->values, c->s->time, &c->err))
         return refresh_failed(c, call, step_from, c->err.message, c->err.internal);
     c->s->dirty = 0;
-    for (i = 0; i < N_VARS; i++) {
-        const fmikit_variable *v = VAR(i);
+    for (i = 0; i < c->n_computed; i++) {
+        unsigned vr = c->computed[i];
         char msg[400];
         int internal;
-        if (v->causality != FMIKIT_PARAMETER && v->causality != FMIKIT_INPUT &&
-            result_error(c, (unsigned)i, msg, sizeof msg, &internal))
+        if (VAR(vr)->type == FMIKIT_REAL && isfinite(c->values[vr])) continue;   /* the common case, without a call */
+        if (result_error(c, vr, msg, sizeof msg, &internal))
             return refresh_failed(c, call, step_from, msg, internal);
     }
     return FK_OK;
@@ -440,7 +439,7 @@ int fk_refresh(fk_instance *c, const char *call, const double *step_from) {
 
 int fk_do_step(fk_instance *c, const char *call, double t, double h) {
     char rt[32], rh[32];
-    if (fk_refused(c, call)) return FK_ERROR;
+    if (c->s->failed && fk_refused(c, call)) return FK_ERROR;
     /* a refused argument, not a failure: the instance goes on (the Python slave's words and rule) */
     if (!(h > 0.0 && isfinite(h) && isfinite(t)))
         return fk_error(c, call, "communication step %s s at t = %s s: the step must be finite and > 0 "
