@@ -94,6 +94,22 @@ def test_the_python_bouncing_load_bounces_at_the_analytic_times_in_fmpy_cvode(fm
     assert np.all(r["h"][held] == 1.0) and np.all(r["v"][held] == 0.0)
 
 
+@pytest.mark.parametrize("version", VERSIONS)
+def test_the_python_bouncing_load_bounces_at_the_analytic_times_in_the_master(fmus, version):
+    """fmikit.master runs the Python ME FMU with fmpy's CVode (rtol 1e-10), 10 ms steps, released at 0.3 s:
+    its state events are the bounces, within 1e-6 s of the analytic times; the release is its time event."""
+    from fmikit.master import CVode, Simulation, System
+    system = System({"load": fmus["BouncingLoad", "python", version]}, model_exchange=["load"],
+                    allow_unconnected=True, parameters={"load": {"t_release": 0.3}})
+    sim = Simulation(system, 0.01, 3.0, record=["load.h", "load.v"], solver=CVode(relative_tolerance=1e-10))
+    sim.run()
+    bounces = [e.time for e in sim.events if "state" in e.kinds]
+    worst = max(abs(a - b) for a, b in zip(bounces, analytic_bounces(0.3, len(bounces))))
+    print(f"\nmaster, Python load FMI {version}.0: {len(bounces)} bounces, worst {worst:.1e} s")
+    assert len(bounces) >= 5 and worst < 1e-6
+    assert [e.time for e in sim.events if "time" in e.kinds] == [0.3]
+
+
 #: fmpy Euler runs: (stop time, step, output interval, outputs, input)
 EULER = {"Room": (7200.0, 1.0, 60.0, ["T", "der(T)"], ("power", 2500.0)),
          "BouncingLoad": (3.0, 1e-3, 0.01, ["h", "v", "a", "der(v)", "floor_gap"], None)}
