@@ -374,3 +374,31 @@ def test_fmi3_wrong_state_calls_give_the_native_binarys_messages(fmus):
     assert len(messages) == 11 and all(s == binding.ERROR for s, _t in messages)
     assert messages[0][1] == "i: fmi3SetTime: not allowed in state Instantiated (FMI 3.0 model exchange state machine)"
     assert messages[-1][1] == "i: fmi3SetContinuousStates: continuous states: 3 given, the model has 2"
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_parameter_set_in_continuous_time_mode_is_refused_as_the_native_layer_refuses_it(fmus, version):
+    """In Continuous-Time Mode only a continuous (Float64) input may change: the bouncing load's parameter m
+    is refused there with the native layer's words by both binaries, its input F is taken; in Event Mode
+    the parameter gets the refusal of a fixed parameter after initialization."""
+    seen = {}
+    for side in ("python", "native"):
+        path = fmus["BouncingLoad", side, version]
+        md = read_model_description(str(path))
+        by_name = {v.name: v for v in md.modelVariables}
+        sink = binding.MessageSink(keep_all=True, forward=False)
+        inst = binding.instance("i", path, md, binding.callbacks(sink), False, interface=binding.MODEL_EXCHANGE)
+        try:
+            assert inst.enter_initialization(0.0, None)[0] == binding.OK and inst.exit_initialization() == binding.OK
+            statuses = [inst.enter_continuous_time_mode(), inst.set([by_name["m"]], [12.0]),
+                        inst.set([by_name["F"]], [5.0]), inst.enter_event_mode(), inst.set([by_name["m"]], [12.0])]
+        finally:
+            inst.free()
+        seen[side] = statuses, [(s, t) for _n, s, t in sink.messages if s >= binding.ERROR]
+    assert seen["python"] == seen["native"], seen
+    statuses, messages = seen["python"]
+    assert statuses == [binding.OK, binding.ERROR, binding.OK, binding.OK, binding.ERROR]
+    modes = ("event mode", "continuous-time mode") if version == 2 else ("Event Mode", "Continuous-Time Mode")
+    assert len(messages) == 2
+    assert messages[0][1].endswith(f"parameter m is discrete: it can change in {modes[0]} only, not in {modes[1]}")
+    assert "parameter m is fixed: it cannot change after initialization" in messages[1][1]

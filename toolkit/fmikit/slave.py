@@ -96,6 +96,9 @@ class _Words:
         self.exit_initialization, self.do_step = f"{f}ExitInitializationMode", f"{f}DoStep"
         self.get_state, self.set_state = f"{f}Get{state}", f"{f}Set{state}"
         self.reset, self.free = f"{f}Reset", f"{f}FreeInstance"
+        # the Model Exchange modes, named as each version's state machine names them
+        self.event_mode, self.continuous_time_mode = (("event mode", "continuous-time mode") if v == 2
+                                                      else ("Event Mode", "Continuous-Time Mode"))
         for kind in ("real", "integer", "bool", "string"):
             name, t = BY_KIND[kind].call2.lower(), _call_of(BY_KIND[kind], v)
             setattr(self, name, t)
@@ -457,6 +460,13 @@ class Slave(ContinuousSlave, Fmi2Slave):
             return
         if x is None:     # a NULL fmi2String
             self._error(call, f"{m.causality} {m.name}: NULL is not a value")
+            return
+        if self._continuous_time and (m.causality == "parameter" or m.causality == "input" and m.type.kind != "real"):
+            # only a continuous (Float64) input changes in Continuous-Time Mode; a discrete input or a
+            # parameter changes at an event (FMI 2.0 section 3.2.3, FMI 3.0 section 3.2.1), as in the native layer
+            w = self._words
+            self._error(call, f"{m.causality} {m.name} is discrete: it can change in {w.event_mode} only, "
+                              f"not in {w.continuous_time_mode}")
             return
         vals = self._fmi_values
         if m.causality == "input":

@@ -74,6 +74,7 @@ class ContinuousSlave:
         self._next_event = None       # the next time event (absolute time), None: none
         self._event_updates = 0       # discrete updates at the current event (Model Exchange)
         self._me_instance = False     # instantiated for Model Exchange
+        self._continuous_time = False  # in Continuous-Time Mode (Model Exchange)
         if self._RK4:
             self._ADVANCE = self._integrate   # do_step calls it as it calls the core's own step
 
@@ -311,6 +312,7 @@ class ContinuousSlave:
         if self._refused(call):
             return False
         self._event_updates = 0
+        self._continuous_time = call.endswith("EnterContinuousTimeMode")
         return True
 
     def me_update_discrete_states(self, call):
