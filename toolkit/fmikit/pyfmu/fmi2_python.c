@@ -28,6 +28,7 @@
 #define PF_N_VALUES_PARAM
 #define PF_N_VALUES nvr
 #define PF_FLOAT64 fmi2Real
+#define PF_BOOL_T fmi2Boolean
 #include "pyfmu_calls.h"
 
 /* the messages' instance name is the logger's argument, not part of their text */
@@ -127,18 +128,7 @@ FMI2_Export fmi2Status fmi2NewDiscreteStates(fmi2Component instance, fmi2EventIn
     return (fmi2Status)st;
 }
 
-FMI2_Export fmi2Status fmi2CompletedIntegratorStep(fmi2Component instance, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
-                                                   fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
-    PF_ENTER("fmi2CompletedIntegratorStep", PF_IN(PF_CONTINUOUS_TIME))
-    (void)noSetFMUStatePriorToCurrentPoint;
-    int enter = 0, stop = 0;
-    int st = pf_me_completed_step(s, "fmi2CompletedIntegratorStep", enterEventMode ? &enter : NULL,
-                                  terminateSimulation ? &stop : NULL);
-    if (st > PF_WARNING) return (fmi2Status)st;
-    *enterEventMode = enter ? fmi2True : fmi2False;
-    *terminateSimulation = stop ? fmi2True : fmi2False;
-    return (fmi2Status)st;
-}
+PF_COMPLETED_INTEGRATOR_STEP
 
 FMI2_Export fmi2Status fmi2CancelStep(fmi2Component instance) {
     PF_ENTER("fmi2CancelStep", 0)

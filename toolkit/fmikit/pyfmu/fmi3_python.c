@@ -42,6 +42,7 @@
 #define PF_N_VALUES_PARAM , size_t nValues
 #define PF_N_VALUES nValues
 #define PF_FLOAT64 fmi3Float64
+#define PF_BOOL_T fmi3Boolean
 #include "pyfmu_calls.h"
 
 static void emit3(pf_instance *s, int status, const char *category, const char *message) {
@@ -351,18 +352,7 @@ FMI3_Export fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3Val
 }
 
 /* ---- Model Exchange: the calls with FMI 3.0's own arguments (the others are PF_ME_CALLS) --------- */
-FMI3_Export fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                                   fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
-    PF_ENTER("fmi3CompletedIntegratorStep", PF_IN(PF_CONTINUOUS_TIME))
-    (void)noSetFMUStatePriorToCurrentPoint;
-    int enter = 0, stop = 0;
-    int st = pf_me_completed_step(s, "fmi3CompletedIntegratorStep", enterEventMode ? &enter : NULL,
-                                  terminateSimulation ? &stop : NULL);
-    if (st > PF_WARNING) return (fmi3Status)st;
-    *enterEventMode = enter;
-    *terminateSimulation = stop;
-    return (fmi3Status)st;
-}
+PF_COMPLETED_INTEGRATOR_STEP
 
 FMI3_Export fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *nEventIndicators) {
     PF_ENTER("fmi3GetNumberOfEventIndicators", PF_ALIVE)

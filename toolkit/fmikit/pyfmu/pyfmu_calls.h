@@ -10,7 +10,7 @@
  *   PF_NAME(n2, n3)            the function of a row (fmi2##n2), PF_TEXT(n2, n3) its name as text
  *   PF_N_VALUES_PARAM          the get/set calls' parameter after the values (", size_t nValues" or
  *   PF_N_VALUES                nothing) and the number of values (nValues or nvr)
- *   PF_FLOAT64                 its Real type (fmi2Real), for the Model Exchange rows (PF_ME_CALLS)
+ *   PF_FLOAT64, PF_BOOL_T      its Real and Boolean types (fmi2Real, fmi2Boolean), for Model Exchange
  *
  * The parameter names are the standard's (FMI 3.0's where they differ); the layer is pyfmu_layer.h.
  */
@@ -72,6 +72,24 @@
       pf_me_get(s, CALL, PF_ME_NOMINALS, nominals, nContinuousStates))                                   \
     X(EnterContinuousTimeMode, EnterContinuousTimeMode, PF_IN(PF_EVENT), (PF_INSTANCE instance),         \
       pf_me_enter_mode(s, CALL, PF_CONTINUOUS_TIME))
+
+/* fmi<v>CompletedIntegratorStep, the same in both versions but for its Boolean type: the adapter writes
+ * PF_COMPLETED_INTEGRATOR_STEP once. */
+#define PF_COMPLETED_INTEGRATOR_STEP                                                                      \
+    PF_EXPORT PF_STATUS PF_NAME(CompletedIntegratorStep, CompletedIntegratorStep)(                        \
+        PF_INSTANCE instance, PF_BOOL_T noSetFMUStatePriorToCurrentPoint, PF_BOOL_T *enterEventMode,      \
+        PF_BOOL_T *terminateSimulation) {                                                                 \
+        static const char CALL[] = PF_TEXT(CompletedIntegratorStep, CompletedIntegratorStep);             \
+        PF_ENTER(CALL, PF_IN(PF_CONTINUOUS_TIME))                                                         \
+        (void)noSetFMUStatePriorToCurrentPoint;                                                           \
+        int enter = 0, stop = 0;                                                                          \
+        int st = pf_me_completed_step(s, CALL, enterEventMode ? &enter : NULL,                            \
+                                      terminateSimulation ? &stop : NULL);                                \
+        if (st > PF_WARNING) return (PF_STATUS)st;                                                        \
+        *enterEventMode = enter ? 1 : 0;                                                                  \
+        *terminateSimulation = stop ? 1 : 0;                                                              \
+        return (PF_STATUS)st;                                                                             \
+    }
 
 /* One function of a PF_SHARED_CALLS or PF_ME_CALLS row. */
 #define PF_ENTRY(n2, n3, allowed, params, call)                                   \
