@@ -2,6 +2,7 @@
 (parsed with lief), their architecture, and the win64 binary under Wine. Their byte-reproducibility (compiled
 anew in another folder, the FMU's bytes equal) is tests/test_fmus.py::test_build_is_reproducible."""
 import os
+import re
 import subprocess
 import zipfile
 from pathlib import Path
@@ -14,17 +15,11 @@ from fmikit.pyfmu import PLATFORMS, host_platform
 
 HERE = Path(__file__).resolve().parent
 
-#: every function of the FMI 2.0 co-simulation interface (FMI 2.0.x, section 2.1 and 4.2)
-FMI2_CS = {
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
-    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate",
-    "fmi2Reset", "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal",
-    "fmi2SetInteger", "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate",
-    "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
-}
+#: every function of fmi2Functions.h: the common, Co-Simulation and Model Exchange functions (FMI 2.0.x,
+#: sections 2.1, 3.2 and 4.2); the binary serves both interfaces (an FMU without Model Exchange refuses
+#: fmi2Instantiate(fmi2ModelExchange))
+FMI2_API = set(re.findall(r"#define (fmi2\w+)\s+fmi2FullName", (Path(fmi_headers()) / "fmi2Functions.h").read_text()))
+assert len(FMI2_API) == 44, sorted(FMI2_API)
 #: symbols the Mach-O linker itself exports from every dylib
 MACHO_LINKER_SYMBOLS = {"___dso_handle", "__mh_dylib_header"}
 
@@ -49,7 +44,7 @@ def _parse(data, tmp_path, name):
 
 
 @pytest.mark.parametrize("platform_folder", sorted(PLATFORMS))
-def test_exports_exactly_the_fmi2_cs_functions(binaries, tmp_path, platform_folder):
+def test_exports_exactly_the_fmi2_api(binaries, tmp_path, platform_folder):
     lief, path = _parse(binaries[platform_folder], tmp_path, "bin")
     if platform_folder == "darwin64":
         fat = lief.MachO.parse(str(path))
@@ -57,11 +52,11 @@ def test_exports_exactly_the_fmi2_cs_functions(binaries, tmp_path, platform_fold
         assert archs == {lief.MachO.Header.CPU_TYPE.X86_64, lief.MachO.Header.CPU_TYPE.ARM64}
         for i in range(fat.size):
             names = {f.name for f in fat.at(i).exported_functions}
-            assert names - MACHO_LINKER_SYMBOLS == {"_" + n for n in FMI2_CS}, names
+            assert names - MACHO_LINKER_SYMBOLS == {"_" + n for n in FMI2_API}, names
         return
     binary = lief.parse(str(path))
     names = {f.name for f in binary.exported_functions}
-    assert names == FMI2_CS, sorted(names ^ FMI2_CS)
+    assert names == FMI2_API, sorted(names ^ FMI2_API)
     if platform_folder == "win64":
         assert binary.header.machine == lief.PE.Header.MACHINE_TYPES.AMD64
     else:

@@ -13,6 +13,7 @@ and the arm's six. Also: a core outside the subset is refused with one file:line
 (exit 1 of ``python -m fmikit.build --native``), and the FMU's ``sources/`` compile alone with the system
 cc into a binary giving the shipped binary's bits.
 """
+import importlib
 import math
 import os
 import re
@@ -34,7 +35,9 @@ ROOT = Path(__file__).resolve().parent.parent
 HERE = Path(__file__).resolve().parent
 
 def readme_modules(dest):
-    """Write the README guide's room.py and thermostat.py into ``dest``; their module names."""
+    """Write the README guide's room.py and thermostat.py into ``dest``; their module names. The modules of
+    an earlier guide folder (another test module's, in the same worker process) are forgotten, so that the
+    caller, which puts ``dest`` first on sys.path, imports these files and builds from them."""
     text = (ROOT / "README.md").read_text()
     start = text.index("## Make your own FMU")
     text = text[start:text.index("\n## ", start + 1)]
@@ -42,6 +45,9 @@ def readme_modules(dest):
     for m in re.finditer(r"Write `([^`]+\.py)`:\s*\n\s*```python\n(.*?)```", text, re.S):
         (dest / m.group(1)).write_text(m.group(2))
         names.append(m.group(1)[:-3])
+    for name in names:
+        sys.modules.pop(name, None)
+    importlib.invalidate_caches()
     return names
 
 
