@@ -81,9 +81,11 @@ def bundled_sources(spec_module, requires=()):
         raise BuildError(f"{spec_module.__name__}: {top!r} is a namespace package (a folder without "
                          "__init__.py), whose modules cannot be bundled: add an __init__.py to it, or build "
                          "from inside it")
-    # the folders of the packages already imported (an editable install is found by a meta-path hook,
-    # which modulefinder does not consult), then sys.path
-    search = []
+    # the spec's own folder first: the files are those Python imported it from, even when another folder
+    # holds a module of that name (a Python FMU run in this process imports its copy of the model from its
+    # extraction folder); then the folders of the packages already imported (an editable install is found
+    # by a meta-path hook, which modulefinder does not consult), then sys.path
+    search = [str(_package_root(spec_module))]
     for name, mod in list(sys.modules.items()):
         if "." not in name and name not in _NEVER_BUNDLED and getattr(mod, "__file__", None):
             folder = str(_package_root(mod))
