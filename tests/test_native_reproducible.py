@@ -1,5 +1,7 @@
 """A native FMU's bytes do not depend on where or when it was built: the same spec built twice, into two
-folders (each build compiles in temporary folders of its own), gives the same bytes on every platform."""
+folders (each build compiles in temporary folders of its own, each with an empty binary cache: both
+compile every platform), gives the same bytes on every platform."""
+import os
 import subprocess
 import sys
 import zipfile
@@ -8,10 +10,12 @@ ROOT = __import__("pathlib").Path(__file__).resolve().parent.parent
 
 
 def _build(out):
+    cache = out.parent / f"{out.name}-cache"
     r = subprocess.run([sys.executable, "-m", "fmikit.build", "examples.dc_motor.pi_speed:SPEC", "--native",
                         "--platforms", "all", "--out", str(out)], cwd=ROOT, capture_output=True, text=True,
-                       timeout=900)
+                       timeout=900, env=dict(os.environ, FMIKIT_CACHE_DIR=str(cache)))
     assert r.returncode == 0, r.stderr
+    assert len(list((cache / "runtime").iterdir())) == 4          # compiled here, one binary a platform
     return out / "PISpeedController.fmu"
 
 

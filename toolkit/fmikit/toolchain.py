@@ -13,9 +13,11 @@ The cache is a folder, ``<user cache>/fmikit/runtime/`` (Linux: ``$XDG_CACHE_HOM
 the SHA-256 of everything its bytes depend on (:func:`binary_key`: the caller's digest of its sources and
 build code, the platform, the zig version). A binary is thus compiled once per machine, not once per
 process or FMU, and a changed input is compiled anew; the cache is shared by every checkout of the
-project (the keys never collide).
+project (the keys never collide). Processes that want a missing binary at once compile it once: the
+first holds a lock (``<cache>/fmikit/locks/<key>.lock``) while the others wait, then read it.
 """
 
+import contextlib
 import hashlib
 import os
 import sys
@@ -88,14 +90,39 @@ def _store(path, data):
         pass
 
 
+@contextlib.contextmanager
+def _exclusive(path):
+    """Hold an exclusive lock on the file ``path`` (created if need be): processes that want the same binary
+    at once (parallel builds, the workers of a test run) compile it once; the others wait and read it.
+    Without a lock (no fcntl, a read-only cache) each compiles: the cache stays correct, only slower."""
+    try:
+        import fcntl
+        path.parent.mkdir(parents=True, exist_ok=True)
+        f = open(path, "a")
+    except (ImportError, OSError):
+        yield
+        return
+    with f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX)
+        except OSError:
+            pass
+        yield
+
+
 def cached_binary(key, make):
-    """The bytes cached under ``key`` (:func:`binary_key`), else ``make()``'s (then stored)."""
+    """The bytes cached under ``key`` (:func:`binary_key`), else ``make()``'s (then stored). One process
+    makes a missing binary while the others asking for it wait."""
     folder = cache_dir()
     path = folder / "runtime" / f"{key}.bin" if folder else None
     data = _cached(path) if path else None
     if data is not None:
         return data
-    data = make()
-    if path:
-        _store(path, data)
+    if path is None:
+        return make()
+    with _exclusive(folder / "locks" / f"{key}.lock"):
+        data = _cached(path)
+        if data is None:
+            data = make()
+            _store(path, data)
     return data

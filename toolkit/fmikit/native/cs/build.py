@@ -20,12 +20,13 @@ Archive: sorted entries, fixed timestamps (1980-01-01), fixed permissions.
 """
 from __future__ import annotations
 
+import hashlib
 import subprocess
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from fmikit import modeldescription
+from fmikit import modeldescription, toolchain
 from fmikit.archive import write_fmu
 from fmikit.native.model_header import read_variables, variable_table_header
 from fmikit.toolchain import ZIG_RUNTIME_FLAGS, fmi_headers, zig_cc
@@ -98,7 +99,8 @@ def libm_objects(platform: str, out_dir) -> list[Path]:
 
 def compile_shared_library(platform: str, sources, include_dirs, out_file, defines=()) -> Path:
     """Compile ``sources`` into one shared library for ``platform`` (a key of PLATFORMS); on the
-    platforms of OWN_LIBM with fmikit/native/libm (FMIKIT_OWN_LIBM defined)."""
+    platforms of OWN_LIBM with fmikit/native/libm (FMIKIT_OWN_LIBM defined). The bytes are kept in the
+    binary cache (fmikit.toolchain, keyed by :func:`_library_key`): the same inputs are compiled once."""
     target, _suffix = PLATFORMS[platform]
     out_file = Path(out_file).resolve()
     sources = [Path(s).resolve() for s in sources]
@@ -112,14 +114,45 @@ def compile_shared_library(platform: str, sources, include_dirs, out_file, defin
         # a Mach-O library records its install name, by default the path it was written to (a temporary
         # folder): the file name alone keeps the bytes independent of where it was built
         cmd += [f"-Wl,-install_name,{out_file.name}"]
-    objects = []
     if platform in OWN_LIBM:
-        objects = libm_objects(platform, out_file.parent / f"libm-{platform}")
         defines = (*defines, "FMIKIT_OWN_LIBM")
-    cmd += [f"-D{d}" for d in defines] + [f"-I{d}" for d in (*include_dirs, LIBM)]
-    cmd += ["-o", str(out_file)] + [str(s) for s in sources] + [str(o) for o in objects] + ["-lm"]
-    _run(cmd, platform)
+    flags = cmd[len(zig_cc()):] + [f"-D{d}" for d in defines]
+
+    def make():
+        objects = libm_objects(platform, out_file.parent / f"libm-{platform}") if platform in OWN_LIBM else []
+        _run(zig_cc() + flags + [f"-I{d}" for d in (*include_dirs, LIBM)] + ["-o", str(out_file)]
+             + [str(s) for s in sources] + [str(o) for o in objects] + ["-lm"], platform)
+        return out_file.read_bytes()
+
+    data = toolchain.cached_binary(_library_key(platform, flags, sources, include_dirs), make)
+    if not out_file.is_file() or out_file.read_bytes() != data:
+        out_file.write_bytes(data)
     return out_file
+
+
+def _library_key(platform, flags, sources, include_dirs) -> str:
+    """Cache key of a shared library (fmikit.toolchain): everything its bytes depend on, no path. The flags;
+    each source's name and bytes; the headers and included C files at the top of each include folder (the
+    inputs the GUID hashes, :func:`_source_digest_inputs`); fmikit/native/libm; this build code; zig's version."""
+    h = hashlib.sha256()
+
+    def add(name, data):
+        h.update(f"{name}\0{len(data)}\0".encode())
+        h.update(data)
+
+    add("flags", "\0".join(flags).encode())
+    for k, src in enumerate(sources):
+        add(f"source {k} {src.name}", src.read_bytes())
+    for k, d in enumerate(include_dirs):
+        for p in sorted(d.glob("*")):
+            if p.suffix in (".h", ".c") and p.is_file():
+                add(f"include {k} {p.name}", p.read_bytes())
+    for p in sorted(LIBM.rglob("*")):
+        if p.suffix in (".c", ".h") and p.is_file():
+            add("libm " + p.relative_to(LIBM).as_posix(), p.read_bytes())
+    for p in (Path(__file__), Path(toolchain.__file__)):
+        add(p.name, p.resolve().read_bytes())
+    return toolchain.binary_key(platform, h.hexdigest())
 
 
 def _source_digest_inputs(layer, model_sources, include_dirs) -> dict[str, bytes]:
