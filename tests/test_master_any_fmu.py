@@ -133,6 +133,23 @@ def test_a_broken_fmu_is_one_configuration_error_line(what, broken, tmp_path):
     assert r.stderr.startswith("error: instance 't': ") and re.search(expected, r.stderr), r.stderr
 
 
+def test_a_binary_removed_under_the_same_path_is_seen(tmp_path):
+    """The binary check remembers each FMU file it read (a campaign instantiates the same files in every run)
+    by its size and time: the same path rewritten without its binary is one line again, not a stale pass."""
+    path = tmp_path / "same.fmu"
+    path.write_bytes(foreign_fmus.build("terminator").read_bytes())
+    assert len(simulate({"t": path}, step=0.1, stop_time=1.0)) == 11        # the check read it and passed
+    with zipfile.ZipFile(foreign_fmus.build("terminator")) as src:
+        members = {m: src.read(m) for m in src.namelist()}
+    assert "binaries/linux64/terminator.so" in members
+    with zipfile.ZipFile(path, "w") as dst:
+        for member, data in members.items():
+            if not member.startswith("binaries/"):
+                dst.writestr(member, data)
+    with pytest.raises(ConfigurationError, match=r"same\.fmu has no binary for this platform"):
+        simulate({"t": path}, step=0.1, stop_time=1.0)
+
+
 def _terminator_with(tmp_path, name, pattern, replacement):
     """tests/foreign_fmus/terminator with ``pattern`` of its description replaced."""
     path = tmp_path / f"{name}.fmu"

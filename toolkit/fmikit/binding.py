@@ -47,6 +47,9 @@ from . import types
 log = logging.getLogger("fmikit.master")
 fmu_log = logging.getLogger("fmikit.master.fmu")
 
+#: the untyped prototypes of Instance.raw, made once (ctypes makes a new class for each PYFUNCTYPE call)
+_C_INT_FUNCTION, _PY_INT_FUNCTION = ctypes.CFUNCTYPE(c_int), ctypes.PYFUNCTYPE(c_int)
+
 #: fmi2Status values (FMI 2.0, fmi2FunctionTypes.h)
 OK, WARNING, DISCARD, ERROR, FATAL, PENDING = range(6)
 STATUS_NAMES = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
@@ -767,7 +770,7 @@ class Instance:
     def raw(self, name: str, release_gil: bool):
         """Untyped pointer to ``name`` for calls with ctypes arguments built once; PYFUNCTYPE keeps the GIL
         during the call (cheaper; pythonfmu takes it re-entrantly), CFUNCTYPE releases it."""
-        proto = ctypes.CFUNCTYPE(c_int) if release_gil else ctypes.PYFUNCTYPE(c_int)
+        proto = _C_INT_FUNCTION if release_gil else _PY_INT_FUNCTION
         f = proto(ctypes.cast(self.slave._functions[name], c_void_p).value)
         if name in (FMI3.get["Binary"], FMI3.set["Binary"]):
             return partial(_binary_call, f)      # called (instance, vrs, nvr, values, nValues) like the others

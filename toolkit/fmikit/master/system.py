@@ -73,17 +73,27 @@ def read_model_description(inst: str, path: Path):
     return md
 
 
+#: (FMU path, size, mtime_ns, member) -> whether the archive holds the member: a campaign instantiates the
+#: same FMUs in every run, and reading a zip's directory costs more than a short run's set-up otherwise
+_BINARY_PRESENT: dict[tuple, bool] = {}
+
+
 def check_binary(inst: str, path: Path, md, interface: str):
     """ConfigurationError unless the FMU holds a binary of ``interface`` for this platform (the path FMI
     2.0 / FMI 3.0 give it: binaries/<platform>/<modelIdentifier><extension>)."""
+    import os
     import zipfile
 
     from fmpy import platform, platform_tuple, sharedLibraryExtension
     folder = platform_tuple if binding.api_of(md) is binding.FMI3 else platform
     name = f"binaries/{folder}/{binding.interface_of(md, interface).modelIdentifier}{sharedLibraryExtension}"
     try:
-        with zipfile.ZipFile(path) as z:
-            present = name in z.namelist()
+        st = os.stat(path)
+        key = (str(path), st.st_size, st.st_mtime_ns, name)
+        present = _BINARY_PRESENT.get(key)
+        if present is None:
+            with zipfile.ZipFile(path) as z:
+                present = _BINARY_PRESENT[key] = name in z.namelist()
     except (zipfile.BadZipFile, OSError) as e:
         raise ConfigurationError(f"instance '{inst}': {path} is not a readable zip file: {_one_line(e)}") from e
     if not present:
