@@ -12,7 +12,9 @@ RUNS = 20
 
 
 def test_twenty_processes_each_running_several_simulations_exit_cleanly(fmus, tmp_path):
-    cmd = [sys.executable, str(ROOT / "cosim" / "run.py"), "--steps", "1e-4,2e-5,1e-5", "--stop-time", "0.1",
+    # 3 steps x 4 controllers: 12 simulations a process, each instantiating and freeing the three FMUs; the
+    # exit path is what failed, so the steps are coarse (1 000 steps at most): the loading is what counts
+    cmd = [sys.executable, str(ROOT / "cosim" / "run.py"), "--steps", "1e-4,2e-4,5e-4", "--stop-time", "0.1",
            "--jobs", "1", "--no-figures", "--fmu-dir", str(next(iter(fmus.values())).parent)]
     codes = []
     for k in range(RUNS):
@@ -20,3 +22,5 @@ def test_twenty_processes_each_running_several_simulations_exit_cleanly(fmus, tm
         codes.append(r.returncode)
         assert r.returncode == 0, f"run {k}: exit {r.returncode}\n{r.stdout[-2000:]}\n{r.stderr[-4000:]}"
     assert codes == [0] * RUNS
+    for k in range(RUNS):                       # every process ran its 12 simulations
+        assert len((tmp_path / f"run{k}" / "steps.csv").read_text().splitlines()) == 1 + 12
