@@ -207,16 +207,18 @@ class ArithmeticLoop:
 
 
 def measure(fmus, connections, parameters, step, start_time, stop_time, repeat=5, check=None):
-    """ns per macro step of the loop (median of ``repeat`` full runs from the start), each model's share
-    (a timed run), and, with ``check`` = (recorded names, the master's last row), the bit-for-bit check."""
+    """ns per macro step of the loop (median of ``repeat`` full runs from the start, in the CPU time of the
+    calling thread, which runs the C loop: the models' arithmetic, whatever else shares the cores), each
+    model's share (a timed run), and, with ``check`` = (recorded names, the master's last row), the
+    bit-for-bit check."""
     n = round((stop_time - start_time) / step)
     loop = ArithmeticLoop(fmus, connections, parameters, step, start_time)
     times = []
     for _ in range(repeat):
         loop.start()
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         loop.run(0, n)
-        times.append(time.perf_counter() - t0)
+        times.append(time.thread_time() - t0)
     if check is not None:
         names, row = check
         ours = [loop.value(r) for r in names]
