@@ -207,3 +207,21 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.section("differential cases: what they reached")
         for line in lines:
             terminalreporter.line(line)
+
+
+#: the folder of the fresh venvs of tests/fresh_install.py, shared by the run's processes (made and removed
+#: by the main process: pytest-xdist's processes start after pytest_configure and inherit it)
+FRESH_VENVS = "FMIKIT_TEST_FRESH_VENVS"
+
+
+def pytest_configure(config):
+    if not hasattr(config, "workerinput") and FRESH_VENVS not in os.environ:
+        os.environ[FRESH_VENVS] = tempfile.mkdtemp(prefix="fmikit_fresh_venvs_")
+        config._fmikit_fresh_venvs = os.environ[FRESH_VENVS]
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_fmikit_fresh_venvs", None)
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)          # hundreds of MB per venv
+        os.environ.pop(FRESH_VENVS, None)

@@ -1,6 +1,7 @@
 """Fresh virtual environments with the toolkit installed from its folder, as a user would (`pip install
 ./toolkit`), every package pinned to the version this test environment has: the same pinned dependencies
-in every venv. Made once per test session (the first call builds, later calls reuse)."""
+in every venv. Made once per test run (the first call builds, later calls reuse, from any of the run's
+processes)."""
 import atexit
 import functools
 import importlib.metadata
@@ -44,6 +45,10 @@ def interpreter_version(python):
 
 @functools.lru_cache(maxsize=None)
 def _session_root():
+    """The test run's folder of venvs (tests/conftest.py makes it for the run's processes), or this process's."""
+    shared = os.environ.get("FMIKIT_TEST_FRESH_VENVS")
+    if shared and os.path.isdir(shared):
+        return Path(shared)
     root = Path(tempfile.mkdtemp(prefix="fmikit_fresh_venvs_"))
     atexit.register(shutil.rmtree, root, ignore_errors=True)   # hundreds of MB per venv
     return root
@@ -53,8 +58,22 @@ def _session_root():
 def fresh_venv(base_python, requirements):
     """Python of a new venv of ``base_python`` in which only ``requirements`` (pip arguments, relative to
     the repository) were installed. pip runs from this environment (``pip --python``): the base needs no
-    pip of its own (Debian's python3 without python3-venv's ensurepip works)."""
-    folder = _session_root() / f"venv{len(os.listdir(_session_root()))}"
+    pip of its own (Debian's python3 without python3-venv's ensurepip works). Made once per test run: the
+    first process that asks makes it (holding a lock), the others wait and use it."""
+    import fcntl
+    import hashlib
+    name = hashlib.sha256(f"{base_python}\0{requirements}".encode()).hexdigest()[:16]
+    folder = _session_root() / f"venv-{name}"
+    with open(_session_root() / f"venv-{name}.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (folder / "made").is_file():
+            shutil.rmtree(folder, ignore_errors=True)         # a process that failed making it left a part
+            _make_venv(base_python, requirements, folder)
+            (folder / "made").write_text("")
+    return folder / "bin" / "python"
+
+
+def _make_venv(base_python, requirements, folder):
     r = subprocess.run([base_python, "-m", "venv", "--without-pip", str(folder)], capture_output=True, text=True)
     assert r.returncode == 0, f"{base_python} -m venv failed:\n{r.stdout}{r.stderr}"
     python = folder / "bin" / "python"
@@ -65,7 +84,6 @@ def fresh_venv(base_python, requirements):
                        cwd=ROOT, capture_output=True, text=True, timeout=1800)
     assert r.returncode == 0, f"pip install {' '.join(requirements)} into a venv of {base_python} failed:\n" \
                               f"{r.stdout[-3000:]}{r.stderr[-3000:]}"
-    return python
 
 
 def installed(python, names):
