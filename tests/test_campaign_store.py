@@ -1,7 +1,7 @@
 """The campaign's output folder: parts, resume and the streaming merge (no FMU, no Dask).
 
-The merge reads the parts a window of run indices at a time and writes row groups of store.ROW_GROUP
-rows. Against the one-shot merge (every part in one pandas table, sorted, each run once: the rule the
+The merge reads the parts a window of store.MERGE_WINDOW run indices at a time and writes row groups of
+store.ROW_GROUP rows. Against the one-shot merge (every part in one pandas table, sorted, each run once: the rule the
 merge had before it streamed, written out here as the reference): the same file bit for bit when the
 table fits one row group, the same table in row groups of ROW_GROUP rows when it does not.
 """
@@ -91,10 +91,13 @@ def _one_shot(store, n_runs, var_cols):
             "trajectories.parquet": pa.Table.from_pandas(traj, preserve_index=False)}, out
 
 
-def test_the_streaming_merge_writes_the_one_shot_merge_bit_for_bit(tmp_path):
+@pytest.mark.parametrize("merge_window", [S.MERGE_WINDOW, 7])
+def test_the_streaming_merge_writes_the_one_shot_merge_bit_for_bit(tmp_path, monkeypatch, merge_window):
+    """Whatever the runs the merge takes at a time (a window of 7 runs: 43 windows filling one row group)."""
     n_runs = 300
     store, n_retried = _campaign(tmp_path, n_runs)
     expected, out = _one_shot(store, n_runs, VAR_COLS)
+    monkeypatch.setattr(S, "MERGE_WINDOW", merge_window)
     summary = store.merge(n_runs, VAR_COLS)
     reached = {"retried": n_retried, "failed": int((out["status"] == "failed").sum()),
                "lost": int((out["status"] == "lost").sum()), "parts": len(list(store.parts.glob("runs-*")))}

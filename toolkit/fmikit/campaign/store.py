@@ -25,8 +25,11 @@ import numpy as np
 OK, FAILED, TIMEOUT, LOST = "ok", "failed", "timeout", "lost"
 META_COLUMNS = ("run", "grid", "sample", "status", "message")
 TIMING_COLUMNS = ("elapsed_s", "cpu_s", "worker")
-#: rows per row group of the merged tables: what the merge holds in memory at a time
+#: rows per row group of the merged tables (the layout of the files: a smaller one changes their bytes)
 ROW_GROUP = 1 << 16
+#: runs the merge takes from the parts at a time, as pandas frames (their copies are the merge's peak;
+#: the row group of arrow tables they fill is a fraction of it)
+MERGE_WINDOW = ROW_GROUP // 8
 #: rows of trajectories one part holds at most: a batch of runs that record trajectories is smaller
 PART_TRAJECTORY_ROWS = 1 << 18
 #: missing runs listed by the merge's summary (the count is complete)
@@ -263,8 +266,8 @@ class Store:
         timings_out = _RowGroups(self.dir / "timings.parquet", pa, pq)
         summary = {"rows": 0, "failed": 0, "timeout": 0, "missing": [], "n_missing": 0}
         parts = _Parts([(p, lo, hi) for _, p, lo, hi in index])
-        for a in range(0, n_runs, ROW_GROUP):
-            b = min(a + ROW_GROUP, n_runs)
+        for a in range(0, n_runs, MERGE_WINDOW):
+            b = min(a + MERGE_WINDOW, n_runs)
             df = _kept_rows(parts.window(a, b))
             present = RunSet(b - a)
             present.update(df["run"].to_numpy() - a)
