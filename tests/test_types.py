@@ -21,10 +21,18 @@ H = 0.1
 INPUTS_A = {"u": 1.5, "count_in": 3, "switch": True, "tag": "x", "gear_in": 2}
 
 
+def host_runtime():
+    """The Python FMU's binary for this machine only: the FMUs here run here (on a fresh machine the module
+    then does not wait for the MinGW-w64 runtime the session's first win64 build compiles, minutes)."""
+    import functools
+    from fmikit.pyfmu import python_runtime
+    return functools.partial(python_runtime, platforms="host")
+
+
 @pytest.fixture(scope="module")
 def typed_fmu(tmp_path_factory):
     from fmikit.builder import build_fmu
-    return build_fmu("typed_fmu:SPEC", tmp_path_factory.mktemp("typed"))
+    return build_fmu("typed_fmu:SPEC", tmp_path_factory.mktemp("typed"), runtime=host_runtime())
 
 
 @pytest.fixture(scope="module")
@@ -229,7 +237,7 @@ def test_a_tunable_parameter_changes_after_a_restored_state_of_a_model_without_s
     """A model without get_state is made anew from the restored values when next needed; a tunable
     parameter set before that reaches the new model (it was refused: "the model has no set_parameter")."""
     from fmikit.builder import build_fmu
-    inst = Library(build_fmu("typed_fmu:STATELESS", tmp_path)).instantiate("rate")
+    inst = Library(build_fmu("typed_fmu:STATELESS", tmp_path, runtime=host_runtime())).instantiate("rate")
     try:
         assert inst.initialize({"rate": 2.0}) == OK and inst.set(u=1.5) == OK and inst.step(0.0, H) == OK
         st, saved = inst.get_state()
