@@ -117,23 +117,11 @@ DEFAULT_CASES = 200
 LONG_CASES = int(os.environ.get("FMIKIT_DIFFERENTIAL_CASES", "10000"))
 
 
-@pytest.mark.parametrize("model", MODELS + ARM)
+# The arm's tests are at the end of the module: they need the session's FMUs (fmus/, fmus/native/), which
+# on a fresh machine another test process is still building when this module starts; the others first.
+@pytest.mark.parametrize("model", MODELS)
 def test_compiled_fmu_matches_python_fmu(request, model):
     _compare(request, model, DEFAULT_CASES)
-
-
-@pytest.mark.parametrize("model", [m for m in MAX_STEP])
-def test_long_steps_match(request, model):
-    """The steps beyond a model's random cases (many RK4 substeps in the Python FMU), with a save and a
-    restore between them: the same statuses, bits and messages."""
-    py, nat, spec = _pairs(request, model)[model]
-    steps = [0.05, 0.5, 1.0] + ([60.0] if model == "DCMotor" else [])
-    inputs = [[1.5, -0.25], [-3.0, 0.5], [0.0, -0.0]]
-    ops = [("step", inputs[k % 3], h) for k, h in enumerate(steps)]
-    ops = ops[:1] + [("save", inputs[0], 0.0)] + ops[1:] + [("restore", inputs[0], 0.0)] + ops[1:]
-    a, b = run(py, spec, [], ops, "py"), run(nat, spec, [], ops, "nat")
-    assert a == b
-    assert [x[1] for x in a[0] if x[0] == "step"] == [0] * (2 * len(steps) - 1)     # every step computed
 
 
 @pytest.mark.slow
@@ -252,3 +240,22 @@ def test_the_shipped_sources_compile_alone_into_the_same_results(pairs, tmp_path
     ops = [("step", [x, y, z], h) for x, y, z, h in
            [(0.3, 2.0, 1.0, 0.01), (-2.5, 0.5, -1e300, 0.1), (5e-324, -3.0, math.nan, 1.0), (1e300, 7.0, 0.5, 0.2)]]
     assert run(own, spec, [], ops, "own") == run(nat, spec, [], ops, "nat2")
+
+
+@pytest.mark.parametrize("model", ARM)
+def test_compiled_arm_fmu_matches_python_fmu(request, model):
+    _compare(request, model, DEFAULT_CASES)
+
+
+@pytest.mark.parametrize("model", [m for m in MAX_STEP])
+def test_long_steps_match(request, model):
+    """The steps beyond a model's random cases (many RK4 substeps in the Python FMU), with a save and a
+    restore between them: the same statuses, bits and messages."""
+    py, nat, spec = _pairs(request, model)[model]
+    steps = [0.05, 0.5, 1.0] + ([60.0] if model == "DCMotor" else [])
+    inputs = [[1.5, -0.25], [-3.0, 0.5], [0.0, -0.0]]
+    ops = [("step", inputs[k % 3], h) for k, h in enumerate(steps)]
+    ops = ops[:1] + [("save", inputs[0], 0.0)] + ops[1:] + [("restore", inputs[0], 0.0)] + ops[1:]
+    a, b = run(py, spec, [], ops, "py"), run(nat, spec, [], ops, "nat")
+    assert a == b
+    assert [x[1] for x in a[0] if x[0] == "step"] == [0] * (2 * len(steps) - 1)     # every step computed
