@@ -124,9 +124,7 @@ def compile_shared_library(platform: str, sources, include_dirs, out_file, defin
              + [str(s) for s in sources] + [str(o) for o in objects] + ["-lm"], platform)
         return out_file.read_bytes()
 
-    data = toolchain.cached_binary(_library_key(platform, flags, sources, include_dirs), make)
-    if not out_file.is_file() or out_file.read_bytes() != data:
-        out_file.write_bytes(data)
+    out_file.write_bytes(toolchain.cached_binary(_library_key(platform, flags, sources, include_dirs), make))
     return out_file
 
 
