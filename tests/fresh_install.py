@@ -60,12 +60,12 @@ def fresh_venv(base_python, requirements):
     the repository) were installed. pip runs from this environment (``pip --python``): the base needs no
     pip of its own (Debian's python3 without python3-venv's ensurepip works). Made once per test run: the
     first process that asks makes it (holding a lock), the others wait and use it."""
-    import fcntl
     import hashlib
+
+    from conftest import one_process_at_a_time
     name = hashlib.sha256(f"{base_python}\0{requirements}".encode()).hexdigest()[:16]
     folder = _session_root() / f"venv-{name}"
-    with open(_session_root() / f"venv-{name}.lock", "a") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
+    with one_process_at_a_time(f"venv-{name}"):
         if not (folder / "made").is_file():
             shutil.rmtree(folder, ignore_errors=True)         # a process that failed making it left a part
             _make_venv(base_python, requirements, folder)
