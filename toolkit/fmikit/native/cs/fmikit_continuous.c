@@ -2,7 +2,7 @@
  * The continuous part of the native layer, for any model with continuous states (fmikit_model.h): the
  * work of the Model Exchange calls (fmi2_me.c and fmi3_me.c check the state machine and forward here),
  * the derivative and indicator variables computed when read (in either interface), and the
- * Co-Simulation step of a model declared with advance=RK4 (fk_do_step calls fk_integrate).
+ * Co-Simulation step (fk_do_step: the model's own advance, or RK4 for a model declared with advance=RK4).
  *
  * Its twin is the Python slave's fmikit/slave_me.py: the same operations in the same order, the same
  * messages, so that the Python and the native FMU of one spec give the same bits. A model's failure
@@ -27,8 +27,6 @@
 
 /* what a call of the continuous part gave: its message is in c->err.message */
 enum { DONE = 0, FAILED_MODEL = 1, FAILED_INTERNAL = 2, FAILED_CONTINUOUS = 3 };
-
-size_t fk_work_size(void) { return FK_WORK_STATES * N_STATES + FK_WORK_INDICATORS * N_INDICATORS; }
 
 static int model_call(fk_instance *c, int failed) {
     if (!failed) return DONE;
@@ -256,12 +254,28 @@ static int integrate(fk_instance *c, double t, double h) {
     return DONE;
 }
 
-int fk_integrate(fk_instance *c, const char *call, double t, double h) {
-    char rt[32];
-    int kind = integrate(c, t, h);
-    if (kind == DONE) return FK_OK;
-    return fk_fail(c, call, kind == FAILED_INTERNAL ? "%s at t = %s s" : "%s (step from t = %s s)", c->err.message,
-                   fmikit_repr(t, rt));
+int fk_do_step(fk_instance *c, const char *call, double t, double h) {
+    char rt[32], rh[32];
+    if (c->s->failed && fk_refused(c, call)) return FK_ERROR;
+    /* a refused argument, not a failure: the instance goes on (the Python slave's words and rule) */
+    if (!(h > 0.0 && isfinite(h) && isfinite(t)))
+        return fk_error(c, call, "communication step %s s at t = %s s: the step must be finite and > 0 "
+                        "and the time finite", fmikit_repr(h, rh), fmikit_repr(t, rt));
+    if (c->s->dirty && fk_refresh(c, call, &t) != FK_OK) return FK_ERROR;
+    c->err.message[0] = 0;
+    c->err.internal = 0;
+    if (MODEL->rk4) {       /* the toolkit's integrator */
+        int kind = integrate(c, t, h);
+        if (kind != DONE)
+            return fk_fail(c, call, kind == FAILED_INTERNAL ? "%s at t = %s s" : "%s (step from t = %s s)",
+                           c->err.message, fmikit_repr(t, rt));
+    } else if (MODEL->advance(c->data, c->values, t, h, &c->err))
+        return fk_fail(c, call, c->err.internal ? "%s at t = %s s" : "%s (step from t = %s s)", c->err.message,
+                       fmikit_repr(t, rt));
+    c->s->time = t + h;
+    if (MODEL->eager_outputs) return fk_refresh(c, call, &t);
+    c->s->dirty = 1;
+    return FK_OK;
 }
 
 int fk_initial_event(fk_instance *c, const char *call) {

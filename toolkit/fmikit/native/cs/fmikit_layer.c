@@ -173,9 +173,9 @@ int fk_init(fk_instance *c, const fk_api *api, const char *name, int logging_on,
     c->size = snapshot_size();
     c->s = (fk_snapshot *)calloc(1, c->size);
     c->name = (char *)malloc(strlen(name) + 1);
-    c->work = fk_work_size() ? (double *)calloc(fk_work_size(), sizeof(double)) : NULL;
+    c->work = FK_WORK_SIZE ? (double *)calloc(FK_WORK_SIZE, sizeof(double)) : NULL;
     c->computed = (unsigned *)malloc((N_VARS ? N_VARS : 1) * sizeof *c->computed);
-    if (!c->s || !c->name || (fk_work_size() && !c->work) || !c->computed) {
+    if (!c->s || !c->name || (FK_WORK_SIZE && !c->work) || !c->computed) {
         free(c->s);
         free(c->name);
         free(c->work);
@@ -434,27 +434,6 @@ int fk_refresh(fk_instance *c, const char *call, const double *step_from) {
         if (result_error(c, vr, msg, sizeof msg, &internal))
             return refresh_failed(c, call, step_from, msg, internal);
     }
-    return FK_OK;
-}
-
-int fk_do_step(fk_instance *c, const char *call, double t, double h) {
-    char rt[32], rh[32];
-    if (c->s->failed && fk_refused(c, call)) return FK_ERROR;
-    /* a refused argument, not a failure: the instance goes on (the Python slave's words and rule) */
-    if (!(h > 0.0 && isfinite(h) && isfinite(t)))
-        return fk_error(c, call, "communication step %s s at t = %s s: the step must be finite and > 0 "
-                        "and the time finite", fmikit_repr(h, rh), fmikit_repr(t, rt));
-    if (c->s->dirty && fk_refresh(c, call, &t) != FK_OK) return FK_ERROR;
-    c->err.message[0] = 0;
-    c->err.internal = 0;
-    if (MODEL->rk4) {       /* the toolkit's integrator (fmikit_continuous.c) */
-        if (fk_integrate(c, call, t, h) != FK_OK) return FK_ERROR;
-    } else if (MODEL->advance(c->data, c->values, t, h, &c->err))
-        return fk_fail(c, call, c->err.internal ? "%s at t = %s s" : "%s (step from t = %s s)", c->err.message,
-                       fmikit_repr(t, rt));
-    c->s->time = t + h;
-    if (MODEL->eager_outputs) return fk_refresh(c, call, &t);
-    c->s->dirty = 1;
     return FK_OK;
 }
 

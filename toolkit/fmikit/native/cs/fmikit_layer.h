@@ -91,7 +91,7 @@ struct fk_instance {
     fmikit_error err;
     char why[256];             /* reason a state is refused */
     int model_exchange;        /* instantiated for Model Exchange (fmi2_me.c, fmi3_me.c) */
-    double *work;              /* the continuous part's work arrays (fk_work_size doubles) */
+    double *work;              /* the continuous part's work arrays (FK_WORK_SIZE doubles) */
     unsigned first_computed;   /* the first variable computed when read (der(<state>), indicators) */
     /* the variables the model computes (outputs, locals, calculated parameters) in value-reference
        order: what fk_refresh checks after evaluate (made once at fk_init, not per step) */
@@ -140,7 +140,7 @@ int fk_set_debug_logging(fk_instance *c, const char *call, int logging_on, size_
 /* (re)configure after a parameter change, evaluate, check the outputs; step_from: the step's start time
    when called from a step (the messages then say so, as the Python slave's do), else NULL */
 int fk_refresh(fk_instance *c, const char *call, const double *step_from);
-/* the step from t to t + h (finite, h > 0) */
+/* the step from t to t + h (finite, h > 0): the model's advance, or RK4 (fmikit_continuous.c) */
 int fk_do_step(fk_instance *c, const char *call, double t, double h);
 
 /* the value table: vr < N_VARS and of a type of `types` (bits 1 << enum fmikit_type), else an error
@@ -184,7 +184,8 @@ int fk_deserialize_state(fk_instance *c, const char *call, const unsigned char *
    logged reason. */
 #define FK_WORK_STATES 10      /* work arrays of n_continuous_states doubles */
 #define FK_WORK_INDICATORS 3   /* work arrays of n_event_indicators doubles */
-size_t fk_work_size(void);
+/* the doubles of an instance's work arrays (fk_init allocates them) */
+#define FK_WORK_SIZE (FK_WORK_STATES * (size_t)MODEL->n_continuous_states + FK_WORK_INDICATORS * (size_t)MODEL->n_event_indicators)
 int fk_me_instance(fk_instance *c, const char *call);
 int fk_me_set_time(fk_instance *c, const char *call, double time);
 int fk_me_set_states(fk_instance *c, const char *call, const double x[], size_t nx);
@@ -200,9 +201,7 @@ int fk_me_update(fk_instance *c, const char *call, int *needed, int *values_chan
 /* called by the Real/Float64 getter after its refresh: the derivative and indicator variables among vr[]
    computed (either interface) */
 int fk_me_fill_computed(fk_instance *c, const char *call, const unsigned vr[], size_t nvr);
-/* Co-Simulation of a model with rk4: the step from t to t + h (fk_do_step), the initial event iteration
-   (at the end of initialization) */
-int fk_integrate(fk_instance *c, const char *call, double t, double h);
+/* Co-Simulation of a model with rk4: the initial event iteration (at the end of initialization) */
 int fk_initial_event(fk_instance *c, const char *call);
 
 #endif
