@@ -12,8 +12,9 @@ of 4), through fmikit.campaign.run_campaign with the study's metrics, on W singl
 
 Reported: runs, wall time, runs/s; the client process's peak RSS (its own maximum resident set: with a
 LocalCluster, the scheduler's included), its RSS when the merge starts (the peak of the run loop, sampled
-every 0.2 s) and after the merge; the scheduler process's peak RSS (``--scheduler-process``); each worker's
-peak RSS and its child's. The last line is one JSON object.
+every 0.2 s) and after the merge; the peak RSS of the merge's own process (a merge of more than
+``fmikit.campaign.store.MERGE_IN_PROCESS_RUNS`` runs has one); the scheduler process's peak RSS
+(``--scheduler-process``); each worker's peak RSS and its child's. The last line is one JSON object.
 """
 from __future__ import annotations
 
@@ -98,6 +99,7 @@ def run(sc, systems, out, args, client):
         at_merge["loop_peak"] = max(sampler.peak, _rss_mb())
         r = merge(self, *a, **k)
         at_merge["after"] = _rss_mb()
+        at_merge.update(self.last_merge)
         return r
 
     store.Store.merge = measured_merge
@@ -165,6 +167,7 @@ def main(argv=None):
     print(f"{s['runs']} runs in {wall:.1f} s = {s['runs'] / wall:.1f} runs/s on {args.workers} workers of {where}, "
           f"{s['failed']} failed; client peak RSS {client_mb:.0f} MB (run loop {at_merge['loop_peak']:.0f} MB, "
           f"after the merge {at_merge['after']:.0f} MB)"
+          + (f"; the merge's own process peak RSS {at_merge['peak_rss_mb']:.0f} MB" if at_merge["fresh_process"] else "")
           + (f"; scheduler peak RSS {sched_mb:.0f} MB" if sched_mb is not None else "")
           + "; worker peak RSS (process; its child) "
           + ", ".join(f"{workers[w]:.0f}; {', '.join(f'{c:.0f}' for c in children[w])}" for w in workers)
@@ -172,7 +175,8 @@ def main(argv=None):
     print(f"load average before {load_before[0]:.2f}, after {os.getloadavg()[0]:.2f} (1 min; 2 cores, shared)")
     print(json.dumps({"runs": s["runs"], "failed": s["failed"], "wall_s": wall, "runs_per_s": s["runs"] / wall,
                       "client_peak_rss_mb": client_mb, "client_run_loop_peak_rss_mb": at_merge["loop_peak"],
-                      "client_after_merge_rss_mb": at_merge["after"], "scheduler_process": args.scheduler_process,
+                      "client_after_merge_rss_mb": at_merge["after"], "merge_fresh_process": at_merge["fresh_process"],
+                      "merge_process_peak_rss_mb": at_merge["peak_rss_mb"] if at_merge["fresh_process"] else None, "scheduler_process": args.scheduler_process,
                       "scheduler_peak_rss_mb": sched_mb, "worker_peak_rss_mb": list(workers.values()),
                       "child_peak_rss_mb": list(children.values()), "output_mb": out_mb,
                       "fmus": "python" if args.python else "native", "loadavg_before": load_before[0],

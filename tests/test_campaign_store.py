@@ -91,14 +91,17 @@ def _one_shot(store, n_runs, var_cols):
             "trajectories.parquet": pa.Table.from_pandas(traj, preserve_index=False)}, out
 
 
-@pytest.mark.parametrize("merge_window", [S.MERGE_WINDOW, 7])
-def test_the_streaming_merge_writes_the_one_shot_merge_bit_for_bit(tmp_path, monkeypatch, merge_window):
-    """Whatever the runs the merge takes at a time (a window of 7 runs: 43 windows filling one row group)."""
+@pytest.mark.parametrize("merge_window, fresh_process", [(S.MERGE_WINDOW, False), (7, False), (7, True)])
+def test_the_streaming_merge_writes_the_one_shot_merge_bit_for_bit(tmp_path, monkeypatch, merge_window,
+                                                                   fresh_process):
+    """Whatever the runs the merge takes at a time (a window of 7 runs: 43 windows filling one row group), in
+    the client's process or in a fresh one (as a merge of more than MERGE_IN_PROCESS_RUNS runs is)."""
     n_runs = 300
     store, n_retried = _campaign(tmp_path, n_runs)
     expected, out = _one_shot(store, n_runs, VAR_COLS)
     monkeypatch.setattr(S, "MERGE_WINDOW", merge_window)
-    summary = store.merge(n_runs, VAR_COLS)
+    summary = store.merge(n_runs, VAR_COLS, fresh_process=fresh_process)
+    assert store.last_merge["fresh_process"] is fresh_process and store.last_merge["peak_rss_mb"] > 0
     reached = {"retried": n_retried, "failed": int((out["status"] == "failed").sum()),
                "lost": int((out["status"] == "lost").sum()), "parts": len(list(store.parts.glob("runs-*")))}
     assert reached["retried"] >= 20 and reached["failed"] >= 20 and reached["lost"] >= 1 and reached["parts"] >= 30
@@ -108,6 +111,25 @@ def test_the_streaming_merge_writes_the_one_shot_merge_bit_for_bit(tmp_path, mon
         assert (store.dir / name).read_bytes() == ref.read_bytes(), name
     assert summary == {"rows": n_runs - 1, "failed": int((out["status"] != "ok").sum()),
                        "timeout": int((out["status"] == "timeout").sum()), "missing": [n_runs - 2], "n_missing": 1}
+
+
+def test_a_merge_in_a_fresh_process_raises_the_merge_s_own_error(tmp_path):
+    sc = SimpleNamespace(fingerprint="f" * 64, source="scenario.toml", start_time=0.0, stop_time=1.0)
+    store = S.Store(tmp_path / "out", sc, 10)
+    with pytest.raises(S.CampaignError, match="holds no finished run"):
+        store.merge(10, VAR_COLS, fresh_process=True)
+    assert not (store.dir / "runs.parquet").exists()
+
+
+def test_a_large_merge_runs_in_a_fresh_process(tmp_path, monkeypatch):
+    """More than MERGE_IN_PROCESS_RUNS runs, and only then: the merge's memory is not the client's."""
+    monkeypatch.setattr(S, "MERGE_IN_PROCESS_RUNS", 100)
+    store, _ = _campaign(tmp_path, 300)
+    store.merge(300, VAR_COLS)
+    assert store.last_merge["fresh_process"] is True
+    monkeypatch.setattr(S, "MERGE_IN_PROCESS_RUNS", 300)
+    store.merge(300, VAR_COLS)
+    assert store.last_merge["fresh_process"] is False
 
 
 def test_a_table_larger_than_a_row_group_is_the_same_table_in_row_groups(tmp_path, monkeypatch):

@@ -4,7 +4,8 @@
 * ``parts/runs-*.parquet``  one file per finished batch (its columns are made where the batch ran,
   :func:`encode_part`), written by the client and renamed into place (atomic): a part is there
   completely or not at all; ``parts/traj-*.parquet`` beside it when the scenario asks for trajectories.
-* ``runs.parquet``, ``timings.parquet``, ``trajectories.parquet``: the merge of the parts (:meth:`Store.merge`).
+* ``runs.parquet``, ``timings.parquet``, ``trajectories.parquet``: the merge of the parts (:meth:`Store.merge`;
+  a large one runs in a fresh Python process, :data:`MERGE_IN_PROCESS_RUNS`).
 * ``sessions.json``     one entry per invocation: start, wall time, runs run and skipped, workers
 
 Memory does not grow with the number of runs: resume holds one bit per run (:class:`RunSet`), and the
@@ -16,6 +17,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 import time
 import uuid
 from pathlib import Path
@@ -30,6 +33,10 @@ ROW_GROUP = 1 << 16
 #: runs the merge takes from the parts at a time, as pandas frames (their copies are the merge's peak;
 #: the row group of arrow tables they fill is a fraction of it)
 MERGE_WINDOW = ROW_GROUP // 8
+#: a merge of more runs runs in a fresh Python process: its memory is then flat in the number of runs
+#: (measured: 10^5 and 10^6 runs peak alike), while in the client it adds to the heap the run loop left,
+#: and the client returns to the memory of its run loop
+MERGE_IN_PROCESS_RUNS = ROW_GROUP
 #: rows of trajectories one part holds at most: a batch of runs that record trajectories is smaller
 PART_TRAJECTORY_ROWS = 1 << 18
 #: missing runs listed by the merge's summary (the count is complete)
@@ -242,81 +249,138 @@ class Store:
 
     # -- merge ----------------------------------------------------------------------------------------------
 
-    def merge(self, n_runs, var_cols):
+    def merge(self, n_runs, var_cols, fresh_process=None):
         """Write runs.parquet, timings.parquet (and trajectories.parquet) from the parts; returns {"rows",
         "failed", "timeout", "missing" (the first MISSING_LISTED runs no part holds), "n_missing"}.
         ``var_cols``: the columns of the varied quantities, in scenario order.
 
         Each run once: a finished row over a lost or timed-out one, else the latest written. Columns: fixed,
-        then the varied quantities, then the metrics in the order the lowest successful run gives them."""
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-        index, metric_names = [], []
-        for order, p in enumerate(self._run_parts()):           # in the order they were written
-            (lo, hi), md = _run_range(p, pq)
-            index.append((order, p, lo, hi))
-            metric_names += [c for c in md.schema.names if c.startswith("metric.") and c not in metric_names]
-        if not index:
-            raise CampaignError(f"{self.parts} holds no finished run")
-        first = _first_ok(index, pq)
-        order = [] if first is None else [c for c in metric_names if c in first and not _isna(first[c])]
-        metric_cols = order + [c for c in metric_names if c not in order]
-        table_cols = list(META_COLUMNS) + list(var_cols) + metric_cols
-        runs_out = _RowGroups(self.dir / "runs.parquet", pa, pq)
-        timings_out = _RowGroups(self.dir / "timings.parquet", pa, pq)
-        summary = {"rows": 0, "failed": 0, "timeout": 0, "missing": [], "n_missing": 0}
-        parts = _Parts([(p, lo, hi) for _, p, lo, hi in index])
-        for a in range(0, n_runs, MERGE_WINDOW):
-            b = min(a + MERGE_WINDOW, n_runs)
-            df = _kept_rows(parts.window(a, b))
-            present = RunSet(b - a)
-            present.update(df["run"].to_numpy() - a)
-            n_missing = (b - a) - len(present)
-            summary["n_missing"] += n_missing
-            if n_missing and len(summary["missing"]) < MISSING_LISTED:
-                summary["missing"] += [r for r in range(a, b)
-                                       if r - a not in present][:MISSING_LISTED - len(summary["missing"])]
-            if not len(df):
-                continue
-            out = df.reindex(columns=table_cols)
-            for c in metric_cols:
-                out[c] = out[c].astype("float64")
-            out["message"] = out["message"].fillna("")
-            summary["rows"] += len(out)
-            summary["failed"] += int((out["status"] != OK).sum())
-            summary["timeout"] += int((out["status"] == TIMEOUT).sum())
-            runs_out.add(pa.Table.from_pandas(out, preserve_index=False))
-            timings_out.add(pa.Table.from_pandas(df.reindex(columns=["run", *TIMING_COLUMNS]), preserve_index=False))
-        if not runs_out.close():
-            raise CampaignError(f"{self.parts} holds no run of 0..{n_runs - 1}")
-        timings_out.close()
-        self._merge_trajectories(n_runs, {p.stem[len("runs-"):] for _, p, _, _ in index}, pa, pq)
-        return summary
+        then the varied quantities, then the metrics in the order the lowest successful run gives them.
 
-    def _merge_trajectories(self, n_runs, kept, pa, pq):
-        import pandas as pd
-        index = []
-        for p in sorted(self.parts.glob("traj-*.parquet")):
-            if p.stem[len("traj-"):] in kept:           # a part whose runs part was never written is no result
-                (lo, hi), md = _run_range(p, pq)
-                index.append((p, lo, hi, md.num_rows))
-        if not index:
-            return
-        # windows of about ROW_GROUP rows: every run of a scenario has the same number of rows
-        p, lo, hi, rows = index[0]
-        per_run = max(1, rows // max(1, len(set(pq.read_table(p, columns=["run"])["run"].to_pylist()))))
-        width = max(1, ROW_GROUP // per_run)
-        out = _RowGroups(self.dir / "trajectories.parquet", pa, pq)
-        parts = _Parts([(p, lo, hi) for p, lo, hi, _ in index])
-        for a in range(0, n_runs, width):
-            frames = [f for _, f in parts.window(a, min(a + width, n_runs))]
-            if not frames:
-                continue
-            t = pd.concat(frames, ignore_index=True).sort_values(["run", "time"], kind="stable")
-            t = t.drop_duplicates(["run", "time"], keep="first").reset_index(drop=True)
-            if len(t):
-                out.add(pa.Table.from_pandas(t, preserve_index=False))
-        out.close()
+        ``fresh_process``: merge in a new Python process (default: for more than MERGE_IN_PROCESS_RUNS
+        runs). What it measured is kept in ``self.last_merge``: {"fresh_process", "peak_rss_mb"}."""
+        if fresh_process is None:
+            fresh_process = n_runs > MERGE_IN_PROCESS_RUNS
+        if not fresh_process:
+            summary = merge_parts(self.dir, n_runs, var_cols, MERGE_WINDOW)
+            self.last_merge = {"fresh_process": False, "peak_rss_mb": _peak_rss_mb()}
+            return summary
+        request = json.dumps({"out_dir": str(self.dir), "n_runs": n_runs, "var_cols": list(var_cols),
+                              "window": MERGE_WINDOW})
+        package_root = str(Path(__file__).resolve().parent.parent.parent)      # the folder that holds fmikit/
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [package_root, os.environ.get("PYTHONPATH")])))
+        proc = subprocess.run([sys.executable, "-c", _MERGE_MAIN], input=request, capture_output=True, text=True,
+                              env=env)
+        try:
+            answer = json.loads(proc.stdout.strip().splitlines()[-1])
+        except (IndexError, ValueError):
+            last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+            raise CampaignError(f"the merge process ({sys.executable}) exited with status {proc.returncode}: "
+                                f"{last}") from None
+        if "error" in answer:
+            raise CampaignError(answer["error"])
+        self.last_merge = {"fresh_process": True, "peak_rss_mb": answer["peak_rss_mb"]}
+        return answer["summary"]
+
+
+def _peak_rss_mb():
+    """This process's peak resident set [MB] (None where the resource module is missing: Windows)."""
+    try:
+        import resource
+    except ImportError:
+        return None
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10      # bytes on macOS, KiB elsewhere
+
+
+#: the merge process's program: the request (JSON) on stdin, {"summary", "peak_rss_mb"} or {"error"} on stdout
+_MERGE_MAIN = """
+import json, sys
+from fmikit.campaign import store
+r = json.loads(sys.stdin.read())
+try:
+    summary = store.merge_parts(r["out_dir"], r["n_runs"], r["var_cols"], r["window"])
+except store.CampaignError as e:
+    print(json.dumps({"error": str(e)}))
+else:
+    print(json.dumps({"summary": summary, "peak_rss_mb": store._peak_rss_mb()}))
+"""
+
+
+def merge_parts(out_dir, n_runs, var_cols, window=None):
+    """:meth:`Store.merge` in this process, over the parts in ``out_dir``/parts, ``window`` runs at a time
+    (default MERGE_WINDOW)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    out_dir = Path(out_dir)
+    window = window or MERGE_WINDOW
+    index, metric_names = [], []
+    for order, p in enumerate(sorted((out_dir / "parts").glob("runs-*.parquet"))):   # in the order they were written
+        (lo, hi), md = _run_range(p, pq)
+        index.append((order, p, lo, hi))
+        metric_names += [c for c in md.schema.names if c.startswith("metric.") and c not in metric_names]
+    if not index:
+        raise CampaignError(f"{out_dir / 'parts'} holds no finished run")
+    first = _first_ok(index, pq)
+    order = [] if first is None else [c for c in metric_names if c in first and not _isna(first[c])]
+    metric_cols = order + [c for c in metric_names if c not in order]
+    table_cols = list(META_COLUMNS) + list(var_cols) + metric_cols
+    runs_out = _RowGroups(out_dir / "runs.parquet", pa, pq)
+    timings_out = _RowGroups(out_dir / "timings.parquet", pa, pq)
+    summary = {"rows": 0, "failed": 0, "timeout": 0, "missing": [], "n_missing": 0}
+    parts = _Parts([(p, lo, hi) for _, p, lo, hi in index])
+    for a in range(0, n_runs, window):
+        b = min(a + window, n_runs)
+        df = _kept_rows(parts.window(a, b))
+        present = RunSet(b - a)
+        present.update(df["run"].to_numpy() - a)
+        n_missing = (b - a) - len(present)
+        summary["n_missing"] += n_missing
+        if n_missing and len(summary["missing"]) < MISSING_LISTED:
+            summary["missing"] += [r for r in range(a, b)
+                                   if r - a not in present][:MISSING_LISTED - len(summary["missing"])]
+        if not len(df):
+            continue
+        out = df.reindex(columns=table_cols)
+        for c in metric_cols:
+            out[c] = out[c].astype("float64")
+        out["message"] = out["message"].fillna("")
+        summary["rows"] += len(out)
+        summary["failed"] += int((out["status"] != OK).sum())
+        summary["timeout"] += int((out["status"] == TIMEOUT).sum())
+        runs_out.add(pa.Table.from_pandas(out, preserve_index=False))
+        timings_out.add(pa.Table.from_pandas(df.reindex(columns=["run", *TIMING_COLUMNS]), preserve_index=False))
+    if not runs_out.close():
+        raise CampaignError(f"{out_dir / 'parts'} holds no run of 0..{n_runs - 1}")
+    timings_out.close()
+    _merge_trajectories(out_dir, n_runs, {p.stem[len("runs-"):] for _, p, _, _ in index}, pa, pq)
+    return summary
+
+
+def _merge_trajectories(out_dir, n_runs, kept, pa, pq):
+    import pandas as pd
+    index = []
+    for p in sorted((out_dir / "parts").glob("traj-*.parquet")):
+        if p.stem[len("traj-"):] in kept:           # a part whose runs part was never written is no result
+            (lo, hi), md = _run_range(p, pq)
+            index.append((p, lo, hi, md.num_rows))
+    if not index:
+        return
+    # windows of about ROW_GROUP rows: every run of a scenario has the same number of rows
+    p, lo, hi, rows = index[0]
+    per_run = max(1, rows // max(1, len(set(pq.read_table(p, columns=["run"])["run"].to_pylist()))))
+    width = max(1, ROW_GROUP // per_run)
+    out = _RowGroups(out_dir / "trajectories.parquet", pa, pq)
+    parts = _Parts([(p, lo, hi) for p, lo, hi, _ in index])
+    for a in range(0, n_runs, width):
+        frames = [f for _, f in parts.window(a, min(a + width, n_runs))]
+        if not frames:
+            continue
+        t = pd.concat(frames, ignore_index=True).sort_values(["run", "time"], kind="stable")
+        t = t.drop_duplicates(["run", "time"], keep="first").reset_index(drop=True)
+        if len(t):
+            out.add(pa.Table.from_pandas(t, preserve_index=False))
+    out.close()
 
 
 class _Parts:
