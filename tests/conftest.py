@@ -218,6 +218,23 @@ def pytest_configure(config):
     if not hasattr(config, "workerinput") and FRESH_VENVS not in os.environ:
         os.environ[FRESH_VENVS] = tempfile.mkdtemp(prefix="fmikit_fresh_venvs_")
         config._fmikit_fresh_venvs = os.environ[FRESH_VENVS]
+    if not hasattr(config, "workerinput") and getattr(config.option, "numprocesses", None):
+        config._fmikit_mingw = _start_mingw_runtime()
+
+
+def _start_mingw_runtime():
+    """zig builds its MinGW-w64 C runtime at the first win64 link of a zig installation: minutes on one core,
+    while every test process that links for win64 waits for it. Linking a one-line DLL in the background
+    from the start of a run of several processes overlaps it with the first tests (when the runtime is
+    already built, the link takes a second)."""
+    folder = Path(tempfile.mkdtemp(prefix="fmikit_mingw_"))
+    (folder / "one.c").write_text("int one(void) { return 1; }\n")
+    try:
+        proc = subprocess.Popen([*zig_cc(WIN64_TARGET), "-shared", "one.c", "-o", "one.dll"], cwd=folder,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        proc = None                           # no zig: the tests that need it say so
+    return proc, folder
 
 
 def pytest_unconfigure(config):
@@ -225,3 +242,9 @@ def pytest_unconfigure(config):
     if folder:
         shutil.rmtree(folder, ignore_errors=True)          # hundreds of MB per venv
         os.environ.pop(FRESH_VENVS, None)
+    proc, folder = getattr(config, "_fmikit_mingw", (None, None))
+    if proc is not None and proc.poll() is None:
+        proc.terminate()
+        proc.wait()
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)
