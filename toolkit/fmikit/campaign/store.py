@@ -179,7 +179,7 @@ class _RowGroups:
             self._write(ROW_GROUP)
 
     def _write(self, n):
-        t = self.pa.concat_tables(self.pending).combine_chunks()
+        t = self.pa.concat_tables(self.pending)
         head, rest = t.slice(0, n), t.slice(n)
         if self.writer is None:
             self.writer = self.pq.ParquetWriter(self.tmp, self.schema)
