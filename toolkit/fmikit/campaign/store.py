@@ -261,16 +261,11 @@ class Store:
         runs). What it measured is kept in ``self.last_merge``: {"fresh_process", "peak_rss_mb"}."""
         if fresh_process is None:
             fresh_process = n_runs > MERGE_IN_PROCESS_RUNS
-        if not fresh_process:
+        proc = self._merge_process(n_runs, var_cols) if fresh_process and sys.executable else None
+        if proc is None:                        # asked to merge here, or no interpreter to start
             summary = merge_parts(self.dir, n_runs, var_cols, MERGE_WINDOW)
             self.last_merge = {"fresh_process": False, "peak_rss_mb": _peak_rss_mb()}
             return summary
-        request = json.dumps({"out_dir": str(self.dir), "n_runs": n_runs, "var_cols": list(var_cols),
-                              "window": MERGE_WINDOW})
-        package_root = str(Path(__file__).resolve().parent.parent.parent)      # the folder that holds fmikit/
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [package_root, os.environ.get("PYTHONPATH")])))
-        proc = subprocess.run([sys.executable, "-c", _MERGE_MAIN], input=request, capture_output=True, text=True,
-                              env=env)
         try:
             answer = json.loads(proc.stdout.strip().splitlines()[-1])
         except (IndexError, ValueError):
@@ -281,6 +276,18 @@ class Store:
             raise CampaignError(answer["error"])
         self.last_merge = {"fresh_process": True, "peak_rss_mb": answer["peak_rss_mb"]}
         return answer["summary"]
+
+    def _merge_process(self, n_runs, var_cols):
+        """The finished merge process (subprocess.CompletedProcess), or None if it could not be started."""
+        request = json.dumps({"out_dir": str(self.dir), "n_runs": n_runs, "var_cols": list(var_cols),
+                              "window": MERGE_WINDOW})
+        package_root = str(Path(__file__).resolve().parent.parent.parent)      # the folder that holds fmikit/
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [package_root, os.environ.get("PYTHONPATH")])))
+        try:
+            return subprocess.run([sys.executable, "-c", _MERGE_MAIN], input=request, capture_output=True,
+                                  text=True, env=env)
+        except OSError:
+            return None
 
 
 def _peak_rss_mb():
