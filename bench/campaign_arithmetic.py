@@ -22,8 +22,11 @@ import argparse
 import ctypes
 import functools
 import hashlib
+import math
+import os
 import shutil
 import statistics
+import struct
 import sys
 import tempfile
 import time
@@ -206,19 +209,54 @@ class ArithmeticLoop:
         return {inst: m.seconds for inst, m in zip(self.instances, self._models)}
 
 
-def measure(fmus, connections, parameters, step, start_time, stop_time, repeat=5, check=None):
-    """ns per macro step of the loop (median of ``repeat`` full runs from the start, in the CPU time of the
-    calling thread, which runs the C loop: the models' arithmetic, whatever else shares the cores), each
-    model's share (a timed run), and, with ``check`` = (recorded names, the master's last row), the
-    bit-for-bit check."""
-    n = round((stop_time - start_time) / step)
-    loop = ArithmeticLoop(fmus, connections, parameters, step, start_time)
-    times = []
-    for _ in range(repeat):
+def _runs_cpu_s(loop, n, runs):
+    """CPU seconds of this thread for ``runs`` full runs of ``loop`` (``n`` steps each), from the start."""
+    total = 0.0
+    for _ in range(runs):
         loop.start()
         t0 = time.thread_time()
         loop.run(0, n)
-        times.append(time.thread_time() - t0)
+        total += time.thread_time() - t0
+    return total
+
+
+def _at_once(loop, n, runs, copies):
+    """CPU seconds per run of ``loop`` when ``copies`` processes (this one and copies - 1 forks) each make
+    ``runs`` runs at the same time, released together: the arithmetic with that many cores busy, as a
+    campaign's workers keep them. The mean over the processes."""
+    go_r, go_w = os.pipe()
+    children = []
+    for _ in range(copies - 1):
+        out_r, out_w = os.pipe()
+        pid = os.fork()
+        if pid == 0:                                    # the child: wait for the start, run, report, exit
+            try:
+                os.read(go_r, 1)
+                os.write(out_w, struct.pack("d", _runs_cpu_s(loop, n, runs)))
+            finally:
+                os._exit(0)
+        os.close(out_w)
+        children.append((pid, out_r))
+    os.write(go_w, b"x" * (copies - 1))
+    seconds = [_runs_cpu_s(loop, n, runs)]
+    for pid, out_r in children:
+        seconds.append(struct.unpack("d", os.read(out_r, 8))[0])
+        os.close(out_r)
+        os.waitpid(pid, 0)
+    os.close(go_r)
+    os.close(go_w)
+    return statistics.mean(seconds) / runs
+
+
+def measure(fmus, connections, parameters, step, start_time, stop_time, repeat=5, check=None, copies=1):
+    """ns per macro step of the loop (median of ``repeat`` full runs from the start, in the CPU time of the
+    calling thread, which runs the C loop: the models' arithmetic, whatever else shares the cores), each
+    model's share (a timed run), and, with ``check`` = (recorded names, the master's last row), the
+    bit-for-bit check. ``copies`` > 1: also "ns_per_step_at_once", the same loop in ``copies`` processes
+    at once (:func:`_at_once`, each for about 0.5 s)."""
+    n = round((stop_time - start_time) / step)
+    loop = ArithmeticLoop(fmus, connections, parameters, step, start_time)
+    times = [_runs_cpu_s(loop, n, 1) for _ in range(repeat)]
     if check is not None:
         names, row = check
         ours = [loop.value(r) for r in names]
@@ -230,8 +268,12 @@ def measure(fmus, connections, parameters, step, start_time, stop_time, repeat=5
     sec = loop.seconds()
     total = sum(sec.values()) or 1.0
     ns = statistics.median(times) / n * 1e9
-    return {"ns_per_step": ns, "steps": n, "shares": {k: v / total for k, v in sec.items()},
-            "ns_per_step_by_model": {k: ns * v / total for k, v in sec.items()}}
+    out = {"ns_per_step": ns, "steps": n, "shares": {k: v / total for k, v in sec.items()},
+           "ns_per_step_by_model": {k: ns * v / total for k, v in sec.items()}}
+    if copies > 1:
+        runs = max(1, math.ceil(0.5 / max(statistics.median(times), 1e-6)))
+        out["ns_per_step_at_once"] = statistics.median(_at_once(loop, n, runs, copies) for _ in range(repeat)) / n * 1e9
+    return out
 
 
 def _master_last_row(fmus, connections, parameters, step, start_time, stop_time, record):
@@ -242,7 +284,9 @@ def _master_last_row(fmus, connections, parameters, step, start_time, stop_time,
 
 def campaign_limit(sc, systems, workers, repeat=3):
     """The arithmetic limit of the scenario ``sc``'s runs: {"cpu_s" (the sum over the runs of steps x ns
-    per step of their system and step), "wall_s" (cpu_s / workers), "by": [{system, step, runs, ...}]}."""
+    per step of their system and step, the loop alone), "wall_s" (cpu_s / workers), "cpu_s_at_once" (the
+    same with ``workers`` copies of the loop running at once: the cores as busy as in the campaign),
+    "wall_s_at_once", "by": [{system, step, runs, ...}]}."""
     from fmikit.campaign.runner import Planner
     planner = Planner(sc, systems)
     common = planner.common
@@ -251,7 +295,7 @@ def campaign_limit(sc, systems, workers, repeat=3):
         run = planner.run(g)
         key = (tuple(sorted(run["fmus"].items())), run["step"])
         combos.setdefault(key, [run, 0])[1] += sc.samples
-    by, cpu = [], 0.0
+    by, cpu, cpu_at_once = [], 0.0, 0.0
     for (fmu_key, step), (run, count) in combos.items():
         fmus = {inst: common["sources"][d] for inst, d in fmu_key}
         fmus = {inst: fmus[inst] for inst in run["fmus"]}           # the system's instance order
@@ -259,12 +303,17 @@ def campaign_limit(sc, systems, workers, repeat=3):
                                run["record"])
         names = run["record"] or []
         m = measure(fmus, run["connections"], run["parameters"], step, sc.start_time, sc.stop_time, repeat,
-                    check=(names, row) if names else None)
+                    check=(names, row) if names else None, copies=max(1, workers))
         label = ", ".join(Path(p).stem for p in fmus.values())
+        at_once = m.get("ns_per_step_at_once", m["ns_per_step"])
         by.append({"system": label, "step": step, "runs": count, "steps_per_run": m["steps"],
-                   "ns_per_step": m["ns_per_step"], "ns_per_step_by_model": m["ns_per_step_by_model"]})
+                   "ns_per_step": m["ns_per_step"], "ns_per_step_at_once": at_once,
+                   "ns_per_step_by_model": m["ns_per_step_by_model"]})
         cpu += count * m["steps"] * m["ns_per_step"] * 1e-9
-    return {"cpu_s": cpu, "wall_s": cpu / max(1, workers), "workers": workers, "by": by}
+        cpu_at_once += count * m["steps"] * at_once * 1e-9
+    w = max(1, workers)
+    return {"cpu_s": cpu, "wall_s": cpu / w, "cpu_s_at_once": cpu_at_once, "wall_s_at_once": cpu_at_once / w,
+            "workers": workers, "by": by}
 
 
 def main(argv=None):
@@ -279,12 +328,15 @@ def main(argv=None):
     sc = load(args.scenario, SYSTEMS, args.set)
     lim = campaign_limit(sc, SYSTEMS, args.workers, args.repeat)
     print(f"{sc.source}: {sc.n_runs} runs")
-    print("| system | step [s] | runs | steps a run | ns per step (loop) | ns per step by model |")
-    print("|---|---|---|---|---|---|")
+    print(f"| system | step [s] | runs | steps a run | ns per step (loop alone) | ns per step ({args.workers} at once) "
+          "| ns per step by model |")
+    print("|---|---|---|---|---|---|---|")
     for b in lim["by"]:
         models = ", ".join(f"{k} {v:.0f}" for k, v in b["ns_per_step_by_model"].items())
-        print(f"| {b['system']} | {b['step']:g} | {b['runs']} | {b['steps_per_run']} | {b['ns_per_step']:.0f} | {models} |")
-    print(f"arithmetic: {lim['cpu_s']:.2f} s of CPU; limit on {args.workers} workers {lim['wall_s']:.2f} s")
+        print(f"| {b['system']} | {b['step']:g} | {b['runs']} | {b['steps_per_run']} | {b['ns_per_step']:.0f} "
+              f"| {b['ns_per_step_at_once']:.0f} | {models} |")
+    print(f"arithmetic: {lim['cpu_s']:.2f} s of CPU alone, {lim['cpu_s_at_once']:.2f} s with {args.workers} at once; "
+          f"limit on {args.workers} workers {lim['wall_s']:.2f} s ({lim['wall_s_at_once']:.2f} s)")
     return 0
 
 

@@ -19,7 +19,9 @@ rounds):
   the speedup "with a core per worker" replaces the runs' wall time by their CPU time;
 * the arithmetic limit of a campaign on native FMUs (bench/campaign_arithmetic.py): the sum over its runs of
   their macro steps times the ns per step of their models' own C, called directly, measured in this run;
-  on W workers the limit is that over W. Reported: wall time / limit, and the runs' CPU time / the
+  on W workers the limit is that over W. The ns per step are measured twice: the loop alone (the other
+  cores idle), and W copies of it at once (every core busy, as W workers keep them: what the models'
+  arithmetic costs on W cores). Reported for each: wall time / limit, and the runs' CPU time / the
   arithmetic (what the campaign costs per unit of the models' work, whatever else the cores run).
 
 ``--scenario FILE`` measures that scenario (e.g. cosim/scenarios/robustness.toml, the robustness study) on
@@ -93,7 +95,10 @@ def with_limit(m, lim):
     """Add the limit's figures to a measurement ``m``: limit_s (on its workers), wall / limit, CPU / arithmetic."""
     if lim is not None:
         m.update(limit_s=lim["cpu_s"] / m["workers"], arithmetic_cpu_s=lim["cpu_s"],
-                 wall_over_limit=m["wall_s"] / (lim["cpu_s"] / m["workers"]), cpu_over_arithmetic=m["cpu_s"] / lim["cpu_s"])
+                 wall_over_limit=m["wall_s"] / (lim["cpu_s"] / m["workers"]), cpu_over_arithmetic=m["cpu_s"] / lim["cpu_s"],
+                 arithmetic_at_once_cpu_s=lim["cpu_s_at_once"], limit_at_once_s=lim["cpu_s_at_once"] / m["workers"],
+                 wall_over_limit_at_once=m["wall_s"] / (lim["cpu_s_at_once"] / m["workers"]),
+                 cpu_over_arithmetic_at_once=m["cpu_s"] / lim["cpu_s_at_once"])
     return m
 
 
@@ -113,8 +118,11 @@ def bench_scenario(args):
         line = (f"round {r}: {sc.source}: {m['runs']} runs on {args.workers} workers in {m['wall_s']:.1f} s, "
                 f"overhead {100 * m['overhead']:.2f}%, CPU share {100 * m['cpu_share']:.0f}%")
         if lim is not None:
-            line += (f"; arithmetic {lim['cpu_s']:.1f} s CPU, limit {m['limit_s']:.1f} s: wall / limit = "
-                     f"{m['wall_over_limit']:.3f}, runs' CPU / arithmetic = {m['cpu_over_arithmetic']:.3f}")
+            line += (f"; arithmetic alone {lim['cpu_s']:.1f} s CPU, limit {m['limit_s']:.1f} s: wall / limit = "
+                     f"{m['wall_over_limit']:.3f}, runs' CPU / arithmetic = {m['cpu_over_arithmetic']:.3f}; "
+                     f"arithmetic {args.workers} at once {lim['cpu_s_at_once']:.1f} s CPU, limit "
+                     f"{m['limit_at_once_s']:.1f} s: wall / limit = {m['wall_over_limit_at_once']:.3f}, runs' CPU / "
+                     f"arithmetic = {m['cpu_over_arithmetic_at_once']:.3f}")
         print(line, flush=True)
     load_after = os.getloadavg()
     print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min; 2 cores, shared)")
