@@ -220,6 +220,26 @@ def pytest_configure(config):
         config._fmikit_fresh_venvs = os.environ[FRESH_VENVS]
     if not hasattr(config, "workerinput") and getattr(config.option, "numprocesses", None):
         config._fmikit_mingw = _start_mingw_runtime()
+    if not hasattr(config, "workerinput"):
+        _compile_project_sources()
+
+
+#: the project's own Python packages (installed editable: pip compiles none of them)
+PROJECT_PACKAGES = ("toolkit/fmikit", "cosim", "armcore", "controller_fmu", "plant_fmu", "reference_fmu",
+                    "examples", "bench", "tests")
+
+
+def _compile_project_sources():
+    """Write the bytecode of the project's packages once, before the test processes start. Where
+    PYTHONDONTWRITEBYTECODE is set (CI environments often set it), every one of the suite's hundreds of
+    Python processes (CLIs, Dask workers, simulation children, builds) would otherwise compile every
+    project module it imports; compileall writes it whatever that setting, and a stale file is compiled
+    again."""
+    import compileall
+    for name in PROJECT_PACKAGES:
+        folder = ROOT / name
+        if folder.is_dir():
+            compileall.compile_dir(str(folder), quiet=2, workers=0)
 
 
 def _start_mingw_runtime():

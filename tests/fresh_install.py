@@ -79,7 +79,7 @@ def _make_venv(base_python, requirements, folder):
     python = folder / "bin" / "python"
     constraints = folder / "constraints.txt"
     constraints.write_text(pins())
-    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "-q", "--no-compile",
+    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "-q",
                         "--disable-pip-version-check", "--no-input", "-c", str(constraints), *requirements],
                        cwd=ROOT, capture_output=True, text=True, timeout=1800)
     assert r.returncode == 0, f"pip install {' '.join(requirements)} into a venv of {base_python} failed:\n" \
