@@ -220,8 +220,29 @@ def pytest_configure(config):
         config._fmikit_fresh_venvs = os.environ[FRESH_VENVS]
     if not hasattr(config, "workerinput") and getattr(config.option, "numprocesses", None):
         config._fmikit_mingw = _start_mingw_runtime()
+        config._fmikit_compile = _start_compiling_installed_packages()
     if not hasattr(config, "workerinput"):
         _compile_project_sources()
+
+
+def _start_compiling_installed_packages():
+    """The README's test command installs with ``pip install --no-compile``: pip compiles on one core while
+    the other waits, and the start of a test run, which waits for the MinGW-w64 runtime, leaves a core
+    idle. So the bytecode of the installed packages is written here, in the background, on every core
+    (``compileall -j 0``: quick when it is written already). Where PYTHONDONTWRITEBYTECODE is set no
+    import writes it, and every process would compile pandas and the rest again."""
+    import importlib.util
+    import sysconfig
+
+    import numpy
+    if Path(importlib.util.cache_from_source(numpy.__file__)).exists():
+        return None                           # compiled by pip, or by an earlier run
+    folders = sorted({sysconfig.get_paths()[k] for k in ("purelib", "platlib")})
+    try:
+        return subprocess.Popen([sys.executable, "-m", "compileall", "-q", "-j", "0", *folders],
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except OSError:
+        return None
 
 
 #: the project's own Python packages (installed editable: pip compiles none of them)
@@ -263,8 +284,9 @@ def pytest_unconfigure(config):
         shutil.rmtree(folder, ignore_errors=True)          # hundreds of MB per venv
         os.environ.pop(FRESH_VENVS, None)
     proc, folder = getattr(config, "_fmikit_mingw", (None, None))
-    if proc is not None and proc.poll() is None:
-        proc.terminate()
-        proc.wait()
+    for p in (proc, getattr(config, "_fmikit_compile", None)):
+        if p is not None and p.poll() is None:
+            p.terminate()
+            p.wait()
     if folder:
         shutil.rmtree(folder, ignore_errors=True)
