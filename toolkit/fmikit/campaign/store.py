@@ -219,7 +219,7 @@ class Store:
         _atomic_write_text(manifest, json.dumps(meta, indent=2) + "\n")
 
     def _run_parts(self):
-        return sorted(self.parts.glob("runs-*.parquet"))
+        return _run_part_files(self.parts)
 
     def finished(self) -> RunSet:
         """The runs the parts hold, except runs lost with their worker (and timed out, if asked): retried."""
@@ -290,6 +290,11 @@ class Store:
             return None
 
 
+def _run_part_files(parts_dir):
+    """The runs parts of a campaign, in the order they were written (their names begin with the time)."""
+    return sorted(Path(parts_dir).glob("runs-*.parquet"))
+
+
 def _peak_rss_mb():
     """This process's peak resident set [MB] (None where the resource module is missing: Windows)."""
     try:
@@ -322,7 +327,7 @@ def merge_parts(out_dir, n_runs, var_cols, window=None):
     out_dir = Path(out_dir)
     window = window or MERGE_WINDOW
     index, metric_names = [], []
-    for order, p in enumerate(sorted((out_dir / "parts").glob("runs-*.parquet"))):   # in the order they were written
+    for order, p in enumerate(_run_part_files(out_dir / "parts")):           # in the order they were written
         (lo, hi), md = _run_range(p, pq)
         index.append((order, p, lo, hi))
         metric_names += [c for c in md.schema.names if c.startswith("metric.") and c not in metric_names]
