@@ -26,7 +26,8 @@ from pathlib import Path
 
 from cosim import build, native_build, robustness_report, study
 from cosim.fmu_specs import SPECS
-from fmikit.campaign import CampaignError, OptionError, ScenarioError, SystemSpec, Tls, load, run_campaign
+from fmikit.campaign import (CampaignError, OptionError, ScenarioError, SystemSpec, Tls, load, require_campaign_extra,
+                            run_campaign)
 
 #: the recorded variables the metrics need (plant state, reference position, torque)
 PAPER_RECORD = ("plant.q1", "plant.q2", "reference.qd1", "reference.qd2", "controller.tau1", "controller.tau2")
@@ -200,6 +201,7 @@ def _ssh_options(args):
 def main(argv=None):
     args = parse_args(argv)
     try:
+        require_campaign_extra()                # before a build that a missing extra would waste
         overrides = list(args.set) + ([f"simulation.timeout_s={args.timeout!r}"] if args.timeout else [])
         sc = load(args.scenario, SYSTEMS, overrides)
         if _needs_build(sc):

@@ -118,6 +118,20 @@ def test_one_line_error_naming_the_key(write, override, expected):
     assert expected in msg, msg
 
 
+def test_a_campaign_without_its_extra_is_one_line_naming_what_is_missing(tmp_path, monkeypatch, capsys):
+    """The study installs without the campaign extra: the CLI says so before it builds or writes anything."""
+    from fmikit.campaign import runner
+    monkeypatch.setattr(runner, "CAMPAIGN_MODULES", ("pyarrow", "fmikit_no_such_module", "pandas"))
+    (tmp_path / "scenario.toml").write_text(textwrap.dedent(BASE))
+    assert cc.main([str(tmp_path / "scenario.toml"), "--out", str(tmp_path / "out"), "--no-progress"]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.splitlines() == [
+        "campaign.py: error: a campaign needs fmikit's campaign extra; not installed: fmikit_no_such_module "
+        '(pip install "fmikit[campaign]", or "./toolkit[campaign]" from a clone)']
+    assert not (tmp_path / "out").exists()
+
+
 def test_missing_sections_and_toml_errors(write):
     assert "system: missing" in _error(write("[simulation]\nstep = 1e-3\nstop_time = 1.0\n"))
     assert "not valid TOML" in _error(write("[system\n"))

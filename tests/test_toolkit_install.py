@@ -104,6 +104,19 @@ def test_pip_install_of_the_toolkit_alone_brings_the_whole_package_and_no_study_
     assert missing == [], f"files of toolkit/fmikit missing from (or different in) the installed package: {missing}"
 
 
+def test_the_study_s_main_job_needs_no_campaign_extra():
+    """The README's study command installs the study without the campaign extra: what `cosim/run.py`
+    imports to build the FMUs and run the study must import without Dask, pyarrow and pandas."""
+    python = toolkit_venv()
+    assert installed(python, ("distributed", "pyarrow", "pandas")) == []
+    modules = ["cosim.run", "cosim.study", "cosim.metrics", "cosim.build", "cosim.native_build"]
+    r = subprocess.run([str(python), "-c", f"import {', '.join(modules)}; print('imported', len({modules!r}))"],
+                       cwd=ROOT, env=clean_env(python, PYTHONPATH=str(ROOT)), capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr[-4000:]
+    assert r.stdout.split() == ["imported", str(len(modules))]
+
+
 def test_the_readme_guide_passes_with_the_toolkit_alone(tmp_path):
     from test_readme_guide import guide_script
     python = toolkit_venv()

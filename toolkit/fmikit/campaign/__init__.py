@@ -10,8 +10,8 @@ for bit whatever the number of workers. Nothing here knows any particular model;
 systems (``system.name``) with a provider function.
 """
 from .progress import Progress
-from .runner import CampaignError, Tls, plan, run_campaign
+from .runner import CampaignError, Tls, plan, require_campaign_extra, run_campaign
 from .schema import OptionError, Scenario, ScenarioError, SystemSpec, load
 
 __all__ = ["CampaignError", "OptionError", "Progress", "Scenario", "ScenarioError", "SystemSpec", "Tls",
-           "load", "plan", "run_campaign"]
+           "load", "plan", "require_campaign_extra", "run_campaign"]

@@ -433,6 +433,19 @@ def _max_batch(sc, max_size=4096):
     return max(1, min(max_size, PART_TRAJECTORY_ROWS // rows))
 
 
+#: the modules of the campaign extra that a campaign imports (lazily, so that the rest of fmikit needs none)
+CAMPAIGN_MODULES = ("distributed", "pyarrow", "pandas")
+
+
+def require_campaign_extra():
+    """One clear line, before any work, when the campaign extra is not installed."""
+    import importlib.util
+    missing = [m for m in CAMPAIGN_MODULES if importlib.util.find_spec(m) is None]
+    if missing:
+        raise CampaignError(f"a campaign needs fmikit's campaign extra; not installed: {', '.join(missing)} "
+                            "(pip install \"fmikit[campaign]\", or \"./toolkit[campaign]\" from a clone)")
+
+
 def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, batch_size=None, restart=False,
                  progress=True, client=None, stream=None, target_batch_s=5.0, tls=None, ssh=None, ssh_options=None,
                  remote_python=None, retry_timeouts=False, jobqueue=None):
@@ -446,6 +459,7 @@ def run_campaign(sc: Scenario, out_dir, systems, scheduler=None, workers=None, b
     ``target_batch_s``: batches are sized to take about this long (from measured run times), so that the
     scheduling cost per batch (a few ms) is a small fraction and progress is reported often.
     """
+    require_campaign_extra()
     planner = Planner(sc, systems)
     n_runs = sc.n_runs
     store = Store(out_dir, sc, n_runs, restart=restart, retry_timeouts=retry_timeouts)
