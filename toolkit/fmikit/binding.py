@@ -367,7 +367,7 @@ def get_typed(functions, component, variables, api=FMI2):
 # extraction cache
 # ----------------------------------------------------------------------------------------------------------
 
-_extracted: dict[tuple, str] = {}        # (path, size, mtime_ns) -> folder
+_extracted: dict[tuple, str] = {}        # (device, inode, size, mtime_ns) of the FMU file -> folder
 _users: dict[str, int] = {}              # folder -> live instances loaded from it
 _lock = threading.Lock()
 
@@ -377,9 +377,10 @@ def extraction(path: Path) -> str:
     member that would be written outside that folder is refused first: :func:`fmikit.archive.extract`)."""
     from .archive import extract
 
-    path = Path(path).resolve()
+    path = Path(path)
+    # the file itself, whatever path names it (one stat, no resolve: a campaign's runs each ask again)
     st = path.stat()
-    key = (str(path), st.st_size, st.st_mtime_ns)
+    key = (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
     with _lock:
         folder = _extracted.get(key)
         if folder is None:
