@@ -336,6 +336,50 @@ def test_a_hung_fmu_is_a_timeout_row_and_the_campaign_goes_on(hanging_fmu, tmp_p
     assert _processes_with(tag) == []
 
 
+#: the METRICS module, and a run whose metrics kill their own process (the child), like a segfaulting FMU
+KILLING_METRICS = METRICS + '''
+
+def final_or_die(result, run):
+    if run["columns"]["param.lag.rate"] == 5.0:
+        import os, signal
+        os.kill(os.getpid(), signal.SIGKILL)
+    return final(result, run)
+'''
+
+
+def test_a_batch_goes_on_in_a_new_child_after_a_timeout_and_after_its_child_died(hanging_fmu, tmp_path):
+    """worker.run_runs hands its child every run of a batch at once: the runs after one that timed out
+    (its child killed) and after one whose child died run in a new child, each within its own limit."""
+    from cosim import campaign as cc
+    from fmikit.campaign import load, plan, worker
+    folder = tmp_path / "scenario"
+    folder.mkdir()
+    shutil.copy(hanging_fmu, folder / "HangingDecay.fmu")
+    (folder / "hang_metrics.py").write_text(KILLING_METRICS)
+    scenario = folder / "hang.toml"
+    timeout = 4.0
+    scenario.write_text(textwrap.dedent(HANG.format(timeout=timeout, hang=HANG_RATE))
+                        .replace("hang_metrics:final", "hang_metrics:final_or_die")
+                        .replace(f"{HANG_RATE}, 4.0]", f"{HANG_RATE}, 4.0, 5.0, 6.0]"))
+    common, runs = plan(load(scenario, cc.SYSTEMS), cc.SYSTEMS)
+    rates = [r["columns"]["param.lag.rate"] for r in runs]
+    assert rates == [1.0, 2.0, HANG_RATE, 4.0, 5.0, 6.0]
+    children = len(worker._ALL)
+    t0 = time.perf_counter()
+    results = worker.run_runs(common, runs)
+    wall = time.perf_counter() - t0
+    assert [r["run"] for r in results] == [r["run"] for r in runs]
+    assert [r["status"] for r in results] == ["ok", "ok", "timeout", "ok", "lost", "ok"], results
+    assert results[2]["message"].startswith(f"timeout: no result within {timeout:g} s")
+    assert results[4]["message"] == "worker lost: the process running it died (SIGKILL)"
+    assert timeout <= results[2]["elapsed"] < timeout + 2, results[2]["elapsed"]
+    for res, rate in zip(results, rates):
+        if res["status"] == "ok":
+            assert res["metrics"]["lag.x.end"] == decay(rate, 1e-3, 100)
+    assert wall < timeout + 60, wall
+    assert len(worker._ALL) - children <= 1      # one more _Child at most: it restarts its process
+
+
 # ----------------------------------------------------------------------------------------------------------
 # TLS
 # ----------------------------------------------------------------------------------------------------------

@@ -190,17 +190,19 @@ class _Child:
         except BrokenPipeError:
             raise _Died(self.stop()) from None
 
-    def call(self, message, timeout=None):
-        if self.proc is None:
-            self._start()
+    def receive(self, timeout=None):
+        """The child's next message; past ``timeout`` s the child is killed (Timeout)."""
         try:
-            child.send(self.w, message)
             return child.recv(self.r, timeout)
         except child.Timeout:
             self.stop()
             raise
-        except (child.Closed, BrokenPipeError):
+        except child.Closed:
             raise _Died(self.stop()) from None
+
+    def call(self, message, timeout=None):
+        self.tell(message)
+        return self.receive(timeout)
 
     def for_campaign(self, common):
         """A child whose sys.path holds this campaign's modules (a child never mixes two campaigns' modules)."""
@@ -289,32 +291,47 @@ def _planner(plan):
 
 
 def run_runs(common, runs):
-    """Runs (their dicts) in order, each in the child within its ``timeout_s``; adds ``worker`` (host:pid)."""
+    """Runs (their dicts) in order, each in the child within its ``timeout_s``; adds ``worker`` (host:pid).
+
+    The child is given every run not done yet in one message and answers run by run, so it does not wait
+    on this process between runs; a run's time limit counts from the previous run's answer. After a run
+    that timed out (its child killed) or died with its child, a new child takes the runs after it."""
     who = f"{os.uname().nodename}:{os.getpid()}"
     results = []
     c = _acquire().for_campaign(common)
     try:
-        for run in runs:
+        while len(results) < len(runs):
             t0 = time.perf_counter()
             try:
                 if c.common is not common:
                     c.tell(("common", common))
                     c.common = common
-                r = c.call(("run", run), run["timeout_s"])
+                left = runs[len(results):]
+                c.tell(("runs", left))
+                for _ in left:
+                    results.append(_row(c.receive(runs[len(results)]["timeout_s"]), t0, who))
+                    t0 = time.perf_counter()
             except child.Timeout:
-                r = {"run": run["run"], "status": TIMEOUT, "metrics": {}, "trajectory": None,
-                     "message": f"timeout: no result within {run['timeout_s']:g} s (simulation.timeout_s); "
-                                "the process running it was killed"}
+                run = runs[len(results)]
+                results.append(_row({"run": run["run"], "status": TIMEOUT, "metrics": {}, "trajectory": None,
+                                     "message": f"timeout: no result within {run['timeout_s']:g} s "
+                                                "(simulation.timeout_s); the process running it was killed"},
+                                    t0, who))
             except _Died as e:
-                r = {"run": run["run"], "status": LOST, "message": f"worker lost: {e}", "metrics": {},
-                     "trajectory": None}
-            r.setdefault("elapsed", time.perf_counter() - t0)
-            r.setdefault("cpu", float("nan"))
-            r["worker"] = who
-            results.append(r)
+                results.append(_row({"run": runs[len(results)]["run"], "status": LOST,
+                                     "message": f"worker lost: {e}", "metrics": {}, "trajectory": None}, t0, who))
     finally:
         _release(c)
     return results
+
+
+def _row(r, t0, who):
+    """A run's result as the table records it: with its elapsed time (measured here when the child could not
+    say), its CPU time (NaN then) and the worker."""
+    r.setdefault("elapsed", time.perf_counter() - t0)
+    r.setdefault("cpu", float("nan"))
+    r["worker"] = who
+    return r
 
 
 def run_batch(plan, runs):
@@ -372,8 +389,9 @@ def child_main(argv=None):
             return 0
         if kind == "common":                   # what the next runs share, sent once per batch
             common = args[0]
-        elif kind == "run":
-            child.send(wfd, run_one(common, *args))
+        elif kind == "runs":                   # one answer per run, in order
+            for run in args[0]:
+                child.send(wfd, run_one(common, run))
         elif kind == "check":
             child.send(wfd, check(*args))
         elif kind == "release":
