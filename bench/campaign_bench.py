@@ -25,7 +25,8 @@ rounds):
   arithmetic (what the campaign costs per unit of the models' work, whatever else the cores run).
 
 ``--scenario FILE`` measures that scenario (e.g. cosim/scenarios/robustness.toml, the robustness study) on
-``--workers`` local workers (default 2), ``--rounds`` times, each beside its limit.
+``--workers`` local workers (default 2), ``--rounds`` times, each beside its limit: the mean of the limit
+measured right before the campaign and right after it (both printed; the machine's speed drifts).
 
 The load average of the machine before and after is printed: other processes share the 2 cores.
 The last line is one JSON object.
@@ -55,12 +56,11 @@ def _warm(common, runs):
 
 def measure(sc, systems, n_workers, tmp):
     import pandas as pd
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     from fmikit.campaign import run_campaign
-    from fmikit.campaign.runner import Planner, _ship
-    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address="127.0.0.1:0", silence_logs=40) as cluster, Client(cluster) as client:
+    from fmikit.campaign.runner import Planner, _ship, local_cluster
+    with local_cluster(n_workers) as cluster, Client(cluster) as client:
         client.wait_for_workers(n_workers)
         planner = Planner(sc, systems)
         common, runs = planner.common, [planner.run(0), planner.run(1)]
@@ -111,14 +111,22 @@ def bench_scenario(args):
     load_before = os.getloadavg()
     rows = []
     for r in range(args.rounds):
-        lim = limit(sc, SYSTEMS, args.workers)           # measured again each round: the machine's speed drifts
-        m = with_limit(measure(sc, SYSTEMS, args.workers, tmp), lim)
+        # the limit brackets the campaign, measured right before and right after it: this shared machine's
+        # speed drifts by tens of percent within minutes, and the mean of the two is the speed the campaign had
+        before = limit(sc, SYSTEMS, args.workers)
+        m = measure(sc, SYSTEMS, args.workers, tmp)
+        after = limit(sc, SYSTEMS, args.workers) if before is not None else None
+        lim = None if before is None else {k: (before[k] + after[k]) / 2 for k in ("cpu_s", "cpu_s_at_once")}
+        m = with_limit(m, lim)
+        if lim is not None:
+            m.update(arithmetic_cpu_s_before=before["cpu_s"], arithmetic_cpu_s_after=after["cpu_s"])
         m["round"] = r
         rows.append(m)
         line = (f"round {r}: {sc.source}: {m['runs']} runs on {args.workers} workers in {m['wall_s']:.1f} s, "
                 f"overhead {100 * m['overhead']:.2f}%, CPU share {100 * m['cpu_share']:.0f}%")
         if lim is not None:
-            line += (f"; arithmetic alone {lim['cpu_s']:.1f} s CPU, limit {m['limit_s']:.1f} s: wall / limit = "
+            line += (f"; arithmetic alone {lim['cpu_s']:.1f} s CPU (before {before['cpu_s']:.1f}, after "
+                     f"{after['cpu_s']:.1f}), limit {m['limit_s']:.1f} s: wall / limit = "
                      f"{m['wall_over_limit']:.3f}, runs' CPU / arithmetic = {m['cpu_over_arithmetic']:.3f}; "
                      f"arithmetic {args.workers} at once {lim['cpu_s_at_once']:.1f} s CPU, limit "
                      f"{m['limit_at_once_s']:.1f} s: wall / limit = {m['wall_over_limit_at_once']:.3f}, runs' CPU / "

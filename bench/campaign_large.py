@@ -73,7 +73,10 @@ def _child_peaks():
 def _scheduler_processes(workers, folder):
     """(scheduler process, worker process, address): `dask scheduler` and `dask worker --nworkers W`."""
     dask = str(Path(sys.executable).parent / "dask")
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    from fmikit.campaign.runner import WORKER_CONFIG
+    # the workers a campaign starts itself have WORKER_CONFIG; these get it the way docs/CAMPAIGNS.md shows
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""),
+           **{"DASK_" + k.upper().replace(".", "__").replace("-", "_"): str(v) for k, v in WORKER_CONFIG.items()}}
     sched_file = folder / "scheduler.json"
     sched = subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                               "--scheduler-file", str(sched_file)], env=env, cwd=folder,
@@ -125,11 +128,12 @@ def main(argv=None):
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
 
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     from cosim import build, native_build
     from cosim.campaign import SYSTEMS
     from fmikit.campaign import load
+    from fmikit.campaign.runner import local_cluster
     if args.fmu_dir is None:
         build.build(quiet=True)
         if not args.python:
@@ -156,8 +160,7 @@ def main(argv=None):
                 p.terminate()
                 p.wait(timeout=60)
     else:
-        with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address="127.0.0.1:0", silence_logs=40) as cluster, Client(cluster) as client:
+        with local_cluster(args.workers) as cluster, Client(cluster) as client:
             client.wait_for_workers(args.workers)
             s, wall, at_merge = run(sc, SYSTEMS, tmp / "out", args, client)
             workers, children = client.run(_worker_peak), client.run(_child_peaks)

@@ -14,6 +14,7 @@ import pytest
 
 from cosim import campaign as cc
 from fmikit.campaign import load, run_campaign
+from fmikit.campaign.runner import local_cluster
 
 SCENARIO = """
 [system]
@@ -39,9 +40,8 @@ apply = "scale"
 
 @pytest.fixture(scope="module")
 def local(fmus):
-    from distributed import Client, LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, silence_logs=40) as cluster, Client(cluster) as client:
+    from distributed import Client
+    with local_cluster(2) as cluster, Client(cluster) as client:
         client.wait_for_workers(2)
         yield cluster, client
 
@@ -64,3 +64,17 @@ def test_the_client_and_its_local_scheduler_keep_no_run(local, tmp_path):
     assert len(sizes) >= 40, len(sizes)           # the 40 batches' tasks went through these streams
     assert max(sizes) < 16_000, max(sizes)        # a task names its runs; a batch of 3 run dicts is ~5 KB
     assert _run_dicts() == []
+
+
+def _periodic_callbacks(dask_worker):
+    return sorted(dask_worker.periodic_callbacks)
+
+
+def test_the_workers_a_campaign_starts_keep_no_profile_history(local):
+    """Dask's statistical profiler keeps up to 1000 one-second profiles per worker: a worker's memory that
+    grows with the campaign's duration. The workers of fmikit's local cluster run without it."""
+    cluster, client = local
+    callbacks = client.run(_periodic_callbacks)
+    assert len(callbacks) == 2 and all("heartbeat" in c for c in callbacks.values()), callbacks
+    assert [w for w, c in callbacks.items() if "profile" in c or "profile-cycle" in c] == [], callbacks
+    assert set(client.run(lambda dask_worker: len(dask_worker.profile_history)).values()) == {0}

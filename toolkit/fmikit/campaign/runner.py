@@ -285,6 +285,22 @@ class Tls:
         return {"distributed.comm.require-encryption": True, "distributed.comm.tls": tls}
 
 
+#: Dask settings of the workers a campaign starts itself (a local cluster, SSH hosts). The statistical
+#: profiler is off: it samples the worker's threads 100 times a second for the dashboard's profile page and
+#: keeps up to 1 000 one-second profiles, memory that grows with a campaign's duration for its first ~17 min.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
+def local_cluster(n_workers):
+    """A LocalCluster of ``n_workers`` single-threaded worker processes with WORKER_CONFIG, listening on the
+    loopback interface only (a Dask scheduler runs any code its clients send)."""
+    import dask
+    from distributed import LocalCluster
+    with dask.config.set(WORKER_CONFIG):         # the nannies pass the config of their making to the workers
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+
+
 class _Cluster:
     """A Client on ``scheduler``, on a scheduler and workers started over SSH on ``ssh`` hosts (the first one
     also runs the scheduler; ``workers`` processes per host), or on a LocalCluster of ``workers`` processes
@@ -292,7 +308,7 @@ class _Cluster:
 
     def __init__(self, scheduler=None, workers=None, tls=None, ssh=None, ssh_options=None, remote_python=None,
                  jobqueue=None):
-        from distributed import Client, LocalCluster
+        from distributed import Client
         self.cluster = None
         security = tls.security() if tls else None
         if jobqueue:
@@ -318,7 +334,7 @@ class _Cluster:
             from distributed import SSHCluster
             per_host = workers or 1
             logging.getLogger("distributed.deploy.ssh").setLevel(logging.WARNING)   # not one line per process
-            with dask.config.set(tls.config() if tls else {}):
+            with dask.config.set({**WORKER_CONFIG, **(tls.config() if tls else {})}):
                 self.cluster = SSHCluster(
                     [ssh[0], *ssh], connect_options=dict(ssh_options or {}),
                     worker_options={"nthreads": 1, "n_workers": per_host},
@@ -329,9 +345,7 @@ class _Cluster:
             self.client.wait_for_workers(per_host * len(ssh))
         else:
             n = workers or os.cpu_count() or 1
-            # loopback only: a Dask scheduler runs any code its clients send
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+            self.cluster = local_cluster(n)
             self.client = Client(self.cluster)
             self.client.wait_for_workers(n)
 
