@@ -347,11 +347,16 @@ def final_or_die(result, run):
 '''
 
 
-def test_a_batch_goes_on_in_a_new_child_after_a_timeout_and_after_its_child_died(hanging_fmu, tmp_path):
-    """worker.run_runs hands its child every run of a batch at once: the runs after one that timed out
-    (its child killed) and after one whose child died run in a new child, each within its own limit."""
+@pytest.mark.parametrize("per_message", [2, 32])
+def test_a_batch_goes_on_in_a_new_child_after_a_timeout_and_after_its_child_died(hanging_fmu, tmp_path,
+                                                                                 monkeypatch, per_message):
+    """worker.run_runs hands its child ``per_message`` runs at a time (2: the hung run and the killing run
+    each open a message, and a run of the killed child's message goes to the next child; 32: the whole batch
+    in one message): the runs after one that timed out (its child killed) and after one whose child died
+    run in a new child, each within its own limit."""
     from cosim import campaign as cc
     from fmikit.campaign import load, plan, worker
+    monkeypatch.setattr(worker, "RUNS_PER_MESSAGE", per_message)
     folder = tmp_path / "scenario"
     folder.mkdir()
     shutil.copy(hanging_fmu, folder / "HangingDecay.fmu")

@@ -290,12 +290,17 @@ def _planner(plan):
     return p
 
 
+#: runs handed to the child in one message: its wait on the worker is shared by that many runs, and the
+#: message stays small (a batch can hold thousands of runs; the child keeps only this many run dicts)
+RUNS_PER_MESSAGE = 32
+
+
 def run_runs(common, runs):
     """Runs (their dicts) in order, each in the child within its ``timeout_s``; adds ``worker`` (host:pid).
 
-    The child is given every run not done yet in one message and answers run by run, so it does not wait
-    on this process between runs; a run's time limit counts from the previous run's answer. After a run
-    that timed out (its child killed) or died with its child, a new child takes the runs after it."""
+    The child is given RUNS_PER_MESSAGE runs at a time and answers run by run, so it waits on this process
+    once per message, not once per run; a run's time limit counts from the previous run's answer. After a
+    run that timed out (its child killed) or died with its child, a new child takes the runs after it."""
     who = f"{os.uname().nodename}:{os.getpid()}"
     results = []
     c = _acquire().for_campaign(common)
@@ -306,11 +311,13 @@ def run_runs(common, runs):
                 if c.common is not common:
                     c.tell(("common", common))
                     c.common = common
-                left = runs[len(results):]
-                c.tell(("runs", left))
-                for _ in left:
-                    results.append(_row(c.receive(runs[len(results)]["timeout_s"]), t0, who))
-                    t0 = time.perf_counter()
+                while len(results) < len(runs):
+                    # sent only while the child waits for it: neither process can block the other on a full pipe
+                    chunk = runs[len(results):len(results) + RUNS_PER_MESSAGE]
+                    c.tell(("runs", chunk))
+                    for _ in chunk:
+                        results.append(_row(c.receive(runs[len(results)]["timeout_s"]), t0, who))
+                        t0 = time.perf_counter()
             except child.Timeout:
                 run = runs[len(results)]
                 results.append(_row({"run": run["run"], "status": TIMEOUT, "metrics": {}, "trajectory": None,
