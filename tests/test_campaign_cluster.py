@@ -299,14 +299,20 @@ def _processes_with(tag):
     return found
 
 
-def test_a_hung_fmu_is_a_timeout_row_and_the_campaign_goes_on(hanging_fmu, tmp_path):
+def _hang_scenario(hanging_fmu, tmp_path, timeout, metrics=METRICS, text=None):
+    """A scenario folder: the hanging FMU, its metrics module and the HANG scenario (or ``text``)."""
     folder = tmp_path / "scenario"
     folder.mkdir()
     shutil.copy(hanging_fmu, folder / "HangingDecay.fmu")
-    (folder / "hang_metrics.py").write_text(METRICS)
+    (folder / "hang_metrics.py").write_text(metrics)
     scenario = folder / "hang.toml"
+    scenario.write_text(textwrap.dedent(text or HANG.format(timeout=timeout, hang=HANG_RATE)))
+    return scenario
+
+
+def test_a_hung_fmu_is_a_timeout_row_and_the_campaign_goes_on(hanging_fmu, tmp_path):
     timeout = 8.0
-    scenario.write_text(textwrap.dedent(HANG.format(timeout=timeout, hang=HANG_RATE)))
+    scenario = _hang_scenario(hanging_fmu, tmp_path, timeout)
     tag = f"FMIKIT_TEST_TAG={uuid.uuid4().hex}"
     env = {**ENV, tag.split("=")[0]: tag.split("=")[1]}
     out = tmp_path / "out"
@@ -357,15 +363,10 @@ def test_a_batch_goes_on_in_a_new_child_after_a_timeout_and_after_its_child_died
     from cosim import campaign as cc
     from fmikit.campaign import load, plan, worker
     monkeypatch.setattr(worker, "RUNS_PER_MESSAGE", per_message)
-    folder = tmp_path / "scenario"
-    folder.mkdir()
-    shutil.copy(hanging_fmu, folder / "HangingDecay.fmu")
-    (folder / "hang_metrics.py").write_text(KILLING_METRICS)
-    scenario = folder / "hang.toml"
     timeout = 4.0
-    scenario.write_text(textwrap.dedent(HANG.format(timeout=timeout, hang=HANG_RATE))
-                        .replace("hang_metrics:final", "hang_metrics:final_or_die")
-                        .replace(f"{HANG_RATE}, 4.0]", f"{HANG_RATE}, 4.0, 5.0, 6.0]"))
+    text = (HANG.format(timeout=timeout, hang=HANG_RATE).replace("hang_metrics:final", "hang_metrics:final_or_die")
+            .replace(f"{HANG_RATE}, 4.0]", f"{HANG_RATE}, 4.0, 5.0, 6.0]"))
+    scenario = _hang_scenario(hanging_fmu, tmp_path, timeout, KILLING_METRICS, text)
     common, runs = plan(load(scenario, cc.SYSTEMS), cc.SYSTEMS)
     rates = [r["columns"]["param.lag.rate"] for r in runs]
     assert rates == [1.0, 2.0, HANG_RATE, 4.0, 5.0, 6.0]
