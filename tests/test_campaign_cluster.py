@@ -363,7 +363,7 @@ def test_a_batch_goes_on_in_a_new_child_after_a_timeout_and_after_its_child_died
     from cosim import campaign as cc
     from fmikit.campaign import load, plan, worker
     monkeypatch.setattr(worker, "RUNS_PER_MESSAGE", per_message)
-    timeout = 4.0
+    timeout = 2.0
     text = (HANG.format(timeout=timeout, hang=HANG_RATE).replace("hang_metrics:final", "hang_metrics:final_or_die")
             .replace(f"{HANG_RATE}, 4.0]", f"{HANG_RATE}, 4.0, 5.0, 6.0]"))
     scenario = _hang_scenario(hanging_fmu, tmp_path, timeout, KILLING_METRICS, text)
