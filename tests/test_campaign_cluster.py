@@ -299,14 +299,17 @@ def _processes_with(tag):
     return found
 
 
-def _hang_scenario(hanging_fmu, tmp_path, timeout, metrics=METRICS, text=None):
-    """A scenario folder: the hanging FMU, its metrics module and the HANG scenario (or ``text``)."""
+def _hang_scenario(hanging_fmu, tmp_path, timeout, metrics=METRICS, function="final", more_rates=()):
+    """A scenario folder: the hanging FMU, the metrics module ``metrics`` and the HANG scenario with the
+    time limit ``timeout``, metrics function ``hang_metrics:<function>`` and ``more_rates`` after its four."""
     folder = tmp_path / "scenario"
     folder.mkdir()
     shutil.copy(hanging_fmu, folder / "HangingDecay.fmu")
     (folder / "hang_metrics.py").write_text(metrics)
+    text = HANG.format(timeout=timeout, hang=HANG_RATE).replace("hang_metrics:final", f"hang_metrics:{function}")
+    text = text.replace(f"{HANG_RATE}, 4.0]", ", ".join(map(str, (HANG_RATE, 4.0, *more_rates))) + "]")
     scenario = folder / "hang.toml"
-    scenario.write_text(textwrap.dedent(text or HANG.format(timeout=timeout, hang=HANG_RATE)))
+    scenario.write_text(textwrap.dedent(text))
     return scenario
 
 
@@ -356,17 +359,14 @@ def final_or_die(result, run):
 @pytest.mark.parametrize("per_message", [2, 32])
 def test_a_batch_goes_on_in_a_new_child_after_a_timeout_and_after_its_child_died(hanging_fmu, tmp_path,
                                                                                  monkeypatch, per_message):
-    """worker.run_runs hands its child ``per_message`` runs at a time (2: the hung run and the killing run
-    each open a message, and a run of the killed child's message goes to the next child; 32: the whole batch
-    in one message): the runs after one that timed out (its child killed) and after one whose child died
-    run in a new child, each within its own limit."""
+    """worker.run_runs hands its child ``per_message`` runs at a time (2: the hung run opens a message, and
+    after it the killing run closes one; 32: the whole batch in one message): the runs after one that timed
+    out (its child killed) and after one whose child died run in a new child, each within its own limit."""
     from cosim import campaign as cc
     from fmikit.campaign import load, plan, worker
     monkeypatch.setattr(worker, "RUNS_PER_MESSAGE", per_message)
     timeout = 2.0
-    text = (HANG.format(timeout=timeout, hang=HANG_RATE).replace("hang_metrics:final", "hang_metrics:final_or_die")
-            .replace(f"{HANG_RATE}, 4.0]", f"{HANG_RATE}, 4.0, 5.0, 6.0]"))
-    scenario = _hang_scenario(hanging_fmu, tmp_path, timeout, KILLING_METRICS, text)
+    scenario = _hang_scenario(hanging_fmu, tmp_path, timeout, KILLING_METRICS, "final_or_die", (5.0, 6.0))
     common, runs = plan(load(scenario, cc.SYSTEMS), cc.SYSTEMS)
     rates = [r["columns"]["param.lag.rate"] for r in runs]
     assert rates == [1.0, 2.0, HANG_RATE, 4.0, 5.0, 6.0]
