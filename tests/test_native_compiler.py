@@ -119,12 +119,15 @@ LONG_CASES = int(os.environ.get("FMIKIT_DIFFERENTIAL_CASES", "10000"))
 
 # The arm's tests are at the end of the module: they need the session's FMUs (fmus/, fmus/native/), which
 # on a fresh machine another test process is still building when this module starts; the others first.
+# They name those fixtures (usefixtures; _pairs asks for them by name only at run time): tests/conftest.py
+# orders the files by the fixtures their tests name, and a file that waits for the build goes late.
 @pytest.mark.parametrize("model", MODELS)
 def test_compiled_fmu_matches_python_fmu(request, model):
     _compare(request, model, DEFAULT_CASES)
 
 
 @pytest.mark.slow
+@pytest.mark.usefixtures("fmus", "native_fmus")
 @pytest.mark.parametrize("model", MODELS + ARM)
 def test_compiled_fmu_matches_python_fmu_many_cases(request, model):
     _compare(request, model, LONG_CASES)
@@ -242,6 +245,7 @@ def test_the_shipped_sources_compile_alone_into_the_same_results(pairs, tmp_path
     assert run(own, spec, [], ops, "own") == run(nat, spec, [], ops, "nat2")
 
 
+@pytest.mark.usefixtures("fmus", "native_fmus")
 @pytest.mark.parametrize("model", ARM)
 def test_compiled_arm_fmu_matches_python_fmu(request, model):
     _compare(request, model, DEFAULT_CASES)
