@@ -134,17 +134,24 @@ def pytest_make_collect_report(collector):
 SHARED_BUILDS = ("fmus", "native_fmus", "native3_fmus")
 
 
+def waits_for_win64(item):
+    """Whether a test links for win64, itself (marker links_win64) or through a session build: on a fresh
+    machine it waits for zig's MinGW-w64 runtime."""
+    return bool(set(SHARED_BUILDS) & set(item.fixturenames)) or item.get_closest_marker("links_win64") is not None
+
+
 def pytest_collection_modifyitems(config, items):
     """Under pytest-xdist, the order in which test files go to the processes: the first file that needs
-    the FMUs of fmus/, then every file that needs none of them, then the rest. The first build on a clean
-    machine compiles zig's MinGW-w64 runtime (minutes, one core); meanwhile the other processes run the
-    files that do not wait for it. ``--no-loadscope-reorder`` (pyproject.toml) keeps this order."""
+    the FMUs of fmus/, then every file whose tests link nothing for win64, then the rest. The first win64
+    link on a clean machine compiles zig's MinGW-w64 runtime (minutes, one core); meanwhile the other
+    processes run the files that do not wait for it. ``--no-loadscope-reorder`` (pyproject.toml) keeps
+    this order."""
     if not hasattr(config, "workerinput"):
         return
     files = {}
     for item in items:
         files.setdefault(item.nodeid.split("::")[0], []).append(item)
-    needs = {f: any(set(SHARED_BUILDS) & set(i.fixturenames) for i in its) for f, its in files.items()}
+    needs = {f: any(waits_for_win64(i) for i in its) for f, its in files.items()}
     by_size = sorted(files, key=lambda f: -len(files[f]))        # as xdist's own order: the largest first
     first = [f for f in by_size if needs[f]][:1]
     order = first + [f for f in by_size if not needs[f]] + [f for f in by_size if needs[f] and f not in first]

@@ -20,6 +20,8 @@ import conftest
 import plant_me_bits
 from fmikit.modeldescription import CS, ME
 
+pytestmark = pytest.mark.links_win64          # me_fmus and me_hosts build for win64 too
+
 HERE = Path(__file__).resolve().parent
 G, H0, E = 9.81, 1.0, 0.8
 LOAD = "examples.bouncing_load.load:SPEC"

@@ -83,6 +83,7 @@ def test_the_library_built_for_linux64_equals_cpython_bit_for_bit(arguments, tmp
 
 
 @pytest.mark.interop
+@pytest.mark.links_win64
 def test_the_library_built_for_win64_equals_cpython_bit_for_bit_under_wine(arguments, tmp_path):
     wine = find_wine()
     q, args, expected = arguments

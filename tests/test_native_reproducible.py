@@ -6,6 +6,8 @@ import subprocess
 import sys
 import zipfile
 
+import pytest
+
 ROOT = __import__("pathlib").Path(__file__).resolve().parent.parent
 
 
@@ -19,6 +21,7 @@ def _build(out):
     return out / "PISpeedController.fmu"
 
 
+@pytest.mark.links_win64
 def test_native_fmu_built_twice_is_byte_identical(tmp_path):
     a, b = _build(tmp_path / "first"), _build(tmp_path / "second")
     with zipfile.ZipFile(a) as za, zipfile.ZipFile(b) as zb:
