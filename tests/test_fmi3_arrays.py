@@ -67,9 +67,15 @@ def test_dependencies_of_an_array_are_those_of_its_scalars():
 
 @pytest.fixture(scope="module")
 def python_fmus(tmp_path_factory):
+    import functools
+
     from fmikit.builder import build_fmu
+    from fmikit.pyfmu import python_runtime
     out = tmp_path_factory.mktemp("array_fmus")
-    return {name: build_fmu(f"array_fmus:{attr}", out) for name, attr in (("src", "SOURCE"), ("sink", "SINK"))}
+    # run here only: the host's binary (a win64 one would wait, on a fresh machine, for zig's MinGW-w64 runtime)
+    runtime = functools.partial(python_runtime, platforms="host")
+    return {name: build_fmu(f"array_fmus:{attr}", out, runtime=runtime)
+            for name, attr in (("src", "SOURCE"), ("sink", "SINK"))}
 
 
 def test_python_fmus_run_arrays_as_scalars_through_the_master(python_fmus):
