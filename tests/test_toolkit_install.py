@@ -117,6 +117,19 @@ def test_the_study_s_main_job_needs_no_campaign_extra():
     assert r.stdout.split() == ["imported", str(len(modules))]
 
 
+def test_the_study_and_a_worker_s_child_import_no_dask_where_it_is_installed():
+    """Dask's import is most of a short process's start: the study's progress line (fmikit.campaign.progress), a
+    campaign worker's child process (fmikit.campaign.worker) and the store's merge process import none of
+    it, nor pyarrow or pandas, here where all three are installed; the package's public names are there."""
+    import sys
+    code = ("import sys; import cosim.run, fmikit.campaign.worker, fmikit.campaign.store; "
+            "print(sorted(m for m in ('distributed', 'dask', 'pyarrow', 'pandas') if m in sys.modules)); "
+            "from fmikit.campaign import run_campaign, Progress; print(run_campaign.__module__, Progress.__module__)")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-4000:]
+    assert r.stdout.split("\n")[:2] == ["[]", "fmikit.campaign.runner fmikit.campaign.progress"], r.stdout
+
+
 def test_the_readme_guide_passes_with_the_toolkit_alone(tmp_path):
     from test_readme_guide import guide_script
     python = toolkit_venv()

@@ -377,7 +377,8 @@ def _ship(client, planner, sc):
     m = manifest(planner.common)
     digest = m.add_bytes(worker.PLAN, pickle.dumps(planner, protocol=pickle.HIGHEST_PROTOCOL))
     worker.register_plan(digest, planner)               # a batch run in this process finds it here
-    client.register_plugin(m.plugin(), name=m.name)
+    from .plugin import ShippedFiles          # Dask's: imported where a campaign runs, not by the workers' children
+    client.register_plugin(ShippedFiles(m.blobs, m.name), name=m.name)
     addresses = list(client.scheduler_info().get("workers", {}))
     futures = [client.submit(worker.preflight, planner.common, digest, workers=[a], allow_other_workers=False,
                              pure=False, key=f"campaign-preflight-{uuid.uuid4().hex[:8]}") for a in addresses]

@@ -1,7 +1,7 @@
 """Files a campaign ships to its workers by content: the FMUs and the modules of the scenario's folder.
 
 Workers share nothing with the client but the scheduler. The client reads every file a campaign uses,
-names it by its SHA-256 and registers one :class:`ShippedFiles` worker plugin holding them; Dask gives a
+names it by its SHA-256 and registers one worker plugin holding them (:mod:`fmikit.campaign.plugin`); Dask gives a
 registered plugin to every worker, also to a worker that joins later, and each worker writes each file
 once into its local directory (``<local_directory>/fmikit-files/<sha256>/<name>``), where the runs find it
 by hash. A worker given the same plugin again (another campaign with the same files) keeps its files.
@@ -74,9 +74,6 @@ class Manifest:
         """The plugin's name: one per set of files, so registering it again changes nothing."""
         return "fmikit-files-" + sha256("".join(sorted(self.blobs)).encode())[:16]
 
-    def plugin(self):
-        return ShippedFiles(self.blobs, self.name)
-
 
 def local_path(root, digest, name) -> Path:
     return Path(root) / FILES_DIR / digest / name
@@ -96,19 +93,3 @@ def write_blobs(root, blobs) -> None:
             with zipfile.ZipFile(target) as z:
                 z.extractall(target.parent / "modules")
 
-
-try:
-    from distributed.diagnostics.plugin import WorkerPlugin
-except ImportError:          # the campaign extra is not installed: nothing is shipped
-    WorkerPlugin = object
-
-
-class ShippedFiles(WorkerPlugin):
-    """A worker plugin that writes the campaign's files into the worker's local directory at setup."""
-
-    def __init__(self, blobs, name):
-        self.blobs = blobs
-        self.name = name
-
-    def setup(self, worker):
-        write_blobs(worker.local_directory, self.blobs)
