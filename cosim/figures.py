@@ -226,7 +226,7 @@ def step_study_figures(by_step, zooms, out_dir, zoom_window):
             if c == 0:
                 ax.set_ylabel(f"{LABELS[k]}\nτ [N·m]", fontsize=8)
             ax.grid(alpha=0.3)
-            if i == 0 and c == 0:
+            if i == 0 and c == 0 and d is not None:       # a run that ends before the window draws nothing
                 ax.legend(fontsize=7)
     for c in range(len(steps)):
         axes[-1, c].set_xlabel("time [s]")
