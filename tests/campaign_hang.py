@@ -1,5 +1,7 @@
 """A test FMU for tests/test_campaign_cluster.py: x' = -rate x by forward Euler, whose step never returns
 when rate == HANG_RATE (a hung FMU: the campaign must time the run out and go on)."""
+from time import sleep
+
 from fmikit.spec import FmuSpec, Output, Parameter
 
 HANG_RATE = 3.0
@@ -15,7 +17,7 @@ class HangingDecay:
 
     def step(self, time, step, inputs):
         while self.rate == HANG_RATE:          # never returns: the run must be cut off from outside
-            pass
+            sleep(0.05)                        # blocked, not spinning: the core is the other tests'
         self.x *= 1.0 - self.rate * step
 
 
