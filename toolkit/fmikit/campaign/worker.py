@@ -318,15 +318,14 @@ def run_runs(common, runs):
                     for _ in chunk:
                         results.append(_row(c.receive(runs[len(results)]["timeout_s"]), t0, who))
                         t0 = time.perf_counter()
+                continue                            # every run answered
             except child.Timeout:
-                run = runs[len(results)]
-                results.append(_row({"run": run["run"], "status": TIMEOUT, "metrics": {}, "trajectory": None,
-                                     "message": f"timeout: no result within {run['timeout_s']:g} s "
-                                                "(simulation.timeout_s); the process running it was killed"},
-                                    t0, who))
+                status, message = TIMEOUT, (f"timeout: no result within {runs[len(results)]['timeout_s']:g} s "
+                                            "(simulation.timeout_s); the process running it was killed")
             except _Died as e:
-                results.append(_row({"run": runs[len(results)]["run"], "status": LOST,
-                                     "message": f"worker lost: {e}", "metrics": {}, "trajectory": None}, t0, who))
+                status, message = LOST, f"worker lost: {e}"
+            results.append(_row({"run": runs[len(results)]["run"], "status": status, "message": message,
+                                 "metrics": {}, "trajectory": None}, t0, who))
     finally:
         _release(c)
     return results
