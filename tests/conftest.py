@@ -103,6 +103,16 @@ def zig_cc(target=LINUX_TARGET):
     return [sys.executable, "-m", "ziglang", "cc", "-target", target, *ZIG_RUNTIME_FLAGS]
 
 
+def host_runtime(fmi_version=2):
+    """The runtime argument of ``fmikit.builder.build_fmu`` for a Python FMU that runs here only: its binary
+    for this machine's platform alone (no win64 link: on a fresh machine that waits minutes for zig's
+    MinGW-w64 runtime, and the file's place in the run's order assumes it does not)."""
+    import functools
+
+    from fmikit.pyfmu import python_runtime
+    return functools.partial(python_runtime, platforms="host", fmi_version=fmi_version)
+
+
 def fmi_headers():
     import fmpy
     return Path(fmpy.__file__).parent / "c-code"

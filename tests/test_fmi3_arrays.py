@@ -11,6 +11,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from array_fmus import SINK, SOURCE
+from conftest import host_runtime
 from fmikit.master import ConfigurationError, Simulation, System
 from fmikit.modeldescription import time_value_reference, write
 from fmikit.spec import FmuSpec, Input, Output, SpecError, scalar_names
@@ -65,17 +66,17 @@ def test_dependencies_of_an_array_are_those_of_its_scalars():
     assert _variables(write(SINK, 3)).find("Float64").get("start") == "0.0 0.0"
 
 
+def _array_fmus(tmp_path_factory, fmi_version):
+    """{"src", "sink"}: the Python FMUs of SOURCE and SINK in FMI ``fmi_version``, for this machine."""
+    from fmikit.builder import build_fmu
+    out = tmp_path_factory.mktemp(f"array_fmus{fmi_version}")
+    return {name: build_fmu(f"array_fmus:{attr}", out, runtime=host_runtime(fmi_version), fmi_version=fmi_version)
+            for name, attr in (("src", "SOURCE"), ("sink", "SINK"))}
+
+
 @pytest.fixture(scope="module")
 def python_fmus(tmp_path_factory):
-    import functools
-
-    from fmikit.builder import build_fmu
-    from fmikit.pyfmu import python_runtime
-    out = tmp_path_factory.mktemp("array_fmus")
-    # run here only: the host's binary (a win64 one would wait, on a fresh machine, for zig's MinGW-w64 runtime)
-    runtime = functools.partial(python_runtime, platforms="host")
-    return {name: build_fmu(f"array_fmus:{attr}", out, runtime=runtime)
-            for name, attr in (("src", "SOURCE"), ("sink", "SINK"))}
+    return _array_fmus(tmp_path_factory, 2)
 
 
 def test_python_fmus_run_arrays_as_scalars_through_the_master(python_fmus):
@@ -132,14 +133,7 @@ def test_an_fmi3_array_input_is_connected_whole_or_not_at_all(tmp_path):
 
 @pytest.fixture(scope="module")
 def python_fmus3(tmp_path_factory):
-    import functools
-
-    from fmikit.builder import build_fmu
-    from fmikit.pyfmu import python_runtime
-    out = tmp_path_factory.mktemp("array_fmus3")
-    runtime = functools.partial(python_runtime, platforms="host", fmi_version=3)
-    return {name: build_fmu(f"array_fmus:{attr}", out, runtime=runtime, fmi_version=3)
-            for name, attr in (("src", "SOURCE"), ("sink", "SINK"))}
+    return _array_fmus(tmp_path_factory, 3)
 
 
 RECORD = ["src.q[1]", "src.q[2]", "sink.u[1]", "sink.u[2]", "sink.s", "sink.integral"]

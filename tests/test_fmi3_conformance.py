@@ -7,11 +7,10 @@ machine. Faulty FMI 3.0 FMUs (tests/conformance_faulty.py) fail their checks, in
 The default run checks every FMU with small counts (QUICK_COUNTS: lifecycles and random examples); -m slow
 repeats it with the suite's own counts (300 lifecycles, 40 random examples).
 """
-import functools
-
 import pytest
 
 from conformance_expect import assert_every_check_ran
+from conftest import host_runtime
 from cosim.fmu_specs import SPECS
 from fmikit import conformance
 from fmikit.builder import build_fmu
@@ -77,10 +76,8 @@ def test_every_check_passes_on_the_fmi3_build_with_the_suites_counts(fmi3_builds
 
 @pytest.fixture(scope="module")
 def faulty3(tmp_path_factory):
-    from fmikit.pyfmu import python_runtime
     out = tmp_path_factory.mktemp("faulty3")
-    runtime = functools.partial(python_runtime, platforms="host", fmi_version=3)
-    return {ref: build_fmu(f"conformance_faulty:{ref}", out, runtime=runtime, fmi_version=3)
+    return {ref: build_fmu(f"conformance_faulty:{ref}", out, runtime=host_runtime(3), fmi_version=3)
             for ref in ("UNCHECKED_PARAMETER", "IGNORES_RESTORED_STATE")}
 
 

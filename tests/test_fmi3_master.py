@@ -9,6 +9,7 @@ Python loop and through the C loop, in both orderings.
 import numpy as np
 import pytest
 
+from conftest import host_runtime
 from cosim import study
 from cosim.fmu_specs import SPECS
 from fmikit import binding
@@ -51,15 +52,11 @@ def _assert_same(a, b):
 @pytest.fixture(scope="module")
 def python_builds(tmp_path_factory):
     """{2: folder, 3: folder}: Python FMUs (linux64 binaries) of the six arm models, FMI 2.0 and FMI 3.0."""
-    import functools
-
     from fmikit.builder import build_fmu
-    from fmikit.pyfmu import python_runtime
     root = tmp_path_factory.mktemp("fmi3_master_python")
     for version in (2, 3):
         for name in SPECS:
-            build_fmu(SPECS[name], root, fmi_version=version,
-                      runtime=functools.partial(python_runtime, platforms="host", fmi_version=version))
+            build_fmu(SPECS[name], root, fmi_version=version, runtime=host_runtime(version))
     return {2: root, 3: root / "fmi3"}
 
 

@@ -20,7 +20,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from conftest import fmi_headers, zig_cc
+from conftest import fmi_headers, host_runtime, zig_cc
 from cosim import build as arm_build
 from cosim.fmu_specs import SPECS
 from fmikit.builder import BuildError, build_fmu, fmi_versions, fmu_path
@@ -168,11 +168,7 @@ def test_simulate_fmu_of_the_fmi3_build_equals_the_fmi2_build_bit_for_bit(builds
 @pytest.fixture(scope="module")
 def typed3(tmp_path_factory):
     """The FMI 3.0 Python FMU of the every-type test model (tests/typed_fmu.py)."""
-    import functools
-
-    from fmikit.pyfmu import python_runtime
-    return build_fmu("typed_fmu:SPEC", tmp_path_factory.mktemp("typed3"), fmi_version=3,
-                     runtime=functools.partial(python_runtime, platforms="host", fmi_version=3))
+    return build_fmu("typed_fmu:SPEC", tmp_path_factory.mktemp("typed3"), fmi_version=3, runtime=host_runtime(3))
 
 
 class Host:

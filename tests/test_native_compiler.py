@@ -13,7 +13,6 @@ and the arm's six. Also: a core outside the subset is refused with one file:line
 (exit 1 of ``python -m fmikit.build --native``), and the FMU's ``sources/`` compile alone with the system
 cc into a binary giving the shipped binary's bits.
 """
-import functools
 import importlib
 import math
 import os
@@ -64,10 +63,7 @@ def compiled_builds(tmp_path_factory, tag, platforms):
     compiled models: the DC motor pair, the constructs model and the README's room and thermostat."""
     from fmikit.builder import build_fmu, load_spec
     from fmikit.native.cs.build import build_compiled_fmu
-    from fmikit.pyfmu import python_runtime
-    # the Python twins run here only: their host binary (on a fresh machine this module then does not wait
-    # for the MinGW-w64 runtime that the session's first win64 build compiles meanwhile, minutes on one core)
-    host_runtime = functools.partial(python_runtime, platforms="host")
+    # the Python twins run here only: their host binary
     out, guide = tmp_path_factory.mktemp(tag), tmp_path_factory.mktemp(f"guide_{tag}")
     sys.path.insert(0, str(guide))
     sys.path.insert(0, str(HERE))
@@ -76,7 +72,7 @@ def compiled_builds(tmp_path_factory, tag, platforms):
     result = {}
     for ref in refs:
         _m, spec = load_spec(ref)
-        py = build_fmu(ref, out / "py", runtime=host_runtime)
+        py = build_fmu(ref, out / "py", runtime=conftest.host_runtime())
         nat = build_compiled_fmu(spec, out / "native" / f"{spec.model_identifier}.fmu", platforms=platforms)
         result[spec.model_identifier] = (py, nat, spec)
     return result

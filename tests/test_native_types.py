@@ -19,6 +19,7 @@ sys.path.insert(0, str(HERE))
 
 import differential  # noqa: E402
 from conformance_expect import assert_every_check_ran  # noqa: E402
+from conftest import host_runtime  # noqa: E402
 from fmikit.conformance import ERROR, OK, Library  # noqa: E402
 from fmikit.spec import out_of_range  # noqa: E402
 
@@ -29,17 +30,14 @@ NUMBER_KINDS = {"real": "Real", "integer": "Integer", "enumeration": "Integer", 
 
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory):
-    import functools
-
     from fmikit.builder import build_fmu
-    from fmikit.pyfmu import python_runtime
     from fmikit.native.cs.build import build_compiled_fmu
     from typed_native_model import SPEC
     root = tmp_path_factory.mktemp("typed_native")
     return {
         "python": build_fmu("typed_native_model:SPEC", root / "python"),
         "python3": build_fmu("typed_native_model:SPEC", root / "python3", fmi_version=3,
-                             runtime=functools.partial(python_runtime, platforms="host", fmi_version=3)),
+                             runtime=host_runtime(3)),
         "native": build_compiled_fmu(SPEC, root / "native" / "TypedNative.fmu", platforms=PLATFORMS),
         "native3": build_compiled_fmu(SPEC, root / "native3" / "TypedNative.fmu", platforms=PLATFORMS,
                                       fmi_version=3),

@@ -13,20 +13,13 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from conformance_expect import assert_every_check_ran  # noqa: E402
+from conftest import host_runtime  # noqa: E402
 from fmikit.conformance import ERROR, OK, Library  # noqa: E402
 from fmikit.master import ConfigurationError, Simulation, System  # noqa: E402
 from fmikit.spec import BoundError, Enumeration, Input, Parameter, SpecError, out_of_range, range_text  # noqa: E402
 
 H = 0.1
 INPUTS_A = {"u": 1.5, "count_in": 3, "switch": True, "tag": "x", "gear_in": 2}
-
-
-def host_runtime():
-    """The Python FMU's binary for this machine only: the FMUs here run here (on a fresh machine the module
-    then does not wait for the MinGW-w64 runtime the session's first win64 build compiles, minutes)."""
-    import functools
-    from fmikit.pyfmu import python_runtime
-    return functools.partial(python_runtime, platforms="host")
 
 
 @pytest.fixture(scope="module")
